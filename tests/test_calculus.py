@@ -174,6 +174,17 @@ def test_jacobians_against_mpmath(which, jit):
     assert worst <= 4.0, (which, worst)
 
 
+@pytest.mark.parametrize("phi", [[0.0, 0.0, 5e-324], [5e-324] * 3, [1e-310, -2e-310, 3e-310]])
+def test_subnormal_rotation_vectors(phi, jit):
+    """Angles whose half is 0 or subnormal: the identity to first order, no NaN, no error."""
+    q = calculus.exp(np.array([phi, phi]))
+    assert np.all(q[:, 0] == 1.0)
+    assert np.abs(q[:, 1:] - 0.5 * np.array(phi)).max() <= 4 * 5e-324  # subnormal rounding
+    for jac in (calculus.left_jacobian, calculus.right_jacobian, calculus.left_jacobian_inv):
+        for j in (jac(np.array([phi, phi])), jac(np.array(phi))):
+            assert np.abs(j - np.eye(3)).max() <= 1e-309  # I + [phi]x / 2 + ...
+
+
 def test_single_jacobian_is_the_batch_row():
     batch = calculus.left_jacobian_inv(ROTVECS)
     for i in range(0, len(ROTVECS), 7):

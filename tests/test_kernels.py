@@ -13,6 +13,7 @@ from orientation._kernels import jit_disabled, jit_enabled, kernel
 from orientation._kernels import matrix as km
 from orientation._kernels import quaternion as kq
 from orientation._kernels import rotvec as kr
+from orientation._kernels.rotvec import _norm3_split
 
 G = np.random.default_rng(11)
 Q = G.standard_normal((64, 4))
@@ -76,6 +77,27 @@ def test_single_item_path_matches_batch_path():
         assert np.array_equal(ops.quat_normalize(Q[n], scalar_first=False), ops.quat_normalize(Q, scalar_first=False)[n])
         assert np.array_equal(ops.quat_normalize(Q[n][[1, 2, 3, 0]], scalar_first=False), ops.quat_normalize(Q[n]))
         assert np.array_equal(ops.quat_to_xyzw(U[n]), U[n][[1, 2, 3, 0]])
+
+
+@kernel
+def _norm3_split_rows(v, out):
+    for i in range(v.shape[0]):
+        out[i, 0], out[i, 1], out[i, 2] = _norm3_split(v[i, 0], v[i, 1], v[i, 2])
+
+
+def test_norm3_split_twins_agree_bit_for_bit():
+    """The interpreter's written-out twin and the compiled source of the split norm."""
+    v = G.standard_normal((3000, 3)) * 10.0 ** G.uniform(-170, 170, (3000, 1))
+    v[::7, 1:] = 0.0
+    v[1::7, 0] = np.inf
+    v[2::7, 2] = np.nan
+    compiled = np.empty_like(v)
+    _norm3_split_rows(v, compiled)
+    twin = np.array([kr._norm3_split(*row) for row in v.tolist()])
+    assert np.array_equal(compiled, twin, equal_nan=True)
+    with jit_disabled():
+        source = np.array([kr._norm3_split.__wrapped__(*row) for row in v.tolist()])
+    assert np.array_equal(source, twin, equal_nan=True)
 
 
 def test_jit_switch():

@@ -33,11 +33,16 @@ _state = {"jit": not _ENV_DISABLED}
 _SCALAR_MARK = "_orientation_scalar"
 _COMPILE_FROM = "_orientation_compile_from"
 _INLINE = "_orientation_inline"
+_COMPILED_BY = "_orientation_compiled_by"
 _compiled_scalars: dict[Callable[..., Any], Any] = {}
 
 
 def scalar(
-    fn: Callable[..., Any] | None = None, *, python: Callable[..., Any] | None = None, inline: bool = False
+    fn: Callable[..., Any] | None = None,
+    *,
+    python: Callable[..., Any] | None = None,
+    inline: bool = False,
+    compiled: Callable[[], Any] | None = None,
 ) -> Any:
     """Mark a float-in, float-out function as usable inside kernels.
 
@@ -51,16 +56,30 @@ def scalar(
     that vectorises, where libm's call is slow). The two are then two implementations of
     one function, and a parity test must bind them; the source stays reachable as
     ``__wrapped__``.
+
+    With ``compiled=factory``, compiled kernels call what ``factory()`` returns (a numba
+    intrinsic, say, for an instruction Python has no name for) and Python calls the
+    decorated function; a parity test binds these too. The factory runs only when a
+    kernel compiles, so it may import numba.
     """
 
     def mark(source: Callable[..., Any]) -> Callable[..., Any]:
         if python is None:
             setattr(source, _SCALAR_MARK, True)
             setattr(source, _INLINE, inline)
+            if compiled is not None:
+                setattr(source, _COMPILED_BY, compiled)
             return source
 
-        def call(*args: Any) -> Any:
-            return python(*args)
+        if isinstance(python, types.FunctionType):
+            # a copy of the twin under the source's name: no wrapper call on the hot path
+            call = types.FunctionType(
+                python.__code__, python.__globals__, source.__name__, python.__defaults__, python.__closure__
+            )
+        else:
+
+            def call(*args: Any) -> Any:
+                return python(*args)
 
         functools.update_wrapper(call, source)
         setattr(call, _COMPILE_FROM, source)
@@ -81,7 +100,9 @@ def _rebind(fn: Callable[..., Any]) -> Callable[..., Any]:
     for name in names:
         target = namespace.get(name)
         if getattr(target, _SCALAR_MARK, False):
-            if target not in _compiled_scalars:
+            if target not in _compiled_scalars and hasattr(target, _COMPILED_BY):
+                _compiled_scalars[target] = getattr(target, _COMPILED_BY)()
+            elif target not in _compiled_scalars:
                 source = getattr(target, _COMPILE_FROM, target)
                 options = {"inline": "always"} if getattr(target, _INLINE, False) else {}
                 _compiled_scalars[target] = numba.njit(cache=True, error_model="numpy", **options)(_rebind(source))

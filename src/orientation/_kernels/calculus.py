@@ -73,7 +73,7 @@ def left_jacobian(x, y, z):
     t = norm3(x, y, z)
     h = 0.5 * t
     # a = (1 - cos t)/t^2 = (sin(t/2)/(t/2))^2 / 2 has no cancellation; 1/2 at t = 0
-    s = math.sin(h) / h if t > 0.0 else 1.0
+    s = math.sin(h) / h if h > 0.0 else 1.0  # h, not t: t/2 of the least subnormal is 0
     a = 0.5 * s * s
     b = _series_b(t * t) if t < THETA_SERIES else (t - math.sin(t)) / (t * t * t)
     return _compose(x, y, z, 1.0, a, b)

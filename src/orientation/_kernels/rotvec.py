@@ -12,33 +12,50 @@ import numpy as np
 
 from . import kernel, scalar
 from .quaternion import _N2_MAX, _N2_MIN, _WIDTH_ERROR, NONFINITE, OK, OVERFLOW, ZERO, norm3, unit3
+from .exact import _SPLIT, square, two_sum
 from .trig import atan2, sincos
 
-# Veltkamp's splitting constant 2^27 + 1: ``a = hi + lo`` with both halves of 26 bits,
-# so ``hi * hi``, ``hi * lo`` and ``lo * lo`` are exact.
-_SPLIT = 134217729.0
+
+def _norm3_split_python(x, y, z):
+    """:func:`_norm3_split` written out for the interpreter, where a call costs more than
+    the arithmetic: the same operations in the same order, with Dekker's split for the
+    squares (exact, as fma is), so the two agree bit for bit (tests/test_kernels.py)."""
+    p1 = x * x
+    c = _SPLIT * x
+    hi = c - (c - x)
+    lo = x - hi
+    e1 = ((hi * hi - p1) + 2.0 * hi * lo) + lo * lo
+    p2 = y * y
+    c = _SPLIT * y
+    hi = c - (c - y)
+    lo = y - hi
+    e2 = ((hi * hi - p2) + 2.0 * hi * lo) + lo * lo
+    p3 = z * z
+    c = _SPLIT * z
+    hi = c - (c - z)
+    lo = z - hi
+    e3 = ((hi * hi - p3) + 2.0 * hi * lo) + lo * lo
+    s = p1 + p2
+    b = s - p1
+    c1 = (p1 - (s - b)) + (p2 - b)
+    s2 = s + p3
+    b = s2 - s
+    c2 = (s - (s2 - b)) + (p3 - b)
+    s = s2
+    if not (_N2_MIN <= s <= _N2_MAX):
+        return norm3(x, y, z), 0.0, 0.0
+    t = math.sqrt(s)
+    tt = t * t
+    c = _SPLIT * t
+    hi = c - (c - t)
+    lo = t - hi
+    te = ((hi * hi - tt) + 2.0 * hi * lo) + lo * lo
+    r = 1.0 / t if t > 0.0 else 0.0
+    t_lo = (((s - tt) - te) + (((e1 + e2) + e3) + (c1 + c2))) * (0.5 * r)
+    return t, t_lo, t_lo * r
 
 
-@scalar(inline=True)
-def _square(a):
-    """``a * a = p + e`` exactly, for ``|a| < 1e150`` (Dekker, "A floating-point technique
-    for extending the available precision", Numer. Math. 18, 1971, mul12)."""
-    p = a * a
-    c = _SPLIT * a
-    hi = c - (c - a)
-    lo = a - hi
-    return p, ((hi * hi - p) + 2.0 * hi * lo) + lo * lo
-
-
-@scalar(inline=True)
-def _two_sum(a, b):
-    """``a + b = s + e`` exactly (Knuth, TAOCP vol. 2, sec. 4.2.2, Theorem B)."""
-    s = a + b
-    bb = s - a
-    return s, (a - (s - bb)) + (b - bb)
-
-
-@scalar(inline=True)
+@scalar(python=_norm3_split_python, inline=True)
 def _norm3_split(x, y, z):
     """``|v| = t + t_lo`` with ``t`` the rounded norm and ``t_lo`` its rounding error to
     about eps^2 relative.
@@ -51,25 +68,27 @@ def _norm3_split(x, y, z):
     is exact. Outside the range where the squares neither overflow nor underflow, the
     plain norm is returned with ``t_lo = 0``.
     """
-    t, t_lo, s = _norm3_exact(x, y, z)
+    t, t_lo, s, rel = _norm3_exact(x, y, z)
     if not (_N2_MIN <= s <= _N2_MAX):
-        return norm3(x, y, z), 0.0
-    return t, t_lo
+        return norm3(x, y, z), 0.0, 0.0
+    return t, t_lo, rel
 
 
 @scalar(inline=True)
 def _norm3_exact(x, y, z):
-    """:func:`_norm3_split` without its range check: ``(t, t_lo, s)`` with ``s`` the
-    rounded sum of squares, valid when ``_N2_MIN <= s <= _N2_MAX``."""
-    p1, e1 = _square(x)
-    p2, e2 = _square(y)
-    p3, e3 = _square(z)
-    s, c1 = _two_sum(p1, p2)
-    s, c2 = _two_sum(s, p3)
+    """:func:`_norm3_split` without its range check: ``(t, t_lo, s, t_lo / t)`` with
+    ``s`` the rounded sum of squares, valid when ``_N2_MIN <= s <= _N2_MAX``."""
+    p1, e1 = square(x)
+    p2, e2 = square(y)
+    p3, e3 = square(z)
+    s, c1 = two_sum(p1, p2)
+    s, c2 = two_sum(s, p3)
     lo = ((e1 + e2) + e3) + (c1 + c2)
     t = math.sqrt(s)
-    tt, te = _square(t)
-    return t, ((((s - tt) - te) + lo) / (2.0 * t) if t > 0.0 else 0.0), s
+    tt, te = square(t)
+    r = 1.0 / t if t > 0.0 else 0.0
+    t_lo = (((s - tt) - te) + lo) * (0.5 * r)
+    return t, t_lo, s, t_lo * r
 
 
 @scalar
@@ -98,21 +117,22 @@ def rotvec_to_quat(x, y, z):
     """
     if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
         return 0.0, 0.0, 0.0, 0.0, NONFINITE
-    t, t_lo = _norm3_split(x, y, z)
+    t, t_lo, rel = _norm3_split(x, y, z)
     if not t > 0.0:
         return 1.0, 0.5 * x, 0.5 * y, 0.5 * z, OK
     if t == math.inf:
         return 0.0, 0.0, 0.0, 0.0, OVERFLOW
     h = 0.5 * t
-    w, a, b, c = _rotvec_combine(x, y, z, t, t_lo, math.sin(h), math.cos(h))
+    w, a, b, c = _rotvec_combine(x, y, z, t, t_lo, rel, math.sin(h), math.cos(h))
     return w, a, b, c, OK
 
 
 @scalar(inline=True)
-def _rotvec_combine(x, y, z, t, t_lo, sn, c):
-    """The quaternion from ``sin`` and ``cos`` of ``t/2`` and the angle's ``t_lo``."""
+def _rotvec_combine(x, y, z, t, t_lo, rel, sn, c):
+    """The quaternion from ``sin`` and ``cos`` of ``t/2``, the angle's ``t_lo`` and
+    ``rel = t_lo / t``."""
     d = 0.5 * t_lo
-    s = (sn + (d * c - sn * (t_lo / t))) / t
+    s = (sn + (d * c - sn * rel)) / t
     return c - d * sn, s * x, s * y, s * z
 
 
@@ -122,12 +142,13 @@ def rotvec_to_quat_common(x, y, z):
     was one: a norm whose squares neither overflow nor underflow (so also finite and
     nonzero) and a half angle within :data:`trig.SINCOS_MAX`. Other rows need
     :func:`rotvec_to_quat` itself."""
-    t, t_lo, s = _norm3_exact(x, y, z)
+    t, t_lo, s, rel = _norm3_exact(x, y, z)
     common = (s >= _N2_MIN) & (s <= _N2_MAX)
     t = t if common else 1.0
     t_lo = t_lo if common else 0.0
+    rel = rel if common else 0.0
     sn, c, exact = sincos(0.5 * t)
-    w, a, b, cc = _rotvec_combine(x, y, z, t, t_lo, sn, c)
+    w, a, b, cc = _rotvec_combine(x, y, z, t, t_lo, rel, sn, c)
     return w, a, b, cc, common & exact
 
 
@@ -151,7 +172,7 @@ def quat_to_rotvec(w, x, y, z):
     """
     if w < 0.0:
         w, x, y, z = -w, -x, -y, -z
-    s, s_lo = _norm3_split(x, y, z)
+    s, s_lo, _ = _norm3_split(x, y, z)
     if not s > 0.0:
         return 2.0 * x, 2.0 * y, 2.0 * z
     # The norm's rounding error s_lo changes the angle by s_lo w / (s^2 + w^2) and the
@@ -211,13 +232,15 @@ def rotvec_to_quat_rows(v, out):
     A first pass, free of branches and early exits and with constant strides (flat views),
     so that it vectorises, converts the common rows (:func:`rotvec_to_quat_common`) and
     flags the others; a second pass converts the flagged ones with
-    :func:`rotvec_to_quat`, which also reports invalid rows.
+    :func:`rotvec_to_quat`, which also reports invalid rows (skipped when the first
+    pass counted none).
     """
     if v.shape[1] != 3 or out.shape[1] != 4:
         raise ValueError(_WIDTH_ERROR)
     n = v.shape[0]
     flat, q = v.ravel(), out.reshape(-1)
     common = np.empty(n, np.bool_)
+    others = 0
     for r in range(n):
         w, x, y, z, ok = rotvec_to_quat_common(flat[3 * r], flat[3 * r + 1], flat[3 * r + 2])
         q[4 * r] = w
@@ -225,6 +248,9 @@ def rotvec_to_quat_rows(v, out):
         q[4 * r + 2] = y
         q[4 * r + 3] = z
         common[r] = ok
+        others += 0 if ok else 1
+    if others == 0:
+        return -1
     for r in range(n):
         if not common[r]:
             w, x, y, z, status = rotvec_to_quat(v[r, 0], v[r, 1], v[r, 2])

@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 
 from . import scalar
+from .exact import fma
 
 __all__ = ["atan2", "sincos", "SINCOS_MAX"]
 
@@ -98,13 +99,14 @@ def sincos(x):
     ``cos(y0 + y1) = cos y0 - y1 sin y0`` (``y1 <= ulp(y0)/2``, so higher terms vanish),
     and ``cos y0 = w + ((1 - w) - r^2/2 + ...)`` with ``w = 1 - r^2/2``, whose rounding
     error ``(1 - w) - r^2/2`` is exact (fdlibm k_cos.c). The quadrant ``n mod 4`` then
-    picks and signs the pair. Every step is a select, not a branch (a libm call under a
+    picks and signs the pair. Polynomials and products run as fused multiply-adds
+    (one instruction in kernels; exact in Python). Every step is a select, not a branch (a libm call under a
     branch would keep a loop from vectorising): larger arguments are clamped and flagged.
     """
     exact = abs(x) <= _REDUCE_MAX
     a = abs(x) if exact else _REDUCE_MAX  # also for nan
     n = (a * _TWO_OVER_PI + _ROUND) - _ROUND
-    t = a - n * _P1
+    t = fma(-n, _P1, a)
     w = n * _P2
     r = t - w
     b = r - t
@@ -112,17 +114,17 @@ def sincos(x):
     w = n * _P3
     y0 = r - w
     b = y0 - r
-    e = e + ((r - (y0 - b)) - (w + b)) - n * _P4
+    e = fma(-n, _P4, e + ((r - (y0 - b)) - (w + b)))
     r = y0 + e
     y1 = e - (r - y0)
     y0 = r
     z = y0 * y0
-    sp = ((((_S[0] * z + _S[1]) * z + _S[2]) * z + _S[3]) * z + _S[4]) * z + _S[5]
-    cp = ((((_C[0] * z + _C[1]) * z + _C[2]) * z + _C[3]) * z + _C[4]) * z + _C[5]
+    sp = fma(fma(fma(fma(fma(_S[0], z, _S[1]), z, _S[2]), z, _S[3]), z, _S[4]), z, _S[5])
+    cp = fma(fma(fma(fma(fma(_C[0], z, _C[1]), z, _C[2]), z, _C[3]), z, _C[4]), z, _C[5])
     hz = 0.5 * z
-    s = y0 + (y0 * z * sp + y1 * (1.0 - hz))
+    s = y0 + fma(y0 * z, sp, y1 * (1.0 - hz))
     w = 1.0 - hz
-    c = w + (((1.0 - w) - hz) + (z * z * cp - y0 * y1))
+    c = w + (((1.0 - w) - hz) + fma(z * z, cp, -(y0 * y1)))
     m = n - 4.0 * math.floor(0.25 * n)
     odd = (m == 1.0) | (m == 3.0)
     sa = c if odd else s

@@ -1,0 +1,93 @@
+"""Error-free transformations: a product or a sum as a rounded value plus its exact error.
+
+``fma(a, b, c)`` rounds ``a * b + c`` once. Compiled kernels get it as the hardware
+instruction (LLVM's ``llvm.fma.f64``, which vectorises); plain Python gets ``math.fma``
+(Python 3.13+) or an exact rational evaluation. ``_square`` uses it in kernels and
+Dekker's splitting in Python: both give the exact error of ``a * a``, so the two paths
+agree bit for bit (``tests/test_kernels.py`` checks it).
+"""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+from typing import Any
+
+from . import scalar
+
+__all__ = ["fma", "square", "two_sum"]
+
+# Veltkamp's splitting constant 2^27 + 1: ``a = hi + lo`` with both halves of 26 bits,
+# so ``hi * hi``, ``hi * lo`` and ``lo * lo`` are exact.
+_SPLIT = 134217729.0
+
+
+def _llvm_fma() -> Any:
+    """A numba intrinsic that emits ``llvm.fma.f64`` on float64 arguments."""
+    from llvmlite import ir
+    from numba.core import types
+    from numba.extending import intrinsic
+
+    @intrinsic
+    def fma_f64(typingctx: Any, a: Any, b: Any, c: Any) -> Any:
+        if not all(isinstance(t, types.Float) for t in (a, b, c)):
+            return None
+        signature = types.float64(a, b, c)
+
+        def codegen(context: Any, builder: Any, sig: Any, args: Any) -> Any:
+            values = [context.cast(builder, v, t, types.float64) for v, t in zip(args, sig.args)]
+            d = ir.DoubleType()
+            fn = builder.module.declare_intrinsic("llvm.fma", [d], ir.FunctionType(d, [d, d, d]))
+            return builder.call(fn, values)
+
+        return signature, codegen
+
+    return fma_f64
+
+
+def _fma_exact(a: float, b: float, c: float) -> float:
+    """``a * b + c`` evaluated exactly in rationals, then rounded once (to nearest even)."""
+    if not (math.isfinite(a) and math.isfinite(b) and math.isfinite(c)):
+        return a * b + c
+    value = Fraction(a) * Fraction(b) + Fraction(c)
+    if not value:
+        return (a * b) + c  # an exact zero, with IEEE's sign rule
+    try:
+        return float(value)  # int / int: correctly rounded
+    except OverflowError:
+        return math.inf if value > 0 else -math.inf
+
+
+@scalar(compiled=_llvm_fma)
+def fma(a, b, c):
+    """``a * b + c`` with a single rounding."""
+    return _fma(a, b, c)
+
+
+_fma = getattr(math, "fma", _fma_exact)
+
+
+def _square_dekker(a):
+    """``a * a = p + e`` exactly, for ``|a| < 1e150``, without fma (Dekker, "A
+    floating-point technique for extending the available precision", Numer. Math. 18,
+    1971, mul12)."""
+    p = a * a
+    c = _SPLIT * a
+    hi = c - (c - a)
+    lo = a - hi
+    return p, ((hi * hi - p) + 2.0 * hi * lo) + lo * lo
+
+
+@scalar(python=_square_dekker, inline=True)
+def square(a):
+    """``a * a = p + e`` exactly, for ``|a| < 1e150``: ``e = fma(a, a, -p)``."""
+    p = a * a
+    return p, fma(a, a, -p)
+
+
+@scalar(inline=True)
+def two_sum(a, b):
+    """``a + b = s + e`` exactly (Knuth, TAOCP vol. 2, sec. 4.2.2, Theorem B)."""
+    s = a + b
+    bb = s - a
+    return s, (a - (s - bb)) + (b - bb)

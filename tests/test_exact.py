@@ -1,0 +1,77 @@
+"""Error-free transformations: the compiled fma instruction, its Python evaluation and
+Dekker's square agree bit for bit, and all are exact."""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+
+import numpy as np
+import pytest
+
+from orientation._kernels import exact, jit_disabled, kernel
+from orientation._kernels.exact import fma, square
+
+G = np.random.default_rng(20261214)
+
+
+@kernel
+def _fma_rows(a, b, c, out):
+    for i in range(out.shape[0]):
+        out[i] = fma(a[i], b[i], c[i])
+
+
+@kernel
+def _square_rows(a, p, e):
+    for i in range(a.shape[0]):
+        p[i], e[i] = square(a[i])
+
+
+def _fma_inputs():
+    a = G.standard_normal(3000) * 10.0 ** G.uniform(-150, 150, 3000)
+    b = G.standard_normal(3000) * 10.0 ** G.uniform(-150, 150, 3000)
+    c = -(a * b) * (1 + G.standard_normal(3000) * 1e-12)  # heavy cancellation
+    c[::3] = G.standard_normal(1000)
+    special = [(0.0, 0.0, -0.0), (-0.0, 1.0, -0.0), (1e308, 10.0, -1e308), (math.inf, 1.0, 1.0),
+               (math.nan, 1.0, 0.0), (5e-324, 0.5, 0.0), (1.0 + 2**-52, 1.0 - 2**-53, -1.0)]  # fmt: skip
+    sa, sb, sc = map(np.array, zip(*special))
+    return np.concatenate([a, sa]), np.concatenate([b, sb]), np.concatenate([c, sc])
+
+
+def _same(x, y):
+    return np.array_equal(x, y, equal_nan=True) and np.array_equal(np.signbit(x), np.signbit(y))
+
+
+def test_fma_rounds_once():
+    """Python's fma is the exact value rounded once: checked in rationals on finite inputs."""
+    a, b, c = _fma_inputs()
+    for x, y, z in zip(a.tolist(), b.tolist(), c.tolist()):
+        got = exact.fma(x, y, z)
+        if math.isfinite(x * y + z) and math.isfinite(got):
+            assert got == float(Fraction(x) * Fraction(y) + Fraction(z))
+    assert exact._fma_exact(1e308, 10.0, -1e307) == math.inf
+    assert exact._fma_exact(1.0 + 2**-52, 1.0 - 2**-52, -1.0) == -(2.0**-104)  # a * b + c rounds it to 0
+
+
+def test_compiled_fma_is_the_python_fma():
+    a, b, c = _fma_inputs()
+    compiled = np.empty_like(a)
+    _fma_rows(a, b, c, compiled)
+    python = np.empty_like(a)
+    with jit_disabled():
+        _fma_rows(a, b, c, python)
+    assert _same(compiled, python)
+
+
+@pytest.mark.parametrize("scale", [1.0, 1e-140, 1e140])
+def test_square_is_exact_and_paths_agree(scale):
+    """``p + e = a * a`` exactly, with fma (compiled) and with Dekker's split (Python)."""
+    a = G.standard_normal(2000) * scale
+    p, e = np.empty_like(a), np.empty_like(a)
+    _square_rows(a, p, e)
+    pp, ee = np.empty_like(a), np.empty_like(a)
+    with jit_disabled():
+        _square_rows(a, pp, ee)
+    assert _same(p, pp) and _same(e, ee)
+    for x, hi, lo in zip(a.tolist()[:300], p.tolist(), e.tolist()):
+        assert Fraction(hi) + Fraction(lo) == Fraction(x) ** 2
