@@ -6,6 +6,8 @@ their optimality conditions.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from mpmath import mp
@@ -28,6 +30,29 @@ def test_chordal_mean_matches_scipy(jit):
         ours = r.mean(weights)
         theirs = SciRotation.from_quat(r.as_quat(), scalar_first=True).mean(weights)
         assert ours.approx_equal(Rotation.from_quat(theirs.as_quat(scalar_first=True)), 64 * EPS64)
+
+
+@pytest.mark.parametrize("n", [statistics._MATMUL_MIN, 2 * statistics._MATMUL_BLOCK + 5])
+def test_large_sets_by_matrix_products(n):
+    """One large set sums M by (blocked) matrix products: as exact as the loop over sets,
+    against M summed exactly (fsum of the products) and a float64 eigenvector of it."""
+    from orientation._kernels.geometry import mean_rows
+
+    g = np.random.default_rng(n)
+    _, r = _cluster(n, 0.8, 6)
+    q = r.as_quat()
+    for w in (None, g.uniform(0, 2, n)):
+        wq = q if w is None else q * w[:, None]
+        exact_m = np.array([[math.fsum(wq[:, i] * q[:, j]) for j in range(4)] for i in range(4)])
+        vals, vecs = np.linalg.eigh(exact_m)
+        exact = Rotation.from_quat(vecs[:, -1])
+        ours, info = r.mean(w, return_info=True)
+        loop, gap = np.empty((1, 4)), np.empty(1)
+        mean_rows(q, np.ones(n) if w is None else w, n, loop, gap)
+        err, err_loop = float(ours.angle_to(exact)), float(Rotation.from_quat(loop[0]).angle_to(exact))
+        print(f"n={n} weighted={w is not None}: products {err / EPS64:.1f} eps, loop {err_loop / EPS64:.1f} eps")
+        assert err <= max(16 * EPS64, err_loop)
+        assert abs(float(info.gap) - (vals[-1] - vals[-2]) / (n if w is None else math.fsum(w))) <= 1e-12
 
 
 def test_chordal_mean_against_mpmath_eigenvector():

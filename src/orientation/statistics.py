@@ -53,14 +53,36 @@ def _axes(axis: Any, ndim: int) -> tuple[int, ...]:
     return tuple(sorted(set(out)))
 
 
-def _chordal(q: np.ndarray, w: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+def _chordal(q: np.ndarray, w: np.ndarray | None, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Chordal means and eigenvalue gaps of the ``P = len(q) / n`` sets of ``q``;
+    ``w`` None for unit weights."""
     p = q.shape[0] // n
     if n == 1:  # each set is one rotation, its own mean; M = w q q^T has gap (w - 0) / w = 1
         return np.where(q[:, :1] < 0, -q, q), np.ones(p)
     out, gap = np.empty((p, 4)), np.empty(p)
+    if p == 1 and n >= _MATMUL_MIN:
+        _kg.mean_of_moments_rows(_moments(q, w)[None], np.array([n if w is None else w.sum()]), out, gap)
+        return out, gap
     kern = _kg.mean_rows.py if p == 1 and n <= 4 else _kg.mean_rows
-    kern(q, w, n, out, gap)
+    kern(q, np.broadcast_to(1.0, q.shape[:1]) if w is None else w, n, out, gap)
     return out, gap
+
+
+# One large set: M = sum w q q^T as matrix products (BLAS, blocked), about twice the
+# speed of a loop whose strict floating-point sums do not vectorise. The weighted
+# products go block by block, so that each scaled block stays in cache.
+_MATMUL_MIN = 4096
+_MATMUL_BLOCK = 16384
+
+
+def _moments(q: np.ndarray, w: np.ndarray | None) -> np.ndarray:
+    if w is None:
+        return q.T @ q
+    m = np.zeros((4, 4))
+    for start in range(0, q.shape[0], _MATMUL_BLOCK):
+        block = q[start : start + _MATMUL_BLOCK]
+        m += (block.T * w[start : start + _MATMUL_BLOCK]) @ block
+    return m
 
 
 def mean(
@@ -112,9 +134,8 @@ def mean(
     n = int(np.prod([batch[i] for i in axes])) if axes else 1
     last = tuple(range(len(batch) - len(axes), len(batch)))
     qr = np.ascontiguousarray(np.moveaxis(q, axes, last), dtype=np.float64).reshape(-1, 4)
-    if weights is None:
-        wr = np.broadcast_to(np.float64(1.0), (qr.shape[0],))
-    else:
+    wr = None
+    if weights is not None:
         w = as_array(weights, (), "weights")
         try:
             w = np.broadcast_to(w, batch)
@@ -137,7 +158,8 @@ def mean(
     converged = np.ones(m.shape[0], dtype=bool)
     if method != "chordal":
         limit = float(np.sqrt(np.finfo(np.float64).eps)) if tol is None else float(tol)
-        sets, set_weights = qr.reshape(-1, n, 4), np.broadcast_to(wr, qr.shape[:1]).reshape(-1, n)
+        sets = qr.reshape(-1, n, 4)
+        set_weights = np.broadcast_to(1.0 if wr is None else wr, qr.shape[:1]).reshape(-1, n)
         m, iterations, converged = _refine(m, sets, set_weights, method, int(max_iterations), limit)
     dtype = np.float32 if q.dtype == np.float32 else np.float64
     out = m.reshape(out_batch + (4,)).astype(dtype, copy=False)

@@ -125,12 +125,12 @@ def sincos(x):
     s = y0 + fma(y0 * z, sp, y1 * (1.0 - hz))
     w = 1.0 - hz
     c = w + (((1.0 - w) - hz) + fma(z * z, cp, -(y0 * y1)))
-    m = n - 4.0 * math.floor(0.25 * n)
-    odd = (m == 1.0) | (m == 3.0)
+    k = int(n)  # the quadrant is k mod 4: sin, cos, -sin, -cos from the bits of k
+    odd = (k & 1) == 1
     sa = c if odd else s
     ca = s if odd else c
-    sa = -sa if m >= 2.0 else sa
-    ca = -ca if (m == 1.0) | (m == 2.0) else ca
+    sa = -sa if (k & 2) == 2 else sa
+    ca = -ca if ((k + 1) & 2) == 2 else ca
     return math.copysign(1.0, x) * sa, ca, exact
 
 
