@@ -214,6 +214,29 @@ def test_align_vectors_degenerate_is_reported():
             Rotation.align_vectors(a, a, return_sensitivity=True)
 
 
+@pytest.mark.parametrize("scale", [1e-305, 1e-200, 1e-120, 1e120, 1e200, 1e300])
+def test_align_vectors_of_any_scale(scale, jit):
+    """Vectors (and weights) far from 1 give the same rotation, an RMS and a sensitivity
+    in their own units; before rescaling, 1e-200 looked degenerate and 1e200 overflowed."""
+    g = np.random.default_rng(8)
+    b = g.standard_normal((2, 6, 3))
+    a = Rotation.from_rotvec([[0.3, -0.2, 0.9], [2.0, 1.0, 0.0]]).apply(b.transpose(1, 0, 2)).transpose(1, 0, 2)
+    a = a + 1e-3 * g.standard_normal(a.shape)
+    w = g.uniform(0.5, 2.0, (2, 6))
+    r, rms, sens = Rotation.align_vectors(a, b, w, return_sensitivity=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        rs, rms_s, sens_s = Rotation.align_vectors(a * scale, b * scale, w, return_sensitivity=True)
+    assert np.all(r.angle_to(rs) <= 8 * EPS64)
+    assert np.allclose(rms_s, rms * scale, rtol=1e-9, atol=0)
+    if 1e-150 < scale < 1e150:  # else the sensitivity is beyond the float range: inf or 0
+        assert np.allclose(sens_s, sens / scale**2, rtol=1e-9, atol=0)
+    r_w, rms_w = Rotation.align_vectors(a, b, w * min(scale, 1e300))
+    assert np.all(r.angle_to(r_w) <= 8 * EPS64) and np.allclose(rms_w, rms, rtol=1e-9)
+    single = Rotation.align_vectors(a[0, :2] * scale, b[0, :2] * scale)[0]
+    assert float(single.angle_to(Rotation.align_vectors(a[0, :2], b[0, :2])[0])) <= 8 * EPS64
+
+
 def test_align_vectors_bad_input():
     a = np.eye(3)
     with pytest.raises(ValueError, match="zero vector in b at index"):

@@ -196,6 +196,13 @@ def align_vectors(
         where = tuple(map(int, np.unravel_index(bad, batch + (n,))))
         name = "a" if not np.any(rows_a[bad] != 0) else "b"
         raise ValueError(f"expected nonzero vectors, got a zero vector in {name} at index {where}")
+    # Problems whose sums leave the comfortable float range (vectors of 1e-200 or 1e200,
+    # huge weights) are solved again on exactly rescaled copies: the rotation does not
+    # change when all vectors, or all weights, of a problem are scaled by a power of two.
+    k_vec = np.zeros(p, dtype=int)
+    redo = ~((scale >= _SCALE_MIN) & (scale <= _SCALE_MAX))
+    if redo.any():
+        rows_w = _align_rescaled(rows_a, rows_b, rows_w, n, redo, k_vec, (quat, rms, gap, bmat, lam, scale))
     if not (np.isfinite(quat).all() and np.isfinite(scale).all()):
         bad_rows = ~(np.isfinite(rows_a).all(axis=-1) & np.isfinite(rows_b).all(axis=-1))
         if bad_rows.any():
@@ -222,7 +229,51 @@ def align_vectors(
     if degenerate.any() or (np.linalg.det(h) <= 0).any():
         raise ValueError("the sensitivity matrix is infinite: the vectors do not determine the rotation")
     sens = np.mean(rows_w.reshape(p, n), axis=-1)[:, None, None] * np.linalg.inv(h)
+    with np.errstate(over="ignore"):  # back from rescaled problems; inf beyond the float range
+        sens = np.ldexp(sens, 2 * k_vec[:, None, None])
     return q_out, rms_out, sens.reshape(batch + (3, 3)).astype(dtype, copy=False)
+
+
+# The range of sqrt(sum w |a|^2 sum w |b|^2) in which the sums, Davenport's matrix and
+# its eigen-solve neither underflow nor overflow.
+_SCALE_MIN, _SCALE_MAX = 1e-100, 1e100
+
+
+def _align_rescaled(
+    a: np.ndarray, b: np.ndarray, w: np.ndarray, n: int, redo: np.ndarray, k_vec: np.ndarray, out: tuple
+) -> np.ndarray:
+    """Solve the ``redo`` problems again with vectors scaled by ``2^k`` and weights by
+    ``2^kw`` (exact), so that their largest entries are near 1. Fills ``out`` (quat, rms,
+    gap, bmat, lam, scale) for them, ``rms`` in the caller's units and the rest in the
+    rescaled ones, and ``k_vec``; returns the weights with the rescaled ones in place.
+    Problems with non-finite entries are left for the caller's error."""
+    p = redo.shape[0]
+    sa, sb = a.reshape(p, n, 3), b.reshape(p, n, 3)
+    sw = np.broadcast_to(w, (p * n,)).reshape(p, n)
+    idx = np.flatnonzero(redo)
+    ra, rb, rw = sa[idx], sb[idx], sw[idx]
+    finite = np.isfinite(ra).all(axis=(1, 2)) & np.isfinite(rb).all(axis=(1, 2))
+    idx, ra, rb, rw = idx[finite], ra[finite], rb[finite], rw[finite]
+    if idx.size == 0:
+        return w
+    big = np.maximum(np.abs(ra).max(axis=(1, 2)), np.abs(rb).max(axis=(1, 2)))  # > 0: no zero vectors
+    k = -np.frexp(big)[1]
+    wmax = np.where(np.isinf(rw), 0.0, rw).max(axis=1)
+    kw = np.where(wmax > 0, -np.frexp(np.where(wmax > 0, wmax, 1.0))[1], 0)
+    ra, rb = np.ldexp(ra, k[:, None, None]), np.ldexp(rb, k[:, None, None])
+    rw = np.ldexp(rw, kw[:, None])
+    m = idx.size
+    q2, b2 = np.empty((m, 4)), np.empty((m, 9))
+    r2, g2, l2, s2 = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
+    kern = _kg.align_rows.py if m == 1 and n <= 4 else _kg.align_rows
+    kern(ra.reshape(-1, 3), rb.reshape(-1, 3), np.ascontiguousarray(rw).reshape(-1), n, q2, r2, g2, b2, l2, s2)
+    quat, rms, gap, bmat, lam, scale = out
+    quat[idx], gap[idx], bmat[idx], lam[idx], scale[idx] = q2, g2, b2, l2, s2
+    rms[idx] = np.ldexp(r2, -k)
+    k_vec[idx] = k
+    w = np.array(sw)
+    w[idx] = rw
+    return w.reshape(-1)
 
 
 def swing_twist(quat: Any, axis: ArrayLike) -> tuple[NDArray[np.floating], NDArray[np.floating]]:
