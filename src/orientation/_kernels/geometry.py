@@ -301,6 +301,52 @@ def _primary_twist(ax, ay, az, q0, q1, q2, q3, a, b, w, start, n, primary):
     return math.atan2(ys, xs), math.hypot(xs, ys)
 
 
+_ZERO13 = (0.0,) * 13
+
+
+@scalar(inline=True)
+def _add13(p, q):
+    return (
+        p[0] + q[0], p[1] + q[1], p[2] + q[2], p[3] + q[3], p[4] + q[4], p[5] + q[5], p[6] + q[6],
+        p[7] + q[7], p[8] + q[8], p[9] + q[9], p[10] + q[10], p[11] + q[11], p[12] + q[12],
+    )  # fmt: skip
+
+
+@scalar(inline=True)
+def _zero_pair(a, b, i):
+    """1.0 if ``a[i]`` or ``b[i]`` is the zero vector, else 0.0 (a select, not a branch)."""
+    za = (a[i, 0] == 0.0) & (a[i, 1] == 0.0) & (a[i, 2] == 0.0)
+    zb = (b[i, 0] == 0.0) & (b[i, 1] == 0.0) & (b[i, 2] == 0.0)
+    return 1.0 if za | zb else 0.0
+
+
+@scalar(inline=True)
+def _align_terms(a, b, w, i, primary):
+    """Row ``i``'s terms of the sums of Wahba's problem: whether a vector is zero, ``w``,
+    ``w |a|^2``, ``w |b|^2`` and ``w a b^T`` row-major; no weight for the ``primary`` row
+    (aligned exactly)."""
+    wi = w[i] if i != primary else 0.0
+    x0, x1, x2 = a[i, 0], a[i, 1], a[i, 2]
+    y0, y1, y2 = b[i, 0], b[i, 1], b[i, 2]
+    a0, a1, a2 = wi * x0, wi * x1, wi * x2
+    return (
+        _zero_pair(a, b, i), wi, wi * (x0 * x0 + x1 * x1 + x2 * x2), wi * (y0 * y0 + y1 * y1 + y2 * y2),
+        a0 * y0, a0 * y1, a0 * y2, a1 * y0, a1 * y1, a1 * y2, a2 * y0, a2 * y1, a2 * y2,
+    )  # fmt: skip
+
+
+@scalar(inline=True)
+def _residual2(m, a, b, w, i, primary, weighted):
+    """``w |a_i - M b_i|^2`` for the row-major matrix ``m`` (weight 1 unless ``weighted``;
+    0 for the ``primary`` row)."""
+    wi = (w[i] if i != primary else 0.0) if weighted else 1.0
+    x0, x1, x2 = b[i, 0], b[i, 1], b[i, 2]
+    d0 = a[i, 0] - (m[0] * x0 + m[1] * x1 + m[2] * x2)
+    d1 = a[i, 1] - (m[3] * x0 + m[4] * x1 + m[5] * x2)
+    d2 = a[i, 2] - (m[6] * x0 + m[7] * x1 + m[8] * x2)
+    return wi * (d0 * d0 + d1 * d1 + d2 * d2)
+
+
 @kernel
 def align_rows(a, b, w, n, quat, rms, gap, bmat, lam, scale):
     """Wahba's problem ``min_R sum_i w_i |a_i - R b_i|^2`` for ``P`` problems of ``n`` pairs.
@@ -326,31 +372,28 @@ def align_rows(a, b, w, n, quat, rms, gap, bmat, lam, scale):
         for i in range(start, start + n):
             if w[i] == math.inf:
                 primary = i
-        total = 0.0
-        saa = 0.0
-        sbb = 0.0
-        b00 = b01 = b02 = b10 = b11 = b12 = b20 = b21 = b22 = 0.0
-        for i in range(start, start + n):
-            x0, x1, x2 = a[i, 0], a[i, 1], a[i, 2]
-            y0, y1, y2 = b[i, 0], b[i, 1], b[i, 2]
-            if (x0 == 0.0 and x1 == 0.0 and x2 == 0.0) or (y0 == 0.0 and y1 == 0.0 and y2 == 0.0):
-                return i
-            if i == primary:
-                continue
-            wi = w[i]
-            total += wi
-            saa += wi * (x0 * x0 + x1 * x1 + x2 * x2)
-            sbb += wi * (y0 * y0 + y1 * y1 + y2 * y2)
-            a0, a1, a2 = wi * x0, wi * x1, wi * x2
-            b00 += a0 * y0
-            b01 += a0 * y1
-            b02 += a0 * y2
-            b10 += a1 * y0
-            b11 += a1 * y1
-            b12 += a1 * y2
-            b20 += a2 * y0
-            b21 += a2 * y1
-            b22 += a2 * y2
+        # eight running sums of each quantity, one per row modulo 8: strict
+        # floating-point sums cannot be vectorised, independent ones can
+        s0 = s1 = s2 = s3 = s4 = s5 = s6 = s7 = _ZERO13
+        blocks = start + 8 * (n // 8)
+        for i in range(start, blocks, 8):
+            s0 = _add13(s0, _align_terms(a, b, w, i, primary))
+            s1 = _add13(s1, _align_terms(a, b, w, i + 1, primary))
+            s2 = _add13(s2, _align_terms(a, b, w, i + 2, primary))
+            s3 = _add13(s3, _align_terms(a, b, w, i + 3, primary))
+            s4 = _add13(s4, _align_terms(a, b, w, i + 4, primary))
+            s5 = _add13(s5, _align_terms(a, b, w, i + 5, primary))
+            s6 = _add13(s6, _align_terms(a, b, w, i + 6, primary))
+            s7 = _add13(s7, _align_terms(a, b, w, i + 7, primary))
+        for i in range(blocks, start + n):
+            s0 = _add13(s0, _align_terms(a, b, w, i, primary))
+        zeros, total, saa, sbb, b00, b01, b02, b10, b11, b12, b20, b21, b22 = _add13(
+            _add13(_add13(s0, s1), _add13(s2, s3)), _add13(_add13(s4, s5), _add13(s6, s7))
+        )
+        if zeros > 0.0:
+            for i in range(start, start + n):
+                if _zero_pair(a, b, i) > 0.0:
+                    return i
         if n == 1 or primary >= 0:
             k = start if n == 1 else primary
             q0, q1, q2, q3, status = shortest_arc(b[k, 0], b[k, 1], b[k, 2], a[k, 0], a[k, 1], a[k, 2])
@@ -391,15 +434,20 @@ def align_rows(a, b, w, n, quat, rms, gap, bmat, lam, scale):
         ssd = saa + sbb - 2.0 * lmax
         if not ssd >= 0.125 * (saa + sbb):
             m = matrix_of(q0, q1, q2, q3)
-            ssd = 0.0
-            for i in range(start, start + n):
-                if i == primary and n > 1:
-                    continue
-                x0, x1, x2 = b[i, 0], b[i, 1], b[i, 2]
-                d0 = a[i, 0] - (m[0] * x0 + m[1] * x1 + m[2] * x2)
-                d1 = a[i, 1] - (m[3] * x0 + m[4] * x1 + m[5] * x2)
-                d2 = a[i, 2] - (m[6] * x0 + m[7] * x1 + m[8] * x2)
-                ssd += (w[i] if n > 1 else 1.0) * (d0 * d0 + d1 * d1 + d2 * d2)
+            weighted = n > 1
+            r0 = r1 = r2 = r3 = r4 = r5 = r6 = r7 = 0.0
+            for i in range(start, blocks, 8):
+                r0 += _residual2(m, a, b, w, i, primary, weighted)
+                r1 += _residual2(m, a, b, w, i + 1, primary, weighted)
+                r2 += _residual2(m, a, b, w, i + 2, primary, weighted)
+                r3 += _residual2(m, a, b, w, i + 3, primary, weighted)
+                r4 += _residual2(m, a, b, w, i + 4, primary, weighted)
+                r5 += _residual2(m, a, b, w, i + 5, primary, weighted)
+                r6 += _residual2(m, a, b, w, i + 6, primary, weighted)
+                r7 += _residual2(m, a, b, w, i + 7, primary, weighted)
+            for i in range(blocks, start + n):
+                r0 += _residual2(m, a, b, w, i, primary, weighted)
+            ssd = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
         if n == 1:
             rms[p] = math.sqrt(ssd)
         else:

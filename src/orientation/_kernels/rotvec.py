@@ -144,9 +144,7 @@ def rotvec_to_quat_common(x, y, z):
     :func:`rotvec_to_quat` itself."""
     t, t_lo, s, rel = _norm3_exact(x, y, z)
     common = (s >= _N2_MIN) & (s <= _N2_MAX)
-    t = t if common else 1.0
-    t_lo = t_lo if common else 0.0
-    rel = rel if common else 0.0
+    t = t if common else 1.0  # other rows are redone by the caller; no division by 0 here
     sn, c, exact = sincos(0.5 * t)
     w, a, b, cc = _rotvec_combine(x, y, z, t, t_lo, rel, sn, c)
     return w, a, b, cc, common & exact
