@@ -121,6 +121,8 @@ def check_targets(results: dict[int, list[Row]], walls: dict[str, float] | None,
     if 1 in results:
         for r in results[1]:
             goal = OPS[r.name].single_target
+            if goal is None:
+                continue
             checks.append((f"N=1 {r.name}: {r.speedup:.2f}x scipy (>= {goal:g}x)", r.speedup >= goal))
     if LARGE_SIZE in results:
         for r in results[LARGE_SIZE]:

@@ -52,7 +52,7 @@ class Op:
     writes: int
     memory_bound: bool
     result: str
-    single_target: float = 4.0
+    single_target: float | None = 4.0
     large_target: float = 3.0
     tol: float = 64 * 2.220446049250313e-16
 
@@ -72,16 +72,16 @@ def op(
     writes: int,
     result: str,
     memory_bound: bool = False,
-    single_target: float = 4.0,
+    single_target: float | None = 4.0,
     large_target: float = 3.0,
     tol: float | None = None,
 ) -> Callable[..., Any]:
     """Register a setup function under ``name`` in :data:`OPS`.
 
     ``single_target`` and ``large_target`` are the speed-ups over scipy an issue asks
-    for at N = 1 and N = 1 000 000; ``tol`` is how closely the smoke tests require the
-    two results to agree (64 eps unless the two libraries solve an iteration to
-    different tolerances).
+    for at N = 1 and N = 1 000 000 (``single_target=None``: the issue names none);
+    ``tol`` is how closely the smoke tests require the two results to agree (64 eps
+    unless the two libraries solve an iteration to different tolerances).
     """
     if result not in ("rotation", "quaternion", "array"):
         raise ValueError(f"expected result 'rotation', 'quaternion' or 'array', got {result!r}")
@@ -300,7 +300,7 @@ def _slerp(
     return lambda: slerp(rotation, rotation_b, t), lambda: a * ScipyRotation.from_rotvec((a.inv() * b).as_rotvec() * t[:, None])
 
 
-@op(f"Slerp {KEYS} keys", reads=SCALAR, writes=QUAT, result="rotation")
+@op(f"Slerp {KEYS} keys", reads=SCALAR, writes=QUAT, result="rotation", single_target=None)
 def _slerp_keys(keys: tuple[np.ndarray, np.ndarray], key_queries: Any) -> Pair:
     """Evaluation only (both interpolators are built once, outside the timing)."""
     from scipy.spatial.transform import Slerp as ScipySlerp
@@ -313,7 +313,7 @@ def _slerp_keys(keys: tuple[np.ndarray, np.ndarray], key_queries: Any) -> Pair:
     return lambda: ours(key_queries), lambda: theirs(key_queries)
 
 
-@op(f"RotationSpline {KEYS} keys", reads=SCALAR, writes=QUAT, result="rotation", tol=1e-8)
+@op(f"RotationSpline {KEYS} keys", reads=SCALAR, writes=QUAT, result="rotation", tol=1e-8, single_target=None)
 def _spline_keys(keys: tuple[np.ndarray, np.ndarray], key_queries: Any) -> Pair:
     """Evaluation only; scipy solves for the knot rates to 1e-9, orientation to 1e-14."""
     from scipy.spatial.transform import RotationSpline as ScipySpline
@@ -329,7 +329,7 @@ def _spline_keys(keys: tuple[np.ndarray, np.ndarray], key_queries: Any) -> Pair:
 # -- geometry, statistics, calculus -----------------------------------------------------------
 
 
-@op("align_vectors", reads=2 * VEC, writes=SCALAR, result="rotation", tol=1e-12)
+@op("align_vectors", reads=2 * VEC, writes=SCALAR, result="rotation", tol=1e-12, single_target=None)
 def _align(vectors: np.ndarray, vectors_b: np.ndarray) -> Pair:
     """One problem with N pairs (N = 1 is the exact one-pair case)."""
     return (
@@ -338,19 +338,19 @@ def _align(vectors: np.ndarray, vectors_b: np.ndarray) -> Pair:
     )
 
 
-@op("mean", reads=QUAT, writes=SCALAR, result="rotation", tol=1e-12)
+@op("mean", reads=QUAT, writes=SCALAR, result="rotation", tol=1e-12, single_target=None)
 def _mean(rotation: Rotation, scipy_rotation: ScipyRotation) -> Pair:
     return rotation.mean, scipy_rotation.mean
 
 
-@op("exp", reads=VEC, writes=QUAT, result="quaternion")
+@op("exp", reads=VEC, writes=QUAT, result="quaternion", single_target=None)
 def _exp(rotvec: np.ndarray) -> Pair:
     from orientation import calculus
 
     return lambda: calculus.exp(rotvec), lambda: ScipyRotation.from_rotvec(rotvec).as_quat()
 
 
-@op("log", reads=QUAT, writes=VEC, result="array")
+@op("log", reads=QUAT, writes=VEC, result="array", single_target=None)
 def _log(quat: np.ndarray, quat_xyzw: np.ndarray) -> Pair:
     from orientation import calculus
 
