@@ -74,11 +74,14 @@ def measure(cmds: dict[str, list[str]], repeats: int) -> dict[str, tuple[float, 
     """Median wall and CPU time and the largest peak memory of each command.
 
     The commands run in turns (all once, then all again, ...), so that a burst of load
-    from other processes on a shared machine falls on all of them alike.
+    from other processes on a shared machine falls on all of them alike. Each starts
+    after ``sync``: otherwise the disk is still writing the previous command's output
+    (over a gigabyte for matrices) and the wall time of the next one pays for it.
     """
     runs: dict[str, list[tuple[float, float, float]]] = {name: [] for name in cmds}
     for _ in range(repeats):
         for name, cmd in cmds.items():
+            os.sync()
             runs[name].append(timed(cmd))
     return {
         name: (statistics.median(r[0] for r in rs), statistics.median(r[1] for r in rs), max(r[2] for r in rs))
