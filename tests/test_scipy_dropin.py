@@ -457,6 +457,13 @@ def test_dropin_more_exact():
     same_rotations(sst.Rotation.from_quat([1, 1, 0, 0]), ost.Rotation.from_quat(huge))
     a = sst.Rotation.align_vectors([1, 0, 0], [0, 1, 0])[1]
     assert ost.Rotation.align_vectors([1, 0, 0], [0, 1, 0])[1] <= a
+    b = np.random.default_rng(3).standard_normal((5, 3))
+    turn = sst.Rotation.from_rotvec([0.3, -0.2, 0.9])
+    assert sst.Rotation.align_vectors(turn.apply(b) * 1e-200, b * 1e-200)[0].magnitude() == 0.0  # scipy: identity
+    with pytest.raises(np.linalg.LinAlgError):
+        sst.Rotation.align_vectors(turn.apply(b) * 1e200, b * 1e200)
+    for scale in (1e-200, 1e200):
+        same_rotations(turn, ost.Rotation.align_vectors(turn.apply(b) * scale, b * scale)[0])
     r = ost.Rotation.from_euler("xyz", [0.3, np.pi / 2 - 1e-9, 0.2])
     with warnings.catch_warnings():
         warnings.simplefilter("error")

@@ -199,9 +199,14 @@ def align_vectors(
     # Problems whose sums leave the comfortable float range (vectors of 1e-200 or 1e200,
     # huge weights) are solved again on exactly rescaled copies: the rotation does not
     # change when all vectors, or all weights, of a problem are scaled by a power of two.
-    k_vec = np.zeros(p, dtype=int)
-    redo = ~((scale >= _SCALE_MIN) & (scale <= _SCALE_MAX))
-    if redo.any():
+    k_vec = None
+    if p == 1:  # a single problem: no numpy calls on the hot path
+        redo = None if _SCALE_MIN <= float(scale[0]) <= _SCALE_MAX else np.ones(1, dtype=bool)
+    else:
+        redo = ~((scale >= _SCALE_MIN) & (scale <= _SCALE_MAX))
+        redo = redo if redo.any() else None
+    if redo is not None:
+        k_vec = np.zeros(p, dtype=int)
         rows_w = _align_rescaled(rows_a, rows_b, rows_w, n, redo, k_vec, (quat, rms, gap, bmat, lam, scale))
     if not (np.isfinite(quat).all() and np.isfinite(scale).all()):
         bad_rows = ~(np.isfinite(rows_a).all(axis=-1) & np.isfinite(rows_b).all(axis=-1))
@@ -229,8 +234,9 @@ def align_vectors(
     if degenerate.any() or (np.linalg.det(h) <= 0).any():
         raise ValueError("the sensitivity matrix is infinite: the vectors do not determine the rotation")
     sens = np.mean(rows_w.reshape(p, n), axis=-1)[:, None, None] * np.linalg.inv(h)
-    with np.errstate(over="ignore"):  # back from rescaled problems; inf beyond the float range
-        sens = np.ldexp(sens, 2 * k_vec[:, None, None])
+    if k_vec is not None:
+        with np.errstate(over="ignore"):  # back from rescaled problems; inf beyond the float range
+            sens = np.ldexp(sens, 2 * k_vec[:, None, None])
     return q_out, rms_out, sens.reshape(batch + (3, 3)).astype(dtype, copy=False)
 
 

@@ -374,22 +374,23 @@ def align_rows(a, b, w, n, quat, rms, gap, bmat, lam, scale):
                 primary = i
         # eight running sums of each quantity, one per row modulo 8: strict
         # floating-point sums cannot be vectorised, independent ones can
-        s0 = s1 = s2 = s3 = s4 = s5 = s6 = s7 = _ZERO13
+        s0 = _ZERO13
         blocks = start + 8 * (n // 8)
-        for i in range(start, blocks, 8):
-            s0 = _add13(s0, _align_terms(a, b, w, i, primary))
-            s1 = _add13(s1, _align_terms(a, b, w, i + 1, primary))
-            s2 = _add13(s2, _align_terms(a, b, w, i + 2, primary))
-            s3 = _add13(s3, _align_terms(a, b, w, i + 3, primary))
-            s4 = _add13(s4, _align_terms(a, b, w, i + 4, primary))
-            s5 = _add13(s5, _align_terms(a, b, w, i + 5, primary))
-            s6 = _add13(s6, _align_terms(a, b, w, i + 6, primary))
-            s7 = _add13(s7, _align_terms(a, b, w, i + 7, primary))
+        if n >= 8:
+            s1 = s2 = s3 = s4 = s5 = s6 = s7 = _ZERO13
+            for i in range(start, blocks, 8):
+                s0 = _add13(s0, _align_terms(a, b, w, i, primary))
+                s1 = _add13(s1, _align_terms(a, b, w, i + 1, primary))
+                s2 = _add13(s2, _align_terms(a, b, w, i + 2, primary))
+                s3 = _add13(s3, _align_terms(a, b, w, i + 3, primary))
+                s4 = _add13(s4, _align_terms(a, b, w, i + 4, primary))
+                s5 = _add13(s5, _align_terms(a, b, w, i + 5, primary))
+                s6 = _add13(s6, _align_terms(a, b, w, i + 6, primary))
+                s7 = _add13(s7, _align_terms(a, b, w, i + 7, primary))
+            s0 = _add13(_add13(_add13(s0, s1), _add13(s2, s3)), _add13(_add13(s4, s5), _add13(s6, s7)))
         for i in range(blocks, start + n):
             s0 = _add13(s0, _align_terms(a, b, w, i, primary))
-        zeros, total, saa, sbb, b00, b01, b02, b10, b11, b12, b20, b21, b22 = _add13(
-            _add13(_add13(s0, s1), _add13(s2, s3)), _add13(_add13(s4, s5), _add13(s6, s7))
-        )
+        zeros, total, saa, sbb, b00, b01, b02, b10, b11, b12, b20, b21, b22 = s0
         if zeros > 0.0:
             for i in range(start, start + n):
                 if _zero_pair(a, b, i) > 0.0:
