@@ -12,7 +12,7 @@ import numpy as np
 
 from . import kernel, scalar
 from .quaternion import _N2_MAX, _N2_MIN, _WIDTH_ERROR, NONFINITE, OK, OVERFLOW, ZERO, norm3, unit3
-from .exact import _SPLIT, square, two_sum
+from .exact import _SPLIT, fma, square, two_sum
 from .trig import atan2, sincos
 
 
@@ -85,9 +85,9 @@ def _norm3_exact(x, y, z):
     s, c2 = two_sum(s, p3)
     lo = ((e1 + e2) + e3) + (c1 + c2)
     t = math.sqrt(s)
-    tt, te = square(t)
     r = 1.0 / t if t > 0.0 else 0.0
-    t_lo = (((s - tt) - te) + lo) * (0.5 * r)
+    # s - t^2 is exact for t = sqrt(s) rounded (as is the sum of Dekker's split in the twin)
+    t_lo = (fma(-t, t, s) + lo) * (0.5 * r)
     return t, t_lo, s, t_lo * r
 
 
