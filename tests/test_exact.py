@@ -1,5 +1,6 @@
 """Error-free transformations: the compiled fma instruction, its Python evaluation and
-Dekker's square agree bit for bit, and all are exact."""
+Dekker's square agree bit for bit, and all are exact (squares while their errors are
+normal numbers)."""
 
 from __future__ import annotations
 
@@ -33,7 +34,8 @@ def _fma_inputs():
     c = -(a * b) * (1 + G.standard_normal(3000) * 1e-12)  # heavy cancellation
     c[::3] = G.standard_normal(1000)
     special = [(0.0, 0.0, -0.0), (-0.0, 1.0, -0.0), (1e308, 10.0, -1e308), (math.inf, 1.0, 1.0),
-               (math.nan, 1.0, 0.0), (5e-324, 0.5, 0.0), (1.0 + 2**-52, 1.0 - 2**-53, -1.0)]  # fmt: skip
+               (math.nan, 1.0, 0.0), (5e-324, 0.5, 0.0), (1.0 + 2**-52, 1.0 - 2**-53, -1.0),
+               (1e308, 10.0, -math.inf), (1e308, -10.0, math.inf), (math.inf, 0.0, 1.0)]  # fmt: skip
     sa, sb, sc = map(np.array, zip(*special))
     return np.concatenate([a, sa]), np.concatenate([b, sb]), np.concatenate([c, sc])
 
@@ -50,6 +52,8 @@ def test_fma_rounds_once():
         if math.isfinite(x * y + z) and math.isfinite(got):
             assert got == float(Fraction(x) * Fraction(y) + Fraction(z))
     assert exact._fma_exact(1e308, 10.0, -1e307) == math.inf
+    assert exact._fma_exact(1e308, 10.0, -math.inf) == -math.inf  # not inf - inf
+    assert math.isnan(exact._fma_exact(math.inf, 0.0, 1.0))
     assert exact._fma_exact(1.0 + 2**-52, 1.0 - 2**-52, -1.0) == -(2.0**-104)  # a * b + c rounds it to 0
 
 

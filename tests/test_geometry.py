@@ -5,6 +5,7 @@ Numerics against mpmath (40 digits) on the float inputs; align_vectors against s
 
 from __future__ import annotations
 
+import math
 import warnings
 
 import numpy as np
@@ -233,8 +234,72 @@ def test_align_vectors_of_any_scale(scale, jit):
         assert np.allclose(sens_s, sens / scale**2, rtol=1e-9, atol=0)
     r_w, rms_w = Rotation.align_vectors(a, b, w * min(scale, 1e300))
     assert np.all(r.angle_to(r_w) <= 8 * EPS64) and np.allclose(rms_w, rms, rtol=1e-9)
-    single = Rotation.align_vectors(a[0, :2] * scale, b[0, :2] * scale)[0]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # one small problem runs in Python: quiet too
+        single = Rotation.align_vectors(a[0, :2] * scale, b[0, :2] * scale)[0]
     assert float(single.angle_to(Rotation.align_vectors(a[0, :2], b[0, :2])[0])) <= 8 * EPS64
+
+
+def _pairs(n, seed, noise=0.0):
+    g = np.random.default_rng(seed)
+    b = g.standard_normal((n, 3))
+    turn = Rotation.from_rotvec([0.3, -0.2, 0.9])
+    return turn, turn.apply(b) + noise * g.standard_normal((n, 3)), b
+
+
+def _rms(r, a, b, w=None):
+    d = a - r.apply(b)
+    w = np.ones(len(a)) if w is None else np.asarray(w, float)
+    keep = np.isfinite(w)
+    return math.sqrt(math.fsum(w[keep] * (d[keep] ** 2).sum(-1)) / math.fsum(w[keep]))
+
+
+@pytest.mark.parametrize(("sa", "sb"), [(1e200, 1e-200), (1e160, 1e-160), (1e-200, 1.0), (1.0, 1e250)])
+def test_align_vectors_of_different_sizes(sa, sb, jit):
+    """a and b of very different sizes: the rotation of the unit directions (sizes
+    only weight the pairs), the RMS in the caller's units; no warning."""
+    turn, a, b = _pairs(5, 9, 1e-3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        r, rms = Rotation.align_vectors(a * sa, b * sb)
+    unit_a, unit_b = a / np.linalg.norm(a, axis=1)[:, None], b / np.linalg.norm(b, axis=1)[:, None]
+    w = np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1)
+    assert float(r.angle_to(Rotation.align_vectors(unit_a, unit_b, w)[0])) <= 8 * EPS64
+    if sa * sb == 1.0:
+        assert float(r.angle_to(Rotation.align_vectors(a, b)[0])) <= 8 * EPS64
+    big = max(sa, sb)
+    assert math.isclose(float(rms) / big, _rms(r, a * (sa / big), b * (sb / big)), rel_tol=1e-9)
+
+
+def test_align_vectors_of_widely_spread_pairs(jit):
+    """One problem whose pairs span more than the float range, batched with another:
+    each solved as on its own (the tiny pairs weigh nothing beside the huge ones)."""
+    turn, a, b = _pairs(5, 10, 1e-3)
+    a0, b0 = a.copy(), b.copy()
+    a0[[0, 2]] *= 1e160
+    b0[[0, 2]] *= 1e160
+    a0[1] *= 1e-170
+    b0[1] *= 1e-170
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        r = Rotation.align_vectors(np.stack([a0, a * 1e200]), np.stack([b0, b * 1e200]))[0]
+    alone = Rotation.align_vectors(a[[0, 2]], b[[0, 2]])[0]  # the others weigh 1e-320 of these
+    assert float(r[0].angle_to(alone)) <= 64 * EPS64  # two noisy pairs: a few eps / gap
+    assert float(r[1].angle_to(Rotation.align_vectors(a, b)[0])) <= 8 * EPS64
+
+
+def test_align_vectors_huge_primary_pair(jit):
+    """The primary (infinite weight) pair does not enter the sums: its size changes nothing."""
+    turn, a, b = _pairs(3, 11, 1e-3)
+    w = [np.inf, 1.0, 1.0]
+    r, rms = Rotation.align_vectors(a, b, w)
+    a[0] *= 1e160
+    b[0] *= 1e160
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        r_big, rms_big = Rotation.align_vectors(a, b, w)
+    assert float(r.angle_to(r_big)) <= 8 * EPS64
+    assert math.isclose(float(rms), float(rms_big), rel_tol=1e-12)
 
 
 def test_align_vectors_bad_input():

@@ -55,6 +55,20 @@ def test_large_sets_by_matrix_products(n):
         assert abs(float(info.gap) - (vals[-1] - vals[-2]) / (n if w is None else math.fsum(w))) <= 1e-12
 
 
+@pytest.mark.parametrize("scale", [1e-310, 1e-200, 1e200, 1e300])
+@pytest.mark.parametrize("n", [5, statistics._MATMUL_MIN + 1])
+def test_mean_with_weights_of_any_size(scale, n):
+    """Weights whose sums would underflow or overflow give the mean of the same weights
+    near 1 (before, the eigen-solve gave up and returned the identity)."""
+    g = np.random.default_rng(4)
+    _, r = _cluster(n, 0.4, 7)
+    w = g.uniform(0.5, 1.5, n)
+    m, info = r.mean(w, return_info=True)
+    m_scaled, info_scaled = r.mean(w * scale, return_info=True)
+    assert m.approx_equal(m_scaled, 64 * EPS64 if scale > 1e-300 else 1e-9)
+    assert abs(float(info.gap) - float(info_scaled.gap)) <= 1e-9
+
+
 def test_chordal_mean_against_mpmath_eigenvector():
     _, r = _cluster(7, 1.0, 3)
     q = r.as_quat()

@@ -189,25 +189,22 @@ def align_vectors(
     p = rows_a.shape[0] // n
     quat, bmat = np.empty((p, 4)), np.empty((p, 9))
     rms, gap, lam, scale = np.empty(p), np.empty(p), np.empty(p), np.empty(p)
-    # a single small problem stays in Python, as single rotations do
-    kern = _kg.align_rows.py if p == 1 and n <= 4 else _kg.align_rows
-    bad = kern(rows_a, rows_b, rows_w, n, quat, rms, gap, bmat, lam, scale)
+    bad = _align_kernel(p, n)(rows_a, rows_b, rows_w, n, quat, rms, gap, bmat, lam, scale)
     if bad >= 0:
         where = tuple(map(int, np.unravel_index(bad, batch + (n,))))
         name = "a" if not np.any(rows_a[bad] != 0) else "b"
         raise ValueError(f"expected nonzero vectors, got a zero vector in {name} at index {where}")
     # Problems whose sums leave the comfortable float range (vectors of 1e-200 or 1e200,
-    # huge weights) are solved again on exactly rescaled copies: the rotation does not
-    # change when all vectors, or all weights, of a problem are scaled by a power of two.
-    k_vec = None
+    # huge weights, a and b of very different sizes) are solved again as unit vectors
+    # with weights w |a| |b| relative to the largest: the same rotation.
+    sens_factor = None
     if p == 1:  # a single problem: no numpy calls on the hot path
         redo = None if _SCALE_MIN <= float(scale[0]) <= _SCALE_MAX else np.ones(1, dtype=bool)
     else:
         redo = ~((scale >= _SCALE_MIN) & (scale <= _SCALE_MAX))
         redo = redo if redo.any() else None
     if redo is not None:
-        k_vec = np.zeros(p, dtype=int)
-        rows_w = _align_rescaled(rows_a, rows_b, rows_w, n, redo, k_vec, (quat, rms, gap, bmat, lam, scale))
+        rows_w, sens_factor = _align_rescaled(rows_a, rows_b, rows_w, n, redo, (quat, rms, gap, bmat, lam, scale))
     if not (np.isfinite(quat).all() and np.isfinite(scale).all()):
         bad_rows = ~(np.isfinite(rows_a).all(axis=-1) & np.isfinite(rows_b).all(axis=-1))
         if bad_rows.any():
@@ -234,9 +231,9 @@ def align_vectors(
     if degenerate.any() or (np.linalg.det(h) <= 0).any():
         raise ValueError("the sensitivity matrix is infinite: the vectors do not determine the rotation")
     sens = np.mean(rows_w.reshape(p, n), axis=-1)[:, None, None] * np.linalg.inv(h)
-    if k_vec is not None:
+    if sens_factor is not None:
         with np.errstate(over="ignore"):  # back from rescaled problems; inf beyond the float range
-            sens = np.ldexp(sens, 2 * k_vec[:, None, None])
+            sens = sens * sens_factor[:, None, None]
     return q_out, rms_out, sens.reshape(batch + (3, 3)).astype(dtype, copy=False)
 
 
@@ -245,15 +242,38 @@ def align_vectors(
 _SCALE_MIN, _SCALE_MAX = 1e-100, 1e100
 
 
+def _align_kernel(p: int, n: int) -> Any:
+    """The compiled loop, or for one small problem the loop as Python (as single rotations
+    stay in Python), quiet about float overflow as the compiled loop is."""
+    if p == 1 and n <= 4:
+        def quiet(*args: Any) -> int:
+            with np.errstate(all="ignore"):
+                return _kg.align_rows.py(*args)
+
+        return quiet
+    return _kg.align_rows
+
+
+def _norms(v: np.ndarray) -> np.ndarray:
+    """``|v|`` over the last axis, without overflow or underflow of the squares."""
+    m = np.abs(v).max(axis=-1)
+    safe = np.where(m > 0, m, 1.0)
+    return m * np.sqrt(((v / safe[..., None]) ** 2).sum(axis=-1))
+
+
 def _align_rescaled(
-    a: np.ndarray, b: np.ndarray, w: np.ndarray, n: int, redo: np.ndarray, k_vec: np.ndarray, out: tuple
-) -> np.ndarray:
-    """Solve the ``redo`` problems again with vectors scaled by ``2^k`` and weights by
-    ``2^kw`` (exact), so that their largest entries are near 1. Fills ``out`` (quat, rms,
-    gap, bmat, lam, scale) for them, ``rms`` in the caller's units and the rest in the
-    rescaled ones, and ``k_vec``; returns the weights with the rescaled ones in place.
-    Problems with non-finite entries are left for the caller's error."""
+    a: np.ndarray, b: np.ndarray, w: np.ndarray, n: int, redo: np.ndarray, out: tuple
+) -> tuple[np.ndarray, np.ndarray]:
+    """Solve the ``redo`` problems again on unit vectors with weights ``w |a| |b|``
+    divided by their largest (``sum w a.(R b)`` only changes by that factor, so the
+    rotation is the same), and recompute their RMS from the residuals in the caller's
+    units. Fills ``out`` (quat, rms, gap, bmat, lam, scale) for those problems, with gap,
+    bmat, lam and scale in the rescaled units; returns the weights with the rescaled
+    ones in place and, per problem, the factor that brings the sensitivity computed from
+    them back to the caller's units. Problems with non-finite entries are left for the
+    caller's error."""
     p = redo.shape[0]
+    factor = np.ones(p)
     sa, sb = a.reshape(p, n, 3), b.reshape(p, n, 3)
     sw = np.broadcast_to(w, (p * n,)).reshape(p, n)
     idx = np.flatnonzero(redo)
@@ -261,25 +281,43 @@ def _align_rescaled(
     finite = np.isfinite(ra).all(axis=(1, 2)) & np.isfinite(rb).all(axis=(1, 2))
     idx, ra, rb, rw = idx[finite], ra[finite], rb[finite], rw[finite]
     if idx.size == 0:
-        return w
-    big = np.maximum(np.abs(ra).max(axis=(1, 2)), np.abs(rb).max(axis=(1, 2)))  # > 0: no zero vectors
-    k = -np.frexp(big)[1]
-    wmax = np.where(np.isinf(rw), 0.0, rw).max(axis=1)
-    kw = np.where(wmax > 0, -np.frexp(np.where(wmax > 0, wmax, 1.0))[1], 0)
-    ra, rb = np.ldexp(ra, k[:, None, None]), np.ldexp(rb, k[:, None, None])
-    rw = np.ldexp(rw, kw[:, None])
+        return w, factor
+    na, nb = _norms(ra), _norms(rb)  # > 0: zero vectors were rejected
+    primary = np.isinf(rw)
+    keep = ~primary & (rw > 0)
+    with np.errstate(divide="ignore"):
+        lw = np.where(keep, np.log2(np.where(keep, rw, 1.0)) + np.log2(na) + np.log2(nb), -np.inf)
+    top = lw.max(axis=1)
+    top = np.where(np.isfinite(top), top, 0.0)  # only the primary pair has weight
+    ww = np.where(primary, np.inf, np.exp2(lw - top[:, None]))
     m = idx.size
     q2, b2 = np.empty((m, 4)), np.empty((m, 9))
     r2, g2, l2, s2 = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
-    kern = _kg.align_rows.py if m == 1 and n <= 4 else _kg.align_rows
-    kern(ra.reshape(-1, 3), rb.reshape(-1, 3), np.ascontiguousarray(rw).reshape(-1), n, q2, r2, g2, b2, l2, s2)
+    ua, ub = ra / na[..., None], rb / nb[..., None]
+    _align_kernel(m, n)(ua.reshape(-1, 3), ub.reshape(-1, 3), ww.reshape(-1), n, q2, r2, g2, b2, l2, s2)
     quat, rms, gap, bmat, lam, scale = out
     quat[idx], gap[idx], bmat[idx], lam[idx], scale[idx] = q2, g2, b2, l2, s2
-    rms[idx] = np.ldexp(r2, -k)
-    k_vec[idx] = k
-    w = np.array(sw)
-    w[idx] = rw
-    return w.reshape(-1)
+    # the RMS residual, summed directly in the caller's units (scaled against overflow)
+    d = ra - np.einsum("pij,pnj->pni", _ops.matrix_from_quat(q2), rb)
+    dmax = np.abs(d).max(axis=(1, 2))
+    dsafe = np.where(dmax > 0, dmax, 1.0)
+    d2 = ((d / dsafe[:, None, None]) ** 2).sum(axis=-1)
+    if n == 1:
+        rms[idx] = dmax * np.sqrt(d2[:, 0])
+    else:
+        wk = np.where(keep, rw, 0.0)
+        wk = wk / np.where(wk.max(axis=1) > 0, wk.max(axis=1), 1.0)[:, None]
+        total = wk.sum(axis=1)
+        rms[idx] = dmax * np.sqrt((wk * d2).sum(axis=1) / np.where(total > 0, total, 1.0))
+    # B here is 2^-top sum w a b^T: the sensitivity mean(w) (lam I - S)^-1 of the caller's
+    # problem is mean(w) 2^-top / mean(ww) times the one computed from the rescaled values
+    wmax = rw.max(axis=1)
+    wmax = np.where(np.isfinite(wmax) & (wmax > 0), wmax, 1.0)
+    with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+        factor[idx] = np.exp2(np.log2(wmax) - top) * np.mean(rw / wmax[:, None], axis=1) / np.mean(ww, axis=1)
+    out_w = np.array(sw)
+    out_w[idx] = ww
+    return out_w.reshape(-1), factor
 
 
 def swing_twist(quat: Any, axis: ArrayLike) -> tuple[NDArray[np.floating], NDArray[np.floating]]:

@@ -144,8 +144,14 @@ def mean(
         if not (np.isfinite(w).all() and (w >= 0).all()):
             raise ValueError("expected finite nonnegative weights")
         wr = np.ascontiguousarray(np.moveaxis(w, axes, last), dtype=np.float64).reshape(-1)
-        if not (wr.reshape(-1, n).sum(axis=-1) > 0).all():
+        totals = wr.reshape(-1, n).sum(axis=-1)
+        if not (totals > 0).all():
             raise ValueError("expected some positive weight in every set, got all-zero weights")
+        far = ~((totals >= 1e-150) & (totals <= 1e150))  # sums that would leave the float range
+        if far.any():  # the mean does not change when a set's weights are scaled: by 2^-k, exactly
+            sets = wr.reshape(-1, n).copy()
+            sets[far] = np.ldexp(sets[far], -np.frexp(sets[far].max(axis=1))[1][:, None])
+            wr = sets.reshape(-1)
     m, gap = _chordal(qr, wr, n)
     bad = np.flatnonzero(gap <= DEGENERATE_GAP)
     if bad.size:

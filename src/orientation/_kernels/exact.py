@@ -2,9 +2,11 @@
 
 ``fma(a, b, c)`` rounds ``a * b + c`` once. Compiled kernels get it as the hardware
 instruction (LLVM's ``llvm.fma.f64``, which vectorises); plain Python gets ``math.fma``
-(Python 3.13+) or an exact rational evaluation. ``_square`` uses it in kernels and
-Dekker's splitting in Python: both give the exact error of ``a * a``, so the two paths
-agree bit for bit (``tests/test_kernels.py`` checks it).
+(Python 3.13+) or an exact rational evaluation. ``square`` uses it in kernels and
+Dekker's splitting in Python: both give the exact error of ``a * a`` whenever that error
+is a normal number (``|a| > 1.5e-154``), so the two paths agree bit for bit there
+(``tests/test_exact.py``); below, the error terms are subnormal and may differ in their
+last digits, by less than 1e-308.
 """
 
 from __future__ import annotations
@@ -47,8 +49,10 @@ def _llvm_fma() -> Any:
 
 def _fma_exact(a: float, b: float, c: float) -> float:
     """``a * b + c`` evaluated exactly in rationals, then rounded once (to nearest even)."""
-    if not (math.isfinite(a) and math.isfinite(b) and math.isfinite(c)):
+    if not (math.isfinite(a) and math.isfinite(b)):
         return a * b + c
+    if not math.isfinite(c):
+        return c  # a finite product, even one beyond the float range, plus inf or nan
     value = Fraction(a) * Fraction(b) + Fraction(c)
     if not value:
         return (a * b) + c  # an exact zero, with IEEE's sign rule

@@ -325,9 +325,10 @@ def _align_terms(a, b, w, i, primary):
     """Row ``i``'s terms of the sums of Wahba's problem: whether a vector is zero, ``w``,
     ``w |a|^2``, ``w |b|^2`` and ``w a b^T`` row-major; no weight for the ``primary`` row
     (aligned exactly)."""
-    wi = w[i] if i != primary else 0.0
-    x0, x1, x2 = a[i, 0], a[i, 1], a[i, 2]
-    y0, y1, y2 = b[i, 0], b[i, 1], b[i, 2]
+    keep = i != primary  # selects, not a zero weight: 0 * x^2 is nan once x^2 overflows
+    wi = w[i] if keep else 0.0
+    x0, x1, x2 = (a[i, 0], a[i, 1], a[i, 2]) if keep else (0.0, 0.0, 0.0)
+    y0, y1, y2 = (b[i, 0], b[i, 1], b[i, 2]) if keep else (0.0, 0.0, 0.0)
     a0, a1, a2 = wi * x0, wi * x1, wi * x2
     return (
         _zero_pair(a, b, i), wi, wi * (x0 * x0 + x1 * x1 + x2 * x2), wi * (y0 * y0 + y1 * y1 + y2 * y2),
@@ -339,11 +340,13 @@ def _align_terms(a, b, w, i, primary):
 def _residual2(m, a, b, w, i, primary, weighted):
     """``w |a_i - M b_i|^2`` for the row-major matrix ``m`` (weight 1 unless ``weighted``;
     0 for the ``primary`` row)."""
-    wi = (w[i] if i != primary else 0.0) if weighted else 1.0
-    x0, x1, x2 = b[i, 0], b[i, 1], b[i, 2]
-    d0 = a[i, 0] - (m[0] * x0 + m[1] * x1 + m[2] * x2)
-    d1 = a[i, 1] - (m[3] * x0 + m[4] * x1 + m[5] * x2)
-    d2 = a[i, 2] - (m[6] * x0 + m[7] * x1 + m[8] * x2)
+    keep = i != primary or not weighted
+    wi = (w[i] if weighted else 1.0) if keep else 0.0
+    x0, x1, x2 = (b[i, 0], b[i, 1], b[i, 2]) if keep else (0.0, 0.0, 0.0)
+    z0, z1, z2 = (a[i, 0], a[i, 1], a[i, 2]) if keep else (0.0, 0.0, 0.0)
+    d0 = z0 - (m[0] * x0 + m[1] * x1 + m[2] * x2)
+    d1 = z1 - (m[3] * x0 + m[4] * x1 + m[5] * x2)
+    d2 = z2 - (m[6] * x0 + m[7] * x1 + m[8] * x2)
     return wi * (d0 * d0 + d1 * d1 + d2 * d2)
 
 

@@ -19,7 +19,9 @@ from .trig import atan2, sincos
 def _norm3_split_python(x, y, z):
     """:func:`_norm3_split` written out for the interpreter, where a call costs more than
     the arithmetic: the same operations in the same order, with Dekker's split for the
-    squares (exact, as fma is), so the two agree bit for bit (tests/test_kernels.py)."""
+    squares (exact, as fma is, while their errors are normal numbers), so the two agree
+    bit for bit (tests/test_kernels.py) but for components below 1.5e-154 beside larger
+    ones, where ``t_lo`` may differ by less than 1e-308."""
     p1 = x * x
     c = _SPLIT * x
     hi = c - (c - x)
@@ -57,8 +59,8 @@ def _norm3_split_python(x, y, z):
 
 @scalar(python=_norm3_split_python, inline=True)
 def _norm3_split(x, y, z):
-    """``|v| = t + t_lo`` with ``t`` the rounded norm and ``t_lo`` its rounding error to
-    about eps^2 relative.
+    """``(t, t_lo, t_lo / t)``: ``|v| = t + t_lo`` with ``t`` the rounded norm and
+    ``t_lo`` its rounding error to about eps^2 relative.
 
     Rotation angles are norms, and an angle's rounding error is a rotation error of the
     same size: ``|v|`` rounded once costs up to ``|v| eps`` (4 eps at ``|v| = 4``), which

@@ -99,8 +99,9 @@ def sincos(x):
     ``cos(y0 + y1) = cos y0 - y1 sin y0`` (``y1 <= ulp(y0)/2``, so higher terms vanish),
     and ``cos y0 = w + ((1 - w) - r^2/2 + ...)`` with ``w = 1 - r^2/2``, whose rounding
     error ``(1 - w) - r^2/2`` is exact (fdlibm k_cos.c). The quadrant ``n mod 4`` then
-    picks and signs the pair. Polynomials and products run as fused multiply-adds
-    (one instruction in kernels; exact in Python). Every step is a select, not a branch (a libm call under a
+    picks and signs the pair. Polynomials and products run as fused multiply-adds (one
+    instruction in kernels; evaluated exactly when this source runs as Python, as with
+    jit disabled: plain calls go to libm). Every step is a select, not a branch (a libm call under a
     branch would keep a loop from vectorising): larger arguments are clamped and flagged.
     """
     exact = abs(x) <= _REDUCE_MAX
