@@ -304,7 +304,7 @@ def _primary_twist(ax, ay, az, q0, q1, q2, q3, a, b, w, start, n, primary):
 _ZERO13 = (0.0,) * 13
 
 
-@scalar(inline=True)
+@scalar
 def _add13(p, q):
     return (
         p[0] + q[0], p[1] + q[1], p[2] + q[2], p[3] + q[3], p[4] + q[4], p[5] + q[5], p[6] + q[6],
@@ -312,7 +312,7 @@ def _add13(p, q):
     )  # fmt: skip
 
 
-@scalar(inline=True)
+@scalar
 def _zero_pair(a, b, i):
     """1.0 if ``a[i]`` or ``b[i]`` is the zero vector, else 0.0 (a select, not a branch)."""
     za = (a[i, 0] == 0.0) & (a[i, 1] == 0.0) & (a[i, 2] == 0.0)
@@ -320,15 +320,13 @@ def _zero_pair(a, b, i):
     return 1.0 if za | zb else 0.0
 
 
-@scalar(inline=True)
-def _align_terms(a, b, w, i, primary):
+@scalar
+def _align_terms(a, b, w, i):
     """Row ``i``'s terms of the sums of Wahba's problem: whether a vector is zero, ``w``,
-    ``w |a|^2``, ``w |b|^2`` and ``w a b^T`` row-major; no weight for the ``primary`` row
-    (aligned exactly)."""
-    keep = i != primary  # selects, not a zero weight: 0 * x^2 is nan once x^2 overflows
-    wi = w[i] if keep else 0.0
-    x0, x1, x2 = (a[i, 0], a[i, 1], a[i, 2]) if keep else (0.0, 0.0, 0.0)
-    y0, y1, y2 = (b[i, 0], b[i, 1], b[i, 2]) if keep else (0.0, 0.0, 0.0)
+    ``w |a|^2``, ``w |b|^2`` and ``w a b^T`` row-major."""
+    wi = w[i]
+    x0, x1, x2 = a[i, 0], a[i, 1], a[i, 2]
+    y0, y1, y2 = b[i, 0], b[i, 1], b[i, 2]
     a0, a1, a2 = wi * x0, wi * x1, wi * x2
     return (
         _zero_pair(a, b, i), wi, wi * (x0 * x0 + x1 * x1 + x2 * x2), wi * (y0 * y0 + y1 * y1 + y2 * y2),
@@ -336,18 +334,58 @@ def _align_terms(a, b, w, i, primary):
     )  # fmt: skip
 
 
-@scalar(inline=True)
-def _residual2(m, a, b, w, i, primary, weighted):
-    """``w |a_i - M b_i|^2`` for the row-major matrix ``m`` (weight 1 unless ``weighted``;
-    0 for the ``primary`` row)."""
-    keep = i != primary or not weighted
-    wi = (w[i] if weighted else 1.0) if keep else 0.0
-    x0, x1, x2 = (b[i, 0], b[i, 1], b[i, 2]) if keep else (0.0, 0.0, 0.0)
-    z0, z1, z2 = (a[i, 0], a[i, 1], a[i, 2]) if keep else (0.0, 0.0, 0.0)
-    d0 = z0 - (m[0] * x0 + m[1] * x1 + m[2] * x2)
-    d1 = z1 - (m[3] * x0 + m[4] * x1 + m[5] * x2)
-    d2 = z2 - (m[6] * x0 + m[7] * x1 + m[8] * x2)
+@scalar
+def _align_sums(a, b, w, lo, hi):
+    """:func:`_align_terms` summed over rows ``lo`` to ``hi - 1``, with eight running sums
+    of each quantity, one per row modulo 8: strict floating-point sums cannot be
+    vectorised, independent ones can."""
+    s0 = _ZERO13
+    blocks = lo + 8 * ((hi - lo) // 8)
+    if hi - lo >= 8:
+        s1 = s2 = s3 = s4 = s5 = s6 = s7 = _ZERO13
+        for i in range(lo, blocks, 8):
+            s0 = _add13(s0, _align_terms(a, b, w, i))
+            s1 = _add13(s1, _align_terms(a, b, w, i + 1))
+            s2 = _add13(s2, _align_terms(a, b, w, i + 2))
+            s3 = _add13(s3, _align_terms(a, b, w, i + 3))
+            s4 = _add13(s4, _align_terms(a, b, w, i + 4))
+            s5 = _add13(s5, _align_terms(a, b, w, i + 5))
+            s6 = _add13(s6, _align_terms(a, b, w, i + 6))
+            s7 = _add13(s7, _align_terms(a, b, w, i + 7))
+        s0 = _add13(_add13(_add13(s0, s1), _add13(s2, s3)), _add13(_add13(s4, s5), _add13(s6, s7)))
+    for i in range(blocks, hi):
+        s0 = _add13(s0, _align_terms(a, b, w, i))
+    return s0
+
+
+@scalar
+def _residual2(m, a, b, w, i, weighted):
+    """``w |a_i - M b_i|^2`` for the row-major matrix ``m`` (weight 1 unless ``weighted``)."""
+    wi = w[i] if weighted else 1.0
+    x0, x1, x2 = b[i, 0], b[i, 1], b[i, 2]
+    d0 = a[i, 0] - (m[0] * x0 + m[1] * x1 + m[2] * x2)
+    d1 = a[i, 1] - (m[3] * x0 + m[4] * x1 + m[5] * x2)
+    d2 = a[i, 2] - (m[6] * x0 + m[7] * x1 + m[8] * x2)
     return wi * (d0 * d0 + d1 * d1 + d2 * d2)
+
+
+@scalar
+def _residual_sum(m, a, b, w, lo, hi, weighted):
+    """:func:`_residual2` summed over rows ``lo`` to ``hi - 1``, eight running sums."""
+    r0 = r1 = r2 = r3 = r4 = r5 = r6 = r7 = 0.0
+    blocks = lo + 8 * ((hi - lo) // 8)
+    for i in range(lo, blocks, 8):
+        r0 += _residual2(m, a, b, w, i, weighted)
+        r1 += _residual2(m, a, b, w, i + 1, weighted)
+        r2 += _residual2(m, a, b, w, i + 2, weighted)
+        r3 += _residual2(m, a, b, w, i + 3, weighted)
+        r4 += _residual2(m, a, b, w, i + 4, weighted)
+        r5 += _residual2(m, a, b, w, i + 5, weighted)
+        r6 += _residual2(m, a, b, w, i + 6, weighted)
+        r7 += _residual2(m, a, b, w, i + 7, weighted)
+    for i in range(blocks, hi):
+        r0 += _residual2(m, a, b, w, i, weighted)
+    return ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
 
 
 @kernel
@@ -375,25 +413,15 @@ def align_rows(a, b, w, n, quat, rms, gap, bmat, lam, scale):
         for i in range(start, start + n):
             if w[i] == math.inf:
                 primary = i
-        # eight running sums of each quantity, one per row modulo 8: strict
-        # floating-point sums cannot be vectorised, independent ones can
-        s0 = _ZERO13
-        blocks = start + 8 * (n // 8)
-        if n >= 8:
-            s1 = s2 = s3 = s4 = s5 = s6 = s7 = _ZERO13
-            for i in range(start, blocks, 8):
-                s0 = _add13(s0, _align_terms(a, b, w, i, primary))
-                s1 = _add13(s1, _align_terms(a, b, w, i + 1, primary))
-                s2 = _add13(s2, _align_terms(a, b, w, i + 2, primary))
-                s3 = _add13(s3, _align_terms(a, b, w, i + 3, primary))
-                s4 = _add13(s4, _align_terms(a, b, w, i + 4, primary))
-                s5 = _add13(s5, _align_terms(a, b, w, i + 5, primary))
-                s6 = _add13(s6, _align_terms(a, b, w, i + 6, primary))
-                s7 = _add13(s7, _align_terms(a, b, w, i + 7, primary))
-            s0 = _add13(_add13(_add13(s0, s1), _add13(s2, s3)), _add13(_add13(s4, s5), _add13(s6, s7)))
-        for i in range(blocks, start + n):
-            s0 = _add13(s0, _align_terms(a, b, w, i, primary))
+        # the primary pair (aligned exactly) stays out of the sums: the rows around it
+        end = start + n
+        if primary >= 0:
+            s0 = _add13(_align_sums(a, b, w, start, primary), _align_sums(a, b, w, primary + 1, end))
+        else:
+            s0 = _align_sums(a, b, w, start, end)
         zeros, total, saa, sbb, b00, b01, b02, b10, b11, b12, b20, b21, b22 = s0
+        if primary >= 0:
+            zeros += _zero_pair(a, b, primary)
         if zeros > 0.0:
             for i in range(start, start + n):
                 if _zero_pair(a, b, i) > 0.0:
@@ -438,20 +466,11 @@ def align_rows(a, b, w, n, quat, rms, gap, bmat, lam, scale):
         ssd = saa + sbb - 2.0 * lmax
         if not ssd >= 0.125 * (saa + sbb):
             m = matrix_of(q0, q1, q2, q3)
-            weighted = n > 1
-            r0 = r1 = r2 = r3 = r4 = r5 = r6 = r7 = 0.0
-            for i in range(start, blocks, 8):
-                r0 += _residual2(m, a, b, w, i, primary, weighted)
-                r1 += _residual2(m, a, b, w, i + 1, primary, weighted)
-                r2 += _residual2(m, a, b, w, i + 2, primary, weighted)
-                r3 += _residual2(m, a, b, w, i + 3, primary, weighted)
-                r4 += _residual2(m, a, b, w, i + 4, primary, weighted)
-                r5 += _residual2(m, a, b, w, i + 5, primary, weighted)
-                r6 += _residual2(m, a, b, w, i + 6, primary, weighted)
-                r7 += _residual2(m, a, b, w, i + 7, primary, weighted)
-            for i in range(blocks, start + n):
-                r0 += _residual2(m, a, b, w, i, primary, weighted)
-            ssd = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+            if primary >= 0 and n > 1:
+                ssd = _residual_sum(m, a, b, w, start, primary, True)
+                ssd += _residual_sum(m, a, b, w, primary + 1, end, True)
+            else:
+                ssd = _residual_sum(m, a, b, w, start, end, n > 1)
         if n == 1:
             rms[p] = math.sqrt(ssd)
         else:
