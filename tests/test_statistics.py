@@ -32,12 +32,10 @@ def test_chordal_mean_matches_scipy(jit):
         assert ours.approx_equal(Rotation.from_quat(theirs.as_quat(scalar_first=True)), 64 * EPS64)
 
 
-@pytest.mark.parametrize("n", [statistics._MATMUL_MIN, 2 * statistics._MATMUL_BLOCK + 5])
-def test_large_sets_by_matrix_products(n):
-    """One large set sums M by (blocked) matrix products: as exact as the loop over sets,
-    against M summed exactly (fsum of the products) and a float64 eigenvector of it."""
-    from orientation._kernels.geometry import mean_rows
-
+@pytest.mark.parametrize("n", [4099, 40000])
+def test_large_sets_are_summed_accurately(n, jit):
+    """Large sets (eight running sums per entry of M) against M summed exactly (fsum of
+    the products) and a float64 eigenvector of it."""
     g = np.random.default_rng(n)
     _, r = _cluster(n, 0.8, 6)
     q = r.as_quat()
@@ -45,18 +43,14 @@ def test_large_sets_by_matrix_products(n):
         wq = q if w is None else q * w[:, None]
         exact_m = np.array([[math.fsum(wq[:, i] * q[:, j]) for j in range(4)] for i in range(4)])
         vals, vecs = np.linalg.eigh(exact_m)
-        exact = Rotation.from_quat(vecs[:, -1])
         ours, info = r.mean(w, return_info=True)
-        loop, gap = np.empty((1, 4)), np.empty(1)
-        mean_rows(q, np.ones(n) if w is None else w, n, loop, gap)
-        err, err_loop = float(ours.angle_to(exact)), float(Rotation.from_quat(loop[0]).angle_to(exact))
-        print(f"n={n} weighted={w is not None}: products {err / EPS64:.1f} eps, loop {err_loop / EPS64:.1f} eps")
-        assert err <= max(16 * EPS64, err_loop)
+        err = float(ours.angle_to(Rotation.from_quat(vecs[:, -1])))
+        assert err <= 16 * EPS64, err / EPS64
         assert abs(float(info.gap) - (vals[-1] - vals[-2]) / (n if w is None else math.fsum(w))) <= 1e-12
 
 
 @pytest.mark.parametrize("scale", [1e-310, 1e-200, 1e200, 1e300])
-@pytest.mark.parametrize("n", [5, statistics._MATMUL_MIN + 1])
+@pytest.mark.parametrize("n", [5, 4099])
 def test_mean_with_weights_of_any_size(scale, n):
     """Weights whose sums would underflow or overflow give the mean of the same weights
     near 1 (before, the eigen-solve gave up and returned the identity)."""

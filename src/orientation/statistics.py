@@ -60,29 +60,9 @@ def _chordal(q: np.ndarray, w: np.ndarray | None, n: int) -> tuple[np.ndarray, n
     if n == 1:  # each set is one rotation, its own mean; M = w q q^T has gap (w - 0) / w = 1
         return np.where(q[:, :1] < 0, -q, q), np.ones(p)
     out, gap = np.empty((p, 4)), np.empty(p)
-    if p == 1 and n >= _MATMUL_MIN:
-        _kg.mean_of_moments_rows(_moments(q, w)[None], np.array([n if w is None else w.sum()]), out, gap)
-        return out, gap
     kern = _kg.mean_rows.py if p == 1 and n <= 4 else _kg.mean_rows
     kern(q, np.broadcast_to(1.0, q.shape[:1]) if w is None else w, n, out, gap)
     return out, gap
-
-
-# One large set: M = sum w q q^T as matrix products (BLAS, blocked), about twice the
-# speed of a loop whose strict floating-point sums do not vectorise. The weighted
-# products go block by block, so that each scaled block stays in cache.
-_MATMUL_MIN = 4096
-_MATMUL_BLOCK = 16384
-
-
-def _moments(q: np.ndarray, w: np.ndarray | None) -> np.ndarray:
-    if w is None:
-        return q.T @ q
-    m = np.zeros((4, 4))
-    for start in range(0, q.shape[0], _MATMUL_BLOCK):
-        block = q[start : start + _MATMUL_BLOCK]
-        m += (block.T * w[start : start + _MATMUL_BLOCK]) @ block
-    return m
 
 
 def mean(

@@ -335,26 +335,43 @@ def _align_terms(a, b, w, i):
 
 
 @scalar
-def _align_sums(a, b, w, lo, hi):
-    """:func:`_align_terms` summed over rows ``lo`` to ``hi - 1``, with eight running sums
-    of each quantity, one per row modulo 8: strict floating-point sums cannot be
-    vectorised, independent ones can."""
+def _moment_terms(q, w, i):
+    """Row ``i``'s terms of ``M = sum w q q^T`` (``w``, then the upper triangle row by
+    row), padded to the thirteen sums of :func:`_align_terms`."""
+    wi = w[i]
+    c0, c1, c2, c3 = q[i, 0], q[i, 1], q[i, 2], q[i, 3]
+    d0, d1, d2, d3 = wi * c0, wi * c1, wi * c2, wi * c3
+    return (
+        wi, d0 * c0, d0 * c1, d0 * c2, d0 * c3, d1 * c1, d1 * c2, d1 * c3, d2 * c2, d2 * c3, d3 * c3, 0.0, 0.0,
+    )  # fmt: skip
+
+
+@scalar
+def _terms(a, b, w, i, moments):
+    return _moment_terms(a, w, i) if moments else _align_terms(a, b, w, i)
+
+
+@scalar
+def _row_sums(a, b, w, lo, hi, moments):
+    """:func:`_align_terms` (or with ``moments``, :func:`_moment_terms` of ``a``) summed
+    over rows ``lo`` to ``hi - 1``, with eight running sums of each quantity, one per row
+    modulo 8: strict floating-point sums cannot be vectorised, independent ones can."""
     s0 = _ZERO13
     blocks = lo + 8 * ((hi - lo) // 8)
     if hi - lo >= 8:
         s1 = s2 = s3 = s4 = s5 = s6 = s7 = _ZERO13
         for i in range(lo, blocks, 8):
-            s0 = _add13(s0, _align_terms(a, b, w, i))
-            s1 = _add13(s1, _align_terms(a, b, w, i + 1))
-            s2 = _add13(s2, _align_terms(a, b, w, i + 2))
-            s3 = _add13(s3, _align_terms(a, b, w, i + 3))
-            s4 = _add13(s4, _align_terms(a, b, w, i + 4))
-            s5 = _add13(s5, _align_terms(a, b, w, i + 5))
-            s6 = _add13(s6, _align_terms(a, b, w, i + 6))
-            s7 = _add13(s7, _align_terms(a, b, w, i + 7))
+            s0 = _add13(s0, _terms(a, b, w, i, moments))
+            s1 = _add13(s1, _terms(a, b, w, i + 1, moments))
+            s2 = _add13(s2, _terms(a, b, w, i + 2, moments))
+            s3 = _add13(s3, _terms(a, b, w, i + 3, moments))
+            s4 = _add13(s4, _terms(a, b, w, i + 4, moments))
+            s5 = _add13(s5, _terms(a, b, w, i + 5, moments))
+            s6 = _add13(s6, _terms(a, b, w, i + 6, moments))
+            s7 = _add13(s7, _terms(a, b, w, i + 7, moments))
         s0 = _add13(_add13(_add13(s0, s1), _add13(s2, s3)), _add13(_add13(s4, s5), _add13(s6, s7)))
     for i in range(blocks, hi):
-        s0 = _add13(s0, _align_terms(a, b, w, i))
+        s0 = _add13(s0, _terms(a, b, w, i, moments))
     return s0
 
 
@@ -416,9 +433,9 @@ def align_rows(a, b, w, n, quat, rms, gap, bmat, lam, scale):
         # the primary pair (aligned exactly) stays out of the sums: the rows around it
         end = start + n
         if primary >= 0:
-            s0 = _add13(_align_sums(a, b, w, start, primary), _align_sums(a, b, w, primary + 1, end))
+            s0 = _add13(_row_sums(a, b, w, start, primary, False), _row_sums(a, b, w, primary + 1, end, False))
         else:
-            s0 = _align_sums(a, b, w, start, end)
+            s0 = _row_sums(a, b, w, start, end, False)
         zeros, total, saa, sbb, b00, b01, b02, b10, b11, b12, b20, b21, b22 = s0
         if primary >= 0:
             zeros += _zero_pair(a, b, primary)
@@ -488,23 +505,8 @@ def mean_rows(q, w, n, out, gap):
     ``(lambda_1 - lambda_2) / sum w``, 0 when the mean is not unique.
     """
     for p in range(out.shape[0]):
-        m00 = m01 = m02 = m03 = m11 = m12 = m13 = m22 = m23 = m33 = 0.0
-        total = 0.0
-        for i in range(p * n, p * n + n):
-            wi = w[i]
-            c0, c1, c2, c3 = q[i, 0], q[i, 1], q[i, 2], q[i, 3]
-            d0, d1, d2, d3 = wi * c0, wi * c1, wi * c2, wi * c3
-            m00 += d0 * c0
-            m01 += d0 * c1
-            m02 += d0 * c2
-            m03 += d0 * c3
-            m11 += d1 * c1
-            m12 += d1 * c2
-            m13 += d1 * c3
-            m22 += d2 * c2
-            m23 += d2 * c3
-            m33 += d3 * c3
-            total += wi
+        sums = _row_sums(q, q, w, p * n, p * n + n, True)
+        total, m00, m01, m02, m03, m11, m12, m13, m22, m23, m33 = sums[:11]
         x0, x1, x2, x3, g = mean_of_moments(m00, m01, m02, m03, m11, m12, m13, m22, m23, m33, total)
         out[p, 0] = x0
         out[p, 1] = x1
@@ -522,17 +524,3 @@ def mean_of_moments(m00, m01, m02, m03, m11, m12, m13, m22, m23, m33, total):
         x0, x1, x2, x3 = -x0, -x1, -x2, -x3
     return x0, x1, x2, x3, (l1 - l2) / total
 
-
-@kernel
-def mean_of_moments_rows(m, total, out, gap):
-    """:func:`mean_of_moments` of ``P`` matrices ``m (P, 4, 4)`` (upper triangles read)."""
-    for p in range(out.shape[0]):
-        x0, x1, x2, x3, g = mean_of_moments(
-            m[p, 0, 0], m[p, 0, 1], m[p, 0, 2], m[p, 0, 3], m[p, 1, 1],
-            m[p, 1, 2], m[p, 1, 3], m[p, 2, 2], m[p, 2, 3], m[p, 3, 3], total[p],
-        )  # fmt: skip
-        out[p, 0] = x0
-        out[p, 1] = x1
-        out[p, 2] = x2
-        out[p, 3] = x3
-        gap[p] = g
