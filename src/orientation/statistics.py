@@ -60,9 +60,18 @@ def _chordal(q: np.ndarray, w: np.ndarray | None, n: int) -> tuple[np.ndarray, n
     if n == 1:  # each set is one rotation, its own mean; M = w q q^T has gap (w - 0) / w = 1
         return np.where(q[:, :1] < 0, -q, q), np.ones(p)
     out, gap = np.empty((p, 4)), np.empty(p)
+    if p == 1 and n >= _MATMUL_MIN and w is None:
+        # one large unweighted set: M = q^T q as one matrix product (BLAS), quicker than
+        # the summing loop when q is not in cache (weighted sets take the loop, which
+        # needs no scaled copy)
+        _kg.mean_of_moments_rows((q.T @ q)[None], np.array([float(n)]), out, gap)
+        return out, gap
     kern = _kg.mean_rows.py if p == 1 and n <= 4 else _kg.mean_rows
     kern(q, np.broadcast_to(1.0, q.shape[:1]) if w is None else w, n, out, gap)
     return out, gap
+
+
+_MATMUL_MIN = 4096
 
 
 def mean(

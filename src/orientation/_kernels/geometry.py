@@ -524,3 +524,17 @@ def mean_of_moments(m00, m01, m02, m03, m11, m12, m13, m22, m23, m33, total):
         x0, x1, x2, x3 = -x0, -x1, -x2, -x3
     return x0, x1, x2, x3, (l1 - l2) / total
 
+
+@kernel
+def mean_of_moments_rows(m, total, out, gap):
+    """:func:`mean_of_moments` of ``P`` matrices ``m (P, 4, 4)`` (upper triangles read)."""
+    for p in range(out.shape[0]):
+        x0, x1, x2, x3, g = mean_of_moments(
+            m[p, 0, 0], m[p, 0, 1], m[p, 0, 2], m[p, 0, 3], m[p, 1, 1],
+            m[p, 1, 2], m[p, 1, 3], m[p, 2, 2], m[p, 2, 3], m[p, 3, 3], total[p],
+        )  # fmt: skip
+        out[p, 0] = x0
+        out[p, 1] = x1
+        out[p, 2] = x2
+        out[p, 3] = x3
+        gap[p] = g
