@@ -12,7 +12,8 @@ It prints rows per second, CPU time (all threads; steadier than the wall time on
 shared machine), peak memory (maximum resident set) of each process, and the
 conversion's time over each baseline. The issue's target is a conversion within 20% of
 the time needed merely to read and write the same file. Options: ``--rows N``,
-``--repeats R`` (median of R runs, default 1), ``--dir PATH`` (keep the files there).
+``--repeats R`` (median of R runs, default 1), ``--dir PATH`` (keep the files there;
+by default a temporary folder in /dev/shm where it exists).
 """
 
 from __future__ import annotations
@@ -118,7 +119,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeats", type=int, default=1)
     parser.add_argument("--dir", default=None)
     args = parser.parse_args(argv)
-    folder = args.dir or tempfile.mkdtemp(prefix="orientation-cli-bench-")
+    # on a RAM disk where there is one: the disk's write-back of a gigabyte or two
+    # otherwise varies the wall times by 20%, more than the conversion costs
+    ram = "/dev/shm" if os.path.isdir("/dev/shm") and os.access("/dev/shm", os.W_OK) else None
+    folder = args.dir or tempfile.mkdtemp(prefix="orientation-cli-bench-", dir=ram)
     os.makedirs(folder, exist_ok=True)
     src = os.path.join(folder, "quats.csv")
     out = os.path.join(folder, "out.csv")
