@@ -26,7 +26,7 @@ test: $(STAMP)
 bench: $(STAMP)
 	$(BIN)/python -m benchmarks
 	$(BIN)/python -m benchmarks.dropin_bench
-	$(BIN)/python -m benchmarks.cli_bench --rows 10000000 --repeats 3
+	$(BIN)/python -m benchmarks.cli_bench --rows 10000000 --repeats 5
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info .pytest_cache .hypothesis
