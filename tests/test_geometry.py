@@ -283,9 +283,42 @@ def test_align_vectors_of_widely_spread_pairs(jit):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         r = Rotation.align_vectors(np.stack([a0, a * 1e200]), np.stack([b0, b * 1e200]))[0]
-    alone = Rotation.align_vectors(a[[0, 2]], b[[0, 2]])[0]  # the others weigh 1e-320 of these
-    assert float(r[0].angle_to(alone)) <= 64 * EPS64  # two noisy pairs: a few eps / gap
+    alone = Rotation.align_vectors(a0[[0, 2]], b0[[0, 2]])[0]  # the others weigh 1e-320 of these
+    assert float(r[0].angle_to(alone)) <= 8 * EPS64
+    # at ordinary scale: the same problem up to rounding, which two noisy pairs amplify
+    assert float(r[0].angle_to(Rotation.align_vectors(a[[0, 2]], b[[0, 2]])[0])) <= 1e-13
     assert float(r[1].angle_to(Rotation.align_vectors(a, b)[0])) <= 8 * EPS64
+
+
+def test_align_vectors_near_the_float_limit(jit):
+    """Vectors whose norms exceed the largest float: the rotation of their directions."""
+    r, rms = Rotation.align_vectors([[1.5e308, 1.5e308, 0.0]], [[1.0, 0.0, 0.0]])
+    assert float(r.angle_to(Rotation.from_rotvec([0.0, 0.0, np.pi / 4]))) <= 4 * EPS64
+    turn, a, b = _pairs(4, 12)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        r_big = Rotation.align_vectors(a / np.abs(a).max() * 1.7e308, b)[0]
+    assert float(r_big.angle_to(turn)) <= 8 * EPS64
+
+
+def test_align_vectors_rms_ignores_unweighted_pairs(jit):
+    """A zero-weight (or primary) pair with a huge residual does not enter the RMS."""
+    g = np.random.default_rng(3)
+    a, b = g.normal(size=(4, 3)), g.normal(size=(4, 3))
+    expected = Rotation.align_vectors(a[:3], b[:3])
+    a[3] *= 1e200
+    r, rms = Rotation.align_vectors(a, b, [1, 1, 1, 0])
+    assert float(r.angle_to(expected[0])) <= 8 * EPS64
+    assert math.isclose(float(rms), float(expected[1]), rel_tol=1e-12)
+    turn, a, b = _pairs(4, 13, 1e-3)
+    w = [np.inf, 1.0, 1.0, 1.0]
+    r, rms = Rotation.align_vectors(a, b, w)
+    s = 2.0**-200
+    a2, b2 = a * s, b * s
+    a2[0] = a[0] * 2.0**400
+    r2, rms2 = Rotation.align_vectors(a2, b2, w)
+    assert float(r2.angle_to(r)) <= 8 * EPS64
+    assert math.isclose(float(rms2), float(rms) * s, rel_tol=1e-9)
 
 
 def test_align_vectors_huge_primary_pair(jit):

@@ -7,6 +7,7 @@ their optimality conditions.
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -49,7 +50,7 @@ def test_large_sets_are_summed_accurately(n, jit):
         assert abs(float(info.gap) - (vals[-1] - vals[-2]) / (n if w is None else math.fsum(w))) <= 1e-12
 
 
-@pytest.mark.parametrize("scale", [1e-310, 1e-200, 1e200, 1e300])
+@pytest.mark.parametrize("scale", [1e-310, 1e-200, 1e200, 1e300, 1e308])
 @pytest.mark.parametrize("n", [5, 4099])
 def test_mean_with_weights_of_any_size(scale, n):
     """Weights whose sums would underflow or overflow give the mean of the same weights
@@ -58,7 +59,9 @@ def test_mean_with_weights_of_any_size(scale, n):
     _, r = _cluster(n, 0.4, 7)
     w = g.uniform(0.5, 1.5, n)
     m, info = r.mean(w, return_info=True)
-    m_scaled, info_scaled = r.mean(w * scale, return_info=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        m_scaled, info_scaled = r.mean(w * scale, return_info=True)
     assert m.approx_equal(m_scaled, 64 * EPS64 if scale > 1e-300 else 1e-9)
     assert abs(float(info.gap) - float(info_scaled.gap)) <= 1e-9
 

@@ -230,7 +230,8 @@ def align_vectors(
     h = lam[:, None, None] * np.eye(3) - s
     if degenerate.any() or (np.linalg.det(h) <= 0).any():
         raise ValueError("the sensitivity matrix is infinite: the vectors do not determine the rotation")
-    sens = np.mean(rows_w.reshape(p, n), axis=-1)[:, None, None] * np.linalg.inv(h)
+    with np.errstate(over="ignore"):  # inf where the sensitivity is beyond the float range
+        sens = np.mean(rows_w.reshape(p, n), axis=-1)[:, None, None] * np.linalg.inv(h)
     if sens_factor is not None:
         with np.errstate(over="ignore"):  # back from rescaled problems; inf beyond the float range
             sens = sens * sens_factor[:, None, None]
@@ -254,24 +255,33 @@ def _align_kernel(p: int, n: int) -> Any:
     return _kg.align_rows
 
 
-def _norms(v: np.ndarray) -> np.ndarray:
-    """``|v|`` over the last axis, without overflow or underflow of the squares."""
-    m = np.abs(v).max(axis=-1)
-    safe = np.where(m > 0, m, 1.0)
-    return m * np.sqrt(((v / safe[..., None]) ** 2).sum(axis=-1))
+def _unit_rows(v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Unit vectors along the nonzero rows of ``v (..., 3)`` and their norms as
+    ``|v| = m 2^k`` (``m`` in [0.5, 1)), with no overflow or underflow on the way: each
+    row is first scaled by a power of two (exactly) so that its largest entry is near 1."""
+    e = np.frexp(np.abs(v).max(axis=-1))[1]
+    s = np.ldexp(v, -e[..., None])
+    norm = np.sqrt((s * s).sum(axis=-1))
+    m, k = np.frexp(norm)
+    return s / norm[..., None], m, k + e
 
 
 def _align_rescaled(
     a: np.ndarray, b: np.ndarray, w: np.ndarray, n: int, redo: np.ndarray, out: tuple
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Solve the ``redo`` problems again on unit vectors with weights ``w |a| |b|``
-    divided by their largest (``sum w a.(R b)`` only changes by that factor, so the
-    rotation is the same), and recompute their RMS from the residuals in the caller's
-    units. Fills ``out`` (quat, rms, gap, bmat, lam, scale) for those problems, with gap,
-    bmat, lam and scale in the rescaled units; returns the weights with the rescaled
+    """Solve the ``redo`` problems again on rescaled copies with the same rotation, and
+    recompute their RMS from the residuals in the caller's units.
+
+    First, exactly: the vectors a, the vectors b and the weights of a problem each scaled
+    by a power of two (``sum w a.(R b)`` only changes by the product). Problems still out
+    of range (pairs of very different sizes) then as unit vectors weighted by ``w |a| |b|``
+    relative to the largest, rounded once. Either way B here is exactly ``2^-T`` times the
+    caller's. Fills ``out`` (quat, rms, gap, bmat, lam, scale) for those problems, with
+    gap, bmat, lam and scale in the rescaled units; returns the weights with the rescaled
     ones in place and, per problem, the factor that brings the sensitivity computed from
     them back to the caller's units. Problems with non-finite entries are left for the
-    caller's error."""
+    caller's error.
+    """
     p = redo.shape[0]
     factor = np.ones(p)
     sa, sb = a.reshape(p, n, 3), b.reshape(p, n, 3)
@@ -282,42 +292,75 @@ def _align_rescaled(
     idx, ra, rb, rw = idx[finite], ra[finite], rb[finite], rw[finite]
     if idx.size == 0:
         return w, factor
-    na, nb = _norms(ra), _norms(rb)  # > 0: zero vectors were rejected
     primary = np.isinf(rw)
     keep = ~primary & (rw > 0)
-    with np.errstate(divide="ignore"):
-        lw = np.where(keep, np.log2(np.where(keep, rw, 1.0)) + np.log2(na) + np.log2(nb), -np.inf)
-    top = lw.max(axis=1)
-    top = np.where(np.isfinite(top), top, 0.0)  # only the primary pair has weight
-    ww = np.where(primary, np.inf, np.exp2(lw - top[:, None]))
-    m = idx.size
-    q2, b2 = np.empty((m, 4)), np.empty((m, 9))
-    r2, g2, l2, s2 = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
-    ua, ub = ra / na[..., None], rb / nb[..., None]
-    _align_kernel(m, n)(ua.reshape(-1, 3), ub.reshape(-1, 3), ww.reshape(-1), n, q2, r2, g2, b2, l2, s2)
+    ea = np.frexp(np.abs(ra).max(axis=(1, 2)))[1]
+    eb = np.frexp(np.abs(rb).max(axis=(1, 2)))[1]
+    ew = np.frexp(np.where(keep, rw, 0.0).max(axis=1))[1]
+    ua, ub = np.ldexp(ra, -ea[:, None, None]), np.ldexp(rb, -eb[:, None, None])
+    ww = np.where(primary, np.inf, np.ldexp(rw, -ew[:, None]))
+    top = ea + eb + ew
+    # a pair far smaller than the problem's largest can vanish in this scaling
+    still = ((ua == 0).all(axis=-1) | (ub == 0).all(axis=-1)).any(axis=1)
+    solved = [np.empty((idx.size, 4)), np.empty(idx.size), np.empty((idx.size, 9)), np.empty(idx.size), np.empty(idx.size)]
+    if not still.all():
+        for part, new in zip(solved, _align_solve(ua[~still], ub[~still], ww[~still], n)):
+            part[~still] = new
+        still |= ~((solved[4] >= _SCALE_MIN) & (solved[4] <= _SCALE_MAX))
+    if still.any():
+        ua[still], ma, ka = _unit_rows(ra[still])  # zero vectors were rejected before
+        ub[still], mb, kb = _unit_rows(rb[still])
+        kp, kq = keep[still], primary[still]
+        mw, kw = np.frexp(np.where(kp, rw[still], 1.0))
+        k = kw + ka + kb
+        top[still] = np.where(kp.any(axis=1), np.where(kp, k, -(10**6)).max(axis=1), 0)  # 0: only the primary
+        shift = np.where(kp, np.maximum(k - top[still][:, None], -1100), -1100)
+        unit_w = np.where(kp, np.ldexp(mw * ma * mb, shift), 0.0)
+        ww[still] = np.where(kq, np.inf, unit_w)
+        again = _align_solve(ua[still], ub[still], ww[still], n)
+        for part, new in zip(solved, again):
+            part[still] = new
+    q2, g2, b2, l2, s2 = solved
     quat, rms, gap, bmat, lam, scale = out
     quat[idx], gap[idx], bmat[idx], lam[idx], scale[idx] = q2, g2, b2, l2, s2
-    # the RMS residual, summed directly in the caller's units (scaled against overflow)
-    d = ra - np.einsum("pij,pnj->pni", _ops.matrix_from_quat(q2), rb)
-    dmax = np.abs(d).max(axis=(1, 2))
-    dsafe = np.where(dmax > 0, dmax, 1.0)
-    d2 = ((d / dsafe[:, None, None]) ** 2).sum(axis=-1)
-    if n == 1:
-        rms[idx] = dmax * np.sqrt(d2[:, 0])
-    else:
-        wk = np.where(keep, rw, 0.0)
-        wk = wk / np.where(wk.max(axis=1) > 0, wk.max(axis=1), 1.0)[:, None]
+    # the RMS residual, summed directly in the caller's units: a and b scaled by one power
+    # of two so that nothing overflows, the residuals by their largest over weighted pairs
+    e = np.maximum(ea, eb)
+    d = np.ldexp(ra, -e[:, None, None]) - np.einsum(
+        "pij,pnj->pni", _ops.matrix_from_quat(q2), np.ldexp(rb, -e[:, None, None])
+    )
+    counted = np.ones_like(keep) if n == 1 else keep
+    dmax = np.where(counted, np.abs(d).max(axis=-1), 0.0).max(axis=1)
+    d = np.where(counted[..., None], d / np.where(dmax > 0, dmax, 1.0)[:, None, None], 0.0)
+    d2 = (d * d).sum(axis=-1)
+    if n > 1:
+        wk = np.where(keep, np.ldexp(rw, -ew[:, None]), 0.0)
         total = wk.sum(axis=1)
-        rms[idx] = dmax * np.sqrt((wk * d2).sum(axis=1) / np.where(total > 0, total, 1.0))
-    # B here is 2^-top sum w a b^T: the sensitivity mean(w) (lam I - S)^-1 of the caller's
-    # problem is mean(w) 2^-top / mean(ww) times the one computed from the rescaled values
-    wmax = rw.max(axis=1)
-    wmax = np.where(np.isfinite(wmax) & (wmax > 0), wmax, 1.0)
-    with np.errstate(over="ignore", under="ignore", invalid="ignore"):
-        factor[idx] = np.exp2(np.log2(wmax) - top) * np.mean(rw / wmax[:, None], axis=1) / np.mean(ww, axis=1)
+        d2 = (wk * d2).sum(axis=1, keepdims=True) / np.where(total > 0, total, 1.0)[:, None]
+    with np.errstate(over="ignore"):  # inf where the RMS itself is beyond the float range
+        rms[idx] = np.ldexp(dmax * np.sqrt(d2[:, 0]), e)
+    # the caller's sensitivity mean(w) (lam I - S)^-1 is mean(w) 2^-top / mean(ww) times
+    # the one computed from the rescaled values
+    with np.errstate(over="ignore", under="ignore", invalid="ignore", divide="ignore"):
+        ratio = np.mean(np.ldexp(rw, -ew[:, None]), axis=1) / np.mean(ww, axis=1)
+        factor[idx] = np.ldexp(ratio, ew - top)
     out_w = np.array(sw)
     out_w[idx] = ww
     return out_w.reshape(-1), factor
+
+
+def _align_solve(a: np.ndarray, b: np.ndarray, w: np.ndarray, n: int) -> list[np.ndarray]:
+    """The kernel on ``m`` problems ``a, b (m, n, 3)``, ``w (m, n)``: quat, gap, bmat, lam, scale."""
+    m = a.shape[0]
+    q, bm = np.empty((m, 4)), np.empty((m, 9))
+    rms, gap, lam, scale = np.empty(m), np.empty(m), np.empty(m), np.empty(m)
+    bad = _align_kernel(m, n)(
+        np.ascontiguousarray(a).reshape(-1, 3), np.ascontiguousarray(b).reshape(-1, 3),
+        np.ascontiguousarray(w).reshape(-1), n, q, rms, gap, bm, lam, scale,
+    )  # fmt: skip
+    if bad >= 0:  # rescaled vectors are never zero
+        raise ValueError(f"alignment problem {bad // n} could not be rescaled into the float range")
+    return [q, gap, bm, lam, scale]
 
 
 def swing_twist(quat: Any, axis: ArrayLike) -> tuple[NDArray[np.floating], NDArray[np.floating]]:

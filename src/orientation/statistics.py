@@ -133,7 +133,8 @@ def mean(
         if not (np.isfinite(w).all() and (w >= 0).all()):
             raise ValueError("expected finite nonnegative weights")
         wr = np.ascontiguousarray(np.moveaxis(w, axes, last), dtype=np.float64).reshape(-1)
-        totals = wr.reshape(-1, n).sum(axis=-1)
+        with np.errstate(over="ignore"):  # an infinite total is rescaled below
+            totals = wr.reshape(-1, n).sum(axis=-1)
         if not (totals > 0).all():
             raise ValueError("expected some positive weight in every set, got all-zero weights")
         far = ~((totals >= 1e-150) & (totals <= 1e150))  # sums that would leave the float range
