@@ -20,6 +20,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 from scipy.spatial import transform as sst
 
+import orientation
 from orientation import scipy as ost
 
 EPS = float(np.finfo(np.float64).eps)
@@ -323,7 +324,12 @@ def test_pickle_getstate_repr():
 def test_mean(q, w):
     r = sst.Rotation.from_quat(q)
     spread = r.mean().inv() * r
-    if np.max(spread.magnitude()) < 2.5:  # a unique mean, well separated
+    try:
+        gap = float(orientation.Rotation.from_quat(q, scalar_first=False).mean(return_info=True)[1].gap)
+    except ValueError:  # no unique mean
+        gap = 0.0
+    # a unique mean, well separated and well conditioned (the mean moves by about eps / gap)
+    if np.max(spread.magnitude()) < 2.5 and gap > 1e-6:
         agree(lambda m: m.Rotation.from_quat(q).mean(), tol=1e-9)
         agree(lambda m: m.Rotation.from_quat(q).mean(w), tol=1e-9)
 
