@@ -253,6 +253,13 @@ class _Keys:
             raise ValueError(f"expected times within the key times [{lo}, {hi}], got {t.ravel()[i]} at index {i}")
         return np.ascontiguousarray(t.ravel()), t.shape
 
+    def evaluate(self, loop: Any, controls: np.ndarray, times: ArrayLike) -> Rotation:
+        """The rotations ``loop(quats, controls, key times, query times, out)`` fills."""
+        t, shape = self.queries(times)
+        out = np.empty((len(t), 4))
+        loop(self.quats, controls, self.times, t, out)
+        return _wrap(out.reshape(shape + (4,)))
+
 
 class Slerp:
     """Piecewise slerp through key rotations at increasing times (like scipy's ``Slerp``).
@@ -279,10 +286,7 @@ class Slerp:
         return self._keys.times
 
     def __call__(self, times: ArrayLike) -> Rotation:
-        t, shape = self._keys.queries(times)
-        out = np.empty((len(t), 4))
-        _ki.slerp_keys_rows(self._keys.quats, self._arcs, self._keys.times, t, out)
-        return _wrap(out.reshape(shape + (4,)))
+        return self._keys.evaluate(_ki.slerp_keys_rows, self._arcs, times)
 
 
 class Squad:
@@ -314,10 +318,7 @@ class Squad:
         return self._keys.times
 
     def __call__(self, times: ArrayLike) -> Rotation:
-        t, shape = self._keys.queries(times)
-        out = np.empty((len(t), 4))
-        _ki.squad_keys_rows(self._keys.quats, self._controls, self._keys.times, t, out)
-        return _wrap(out.reshape(shape + (4,)))
+        return self._keys.evaluate(_ki.squad_keys_rows, self._controls, times)
 
 
 class RotationSpline:

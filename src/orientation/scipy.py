@@ -45,6 +45,18 @@ _DEG = math.pi / 180.0
 _KIND = {"e": "extrinsic", "extrinsic": "extrinsic", "i": "intrinsic", "intrinsic": "intrinsic"}
 
 
+def _davenport_kind(order: Any) -> str:
+    """scipy's Davenport ``order`` ("e"/"extrinsic", "i"/"intrinsic") in words, with its errors."""
+    if not isinstance(order, str):
+        raise TypeError(f"expected order as a string, got {type(order).__name__}")
+    if order not in _KIND:
+        raise ValueError(
+            "order should be 'e'/'extrinsic' for extrinsic sequences or 'i'/'intrinsic' for intrinsic "
+            f"sequences, got {order}"
+        )
+    return _KIND[order]
+
+
 def _f64(x: Any, name: str, tail: int) -> np.ndarray:
     """``x`` as float64 with ``tail`` as its last axis length (0: any shape); ValueError otherwise."""
     if type(x) is not np.ndarray or x.dtype != _F64:
@@ -169,13 +181,7 @@ class Rotation:
     def from_davenport(axes: ArrayLike, order: str, angles: ArrayLike | float, degrees: bool = False) -> Rotation:
         """Rotations by ``angles`` ``(..., n)`` about ``n`` (1 to 3) axes ``(n, 3)``, each
         orthogonal to the next; ``order`` is "e"/"extrinsic" or "i"/"intrinsic"."""
-        if not isinstance(order, str):
-            raise TypeError(f"expected order as a string, got {type(order).__name__}")
-        if order not in _KIND:
-            raise ValueError(
-                "order should be 'e'/'extrinsic' for extrinsic sequences or 'i'/'intrinsic' for intrinsic "
-                f"sequences, got {order}"
-            )
+        kind = _davenport_kind(order)
         ax = _f64(axes, "axes", 3)
         ax = ax[None] if ax.ndim == 1 else ax
         if ax.ndim != 2 or not 1 <= ax.shape[0] <= 3:
@@ -191,7 +197,7 @@ class Rotation:
             # a third rotation about the first axis by 0 makes it a three-axis sequence
             unit = np.vstack([unit, unit[:1]])
             a = np.concatenate([a, np.zeros(a.shape[:-1] + (1,))], axis=-1)
-        return _new(_quat_from_davenport(unit, _KIND[order], a, degrees=degrees))
+        return _new(_quat_from_davenport(unit, kind, a, degrees=degrees))
 
     @staticmethod
     def identity(num: int | None = None, *, shape: int | tuple[int, ...] | None = None) -> Rotation:
@@ -283,17 +289,11 @@ class Rotation:
         self, axes: ArrayLike, order: str, degrees: bool = False, *, suppress_warnings: bool = False
     ) -> NDArray[np.float64]:
         """Davenport angles ``(..., 3)`` about three axes ``(3, 3)``, each orthogonal to the next."""
-        if not isinstance(order, str):
-            raise TypeError(f"expected order as a string, got {type(order).__name__}")
-        if order not in _KIND:
-            raise ValueError(
-                "order should be 'e'/'extrinsic' for extrinsic sequences or 'i'/'intrinsic' for intrinsic "
-                f"sequences, got {order}"
-            )
+        kind = _davenport_kind(order)
         ax = _f64(axes, "axes", 3)
         if ax.shape != (3, 3):
             raise ValueError(f"Expected 3 axes, got {ax.shape}.")
-        return self._r.as_davenport(ax, _KIND[order], degrees=degrees, gimbal="ignore" if suppress_warnings else "warn")
+        return self._r.as_davenport(ax, kind, degrees=degrees, gimbal="ignore" if suppress_warnings else "warn")
 
     # -- operations -----------------------------------------------------------------------
 
