@@ -25,6 +25,11 @@ from ._kernels import quaternion as _kq
 from ._kernels import rotvec as _kr
 from ._validate import as_array as asarray
 
+try:
+    from ._single import Single as _Single
+except ImportError:  # built without a C compiler: single items take the Python path
+    _Single = None
+
 __all__ = [
     "asarray", "quat_normalize", "quat_to_xyzw", "quat_dot", "quat_multiply", "quat_compose", "quat_conjugate", "quat_rotate",
     "quat_angle", "quat_canonical", "quat_polar", "quat_exp", "quat_log", "quat_norm",
@@ -62,6 +67,13 @@ def _rows(a: np.ndarray, tail_ndim: int, batch: tuple[int, ...] | None = None) -
 def _shaped(out: np.ndarray, batch: tuple[int, ...], tail: tuple[int, ...], dtype: np.dtype) -> np.ndarray:
     out = out.reshape(batch + tail)
     return out if dtype == _F64 else out.astype(dtype)
+
+
+def _c_twin(f: Callable[..., Any]) -> Any:
+    """``f``, served for single float items by its C twin in ``orientation._single``
+    (the same bits, a tenth of the time) when that module was built; every other input,
+    and every error, goes to ``f`` itself (``__wrapped__``)."""
+    return f if _Single is None else _Single(f)
 
 
 def _fail(what: str, batch: tuple[int, ...], i: int, row: Any, status: int) -> ValueError:
@@ -246,6 +258,7 @@ def quat_conjugate(q: np.ndarray) -> np.ndarray:
     return _map1(_kq.conjugate, _kq.conjugate_rows, q, 1, (4,))
 
 
+@_c_twin
 def quat_rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     """``q v q*`` for unit quaternions ``(..., 4)`` and vectors ``(..., 3)``, broadcasting;
     ValueError for a NaN or infinite vector."""
@@ -259,6 +272,7 @@ def quat_rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     return _map2(_kq.rotate, _kq.rotate_rows, q, v, (3,))
 
 
+@_c_twin
 def quat_angle(q: np.ndarray) -> np.ndarray:
     """Rotation angle in [0, pi] of unit quaternions."""
     return _map1(_kq.rotation_angle, _kq.rotation_angle_rows, q, 1, ())
@@ -293,6 +307,7 @@ def quat_polar(q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 # -- matrices ---------------------------------------------------------------------------
 
 
+@_c_twin
 def matrix_from_quat(q: np.ndarray) -> np.ndarray:
     """Rotation matrices ``(..., 3, 3)`` of unit quaternions."""
     return _map1(_km.from_quat, _km.from_quat_rows, q, 1, (3, 3))
@@ -316,10 +331,12 @@ def matrix_residual(m: np.ndarray) -> np.ndarray:
 # -- rotation vectors, axis/angle, MRP -----------------------------------------------
 
 
+@_c_twin
 def quat_from_rotvec(v: np.ndarray) -> np.ndarray:
     return _map1(_kr.rotvec_to_quat, _kr.rotvec_to_quat_rows, v, 1, (4,), "rotation vector")
 
 
+@_c_twin
 def rotvec_from_quat(q: np.ndarray) -> np.ndarray:
     return _map1(_kr.quat_to_rotvec, _kr.quat_to_rotvec_rows, q, 1, (3,))
 

@@ -1,0 +1,389 @@
+/* The single-item paths of orientation.ops in C.
+ *
+ * A call on one rotation costs a microsecond in the interpreter before any arithmetic
+ * (unpacking the array, building the result); here it costs about 0.1 us. Each function
+ * below is the plain-Python scalar kernel it names (orientation/_kernels), written out
+ * with the same operations in the same order: IEEE double arithmetic with no
+ * contraction into fused multiply-adds and no reassociation (build with
+ * -ffp-contract=off, never -ffast-math), libm's sqrt, sin, cos and atan2 as Python's
+ * math module calls them. So the results are bit for bit those of the Python path;
+ * tests/test_single.py checks that on the edge-case bank and on random input.
+ *
+ * `Single(f)` wraps the Python function `f` of orientation.ops. Called with exactly the
+ * arrays it accelerates (plain native-order float64 or float32 ndarrays of one item),
+ * it computes here; with anything else (batches, other types, rows that raise or need
+ * a rare branch), it calls `f` with the same arguments, so behaviour never differs.
+ */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#include <math.h>
+#include <stddef.h>
+#define NPY_NO_DEPRECATED_API NPY_1_7_API_VERSION
+#include <numpy/arrayobject.h>
+#include <numpy/arrayscalars.h>
+
+/* orientation/_kernels/quaternion.py and exact.py */
+#define N2_MIN 1e-300
+#define N2_MAX 1e300
+#define SPLIT 134217729.0 /* Veltkamp's 2^27 + 1 */
+
+enum kind { MATRIX_FROM_QUAT, ROTVEC_FROM_QUAT, QUAT_ANGLE, QUAT_FROM_ROTVEC, QUAT_ROTATE, N_KINDS };
+
+static const char *const kind_names[N_KINDS] = {
+    "matrix_from_quat", "rotvec_from_quat", "quat_angle", "quat_from_rotvec", "quat_rotate",
+};
+
+/* Python's max(a, b) of two floats: b only if b > a. */
+static inline double py_max(double a, double b) { return b > a ? b : a; }
+
+/* _kernels.quaternion.norm3 */
+static double norm3(double x, double y, double z) {
+    double s = x * x + y * y + z * z;
+    if (N2_MIN <= s && s <= N2_MAX) return sqrt(s);
+    double ax = fabs(x), ay = fabs(y), az = fabs(z);
+    double m = py_max(ax, py_max(ay, az));
+    if (!(0.0 < m && m < INFINITY)) return ax + ay + az;
+    x = x / m;
+    y = y / m;
+    z = z / m;
+    return m * sqrt(x * x + y * y + z * z);
+}
+
+/* The error of a * a by Dekker's split, as in _kernels.rotvec._norm3_split_python. */
+static inline double square_error(double a, double p) {
+    double c = SPLIT * a;
+    double hi = c - (c - a);
+    double lo = a - hi;
+    return ((hi * hi - p) + 2.0 * hi * lo) + lo * lo;
+}
+
+/* _kernels.rotvec._norm3_split_python: |v| = t + t_lo, rel = t_lo / t. */
+static void norm3_split(double x, double y, double z, double *t_out, double *t_lo_out, double *rel_out) {
+    double p1 = x * x, e1 = square_error(x, p1);
+    double p2 = y * y, e2 = square_error(y, p2);
+    double p3 = z * z, e3 = square_error(z, p3);
+    double s = p1 + p2;
+    double b = s - p1;
+    double c1 = (p1 - (s - b)) + (p2 - b);
+    double s2 = s + p3;
+    b = s2 - s;
+    double c2 = (s - (s2 - b)) + (p3 - b);
+    s = s2;
+    if (!(N2_MIN <= s && s <= N2_MAX)) {
+        *t_out = norm3(x, y, z);
+        *t_lo_out = 0.0;
+        *rel_out = 0.0;
+        return;
+    }
+    double t = sqrt(s);
+    double tt = t * t;
+    double te = square_error(t, tt);
+    double r = t > 0.0 ? 1.0 / t : 0.0;
+    double t_lo = (((s - tt) - te) + (((e1 + e2) + e3) + (c1 + c2))) * (0.5 * r);
+    *t_out = t;
+    *t_lo_out = t_lo;
+    *rel_out = t_lo * r;
+}
+
+/* Each function below returns 0 where the Python path must answer: where it raises
+ * (a non-finite vector, a norm beyond the float range, a division by zero that only a
+ * quaternion that is no rotation reaches). */
+
+/* _kernels.matrix.from_quat */
+static int matrix_from_quat(const double *q, double *o) {
+    double w = q[0], x = q[1], y = q[2], z = q[3];
+    double xx = x * x, yy = y * y, zz = z * z;
+    double xy = x * y, xz = x * z, yz = y * z;
+    double wx = w * x, wy = w * y, wz = w * z;
+    double n2 = w * w + xx + yy + zz;
+    if (n2 == 0.0) return 0;
+    double s = 2.0 / n2;
+    o[0] = 1.0 - s * (yy + zz);
+    o[1] = s * (xy - wz);
+    o[2] = s * (xz + wy);
+    o[3] = s * (xy + wz);
+    o[4] = 1.0 - s * (xx + zz);
+    o[5] = s * (yz - wx);
+    o[6] = s * (xz - wy);
+    o[7] = s * (yz + wx);
+    o[8] = 1.0 - s * (xx + yy);
+    return 1;
+}
+
+/* _kernels.rotvec.quat_to_rotvec */
+static int rotvec_from_quat(const double *q, double *o) {
+    double w = q[0], x = q[1], y = q[2], z = q[3];
+    if (w < 0.0) {
+        w = -w;
+        x = -x;
+        y = -y;
+        z = -z;
+    }
+    double s, s_lo, rel;
+    norm3_split(x, y, z, &s, &s_lo, &rel);
+    if (!(s > 0.0)) {
+        o[0] = 2.0 * x;
+        o[1] = 2.0 * y;
+        o[2] = 2.0 * z;
+        return 1;
+    }
+    double a = atan2(s, w);
+    double n2 = s * s + w * w;
+    if (n2 == 0.0) return 0;
+    double k = 2.0 * (a + s_lo * (w / n2 - a / s)) / s;
+    o[0] = k * x;
+    o[1] = k * y;
+    o[2] = k * z;
+    return 1;
+}
+
+/* _kernels.quaternion.rotation_angle */
+static double quat_angle(const double *q) { return 2.0 * atan2(norm3(q[1], q[2], q[3]), fabs(q[0])); }
+
+/* _kernels.rotvec.rotvec_to_quat and _rotvec_combine */
+static int quat_from_rotvec(const double *v, double *o) {
+    double x = v[0], y = v[1], z = v[2];
+    if (!(isfinite(x) && isfinite(y) && isfinite(z))) return 0;
+    double t, t_lo, rel;
+    norm3_split(x, y, z, &t, &t_lo, &rel);
+    if (!(t > 0.0)) {
+        o[0] = 1.0;
+        o[1] = 0.5 * x;
+        o[2] = 0.5 * y;
+        o[3] = 0.5 * z;
+        return 1;
+    }
+    if (t == INFINITY) return 0;
+    double h = 0.5 * t;
+    double sn = sin(h), c = cos(h);
+    double d = 0.5 * t_lo;
+    double s = (sn + (d * c - sn * rel)) / t;
+    o[0] = c - d * sn;
+    o[1] = s * x;
+    o[2] = s * y;
+    o[3] = s * z;
+    return 1;
+}
+
+/* _kernels.quaternion.rotate, with the finiteness check of ops.quat_rotate */
+static int quat_rotate(const double *q, const double *v, double *o) {
+    double w = q[0], x = q[1], y = q[2], z = q[3];
+    double vx = v[0], vy = v[1], vz = v[2];
+    if (!(isfinite(vx) && isfinite(vy) && isfinite(vz))) return 0;
+    double cx = y * vz - z * vy;
+    double cy = z * vx - x * vz;
+    double cz = x * vy - y * vx;
+    double d = x * vx + y * vy + z * vz;
+    double uu = x * x + y * y + z * z;
+    double n2 = w * w + uu;
+    if (n2 == 0.0) return 0;
+    double s = 2.0 / n2;
+    o[0] = vx + s * (w * cx + x * d - vx * uu);
+    o[1] = vy + s * (w * cy + y * d - vy * uu);
+    o[2] = vz + s * (w * cz + z * d - vz * uu);
+    return 1;
+}
+
+/* -- arrays in and out ---------------------------------------------------------------- */
+
+/* The k components of a plain one-dimensional float64 or float32 ndarray of length k,
+ * as doubles; its type number in *type. 0 when `obj` is anything else. */
+static int read_item(PyObject *obj, npy_intp k, double *out, int *type) {
+    if (!PyArray_CheckExact(obj)) return 0;
+    PyArrayObject *a = (PyArrayObject *)obj;
+    if (PyArray_NDIM(a) != 1 || PyArray_DIM(a, 0) != k || !PyArray_ISBEHAVED_RO(a)) return 0;
+    const char *p = PyArray_BYTES(a);
+    npy_intp step = PyArray_STRIDE(a, 0);
+    int t = PyArray_TYPE(a);
+    if (t == NPY_DOUBLE) {
+        for (npy_intp i = 0; i < k; i++) out[i] = *(const double *)(p + i * step);
+    } else if (t == NPY_FLOAT) {
+        for (npy_intp i = 0; i < k; i++) out[i] = (double)*(const float *)(p + i * step);
+    } else {
+        return 0;
+    }
+    *type = t;
+    return 1;
+}
+
+/* A new array of shape dims (nd axes) and type number `type` holding the n values. */
+static PyObject *new_array(int nd, npy_intp *dims, int type, const double *values, int n) {
+    PyObject *out = PyArray_SimpleNew(nd, dims, type);
+    if (out == NULL) return NULL;
+    void *data = PyArray_DATA((PyArrayObject *)out);
+    if (type == NPY_DOUBLE) {
+        memcpy(data, values, (size_t)n * sizeof(double));
+    } else {
+        float *f = (float *)data;
+        for (int i = 0; i < n; i++) f[i] = (float)values[i];
+    }
+    return out;
+}
+
+static PyObject *new_scalar(int type, double value) {
+    if (type == NPY_DOUBLE) {
+        PyObject *s = PyArrayScalar_New(Double);
+        if (s != NULL) PyArrayScalar_ASSIGN(s, Double, value);
+        return s;
+    }
+    PyObject *s = PyArrayScalar_New(Float);
+    if (s != NULL) PyArrayScalar_ASSIGN(s, Float, (float)value);
+    return s;
+}
+
+/* The result for one item, or NULL with no exception set when the Python path must
+ * answer. */
+static PyObject *compute(int kind, PyObject *const *args, Py_ssize_t nargs) {
+    double in[4], in2[3], out[9];
+    int type, type2;
+    npy_intp dims[2] = {3, 3};
+    switch (kind) {
+    case MATRIX_FROM_QUAT:
+        if (nargs != 1 || !read_item(args[0], 4, in, &type) || !matrix_from_quat(in, out)) return NULL;
+        return new_array(2, dims, type, out, 9);
+    case ROTVEC_FROM_QUAT:
+        if (nargs != 1 || !read_item(args[0], 4, in, &type) || !rotvec_from_quat(in, out)) return NULL;
+        return new_array(1, dims, type, out, 3);
+    case QUAT_ANGLE:
+        if (nargs != 1 || !read_item(args[0], 4, in, &type)) return NULL;
+        return new_scalar(type, quat_angle(in));
+    case QUAT_FROM_ROTVEC:
+        if (nargs != 1 || !read_item(args[0], 3, in, &type) || !quat_from_rotvec(in, out)) return NULL;
+        dims[0] = 4;
+        return new_array(1, dims, type, out, 4);
+    case QUAT_ROTATE:
+        if (nargs != 2 || !read_item(args[0], 4, in, &type) || !read_item(args[1], 3, in2, &type2)) return NULL;
+        if (!quat_rotate(in, in2, out)) return NULL;
+        return new_array(1, dims, type == NPY_FLOAT && type2 == NPY_FLOAT ? NPY_FLOAT : NPY_DOUBLE, out, 3);
+    }
+    return NULL;
+}
+
+/* -- the Single type -------------------------------------------------------------------- */
+
+typedef struct {
+    PyObject_HEAD
+    vectorcallfunc vectorcall;
+    PyObject *python; /* the Python function: every other input, and its metadata */
+    int kind;
+} Single;
+
+static PyObject *Single_vectorcall(PyObject *op, PyObject *const *args, size_t nargsf, PyObject *kwnames) {
+    Single *self = (Single *)op;
+    if (kwnames == NULL) {
+        PyObject *result = compute(self->kind, args, PyVectorcall_NARGS(nargsf));
+        if (result != NULL || PyErr_Occurred()) return result;
+    }
+    return PyObject_Vectorcall(self->python, args, nargsf, kwnames);
+}
+
+static PyObject *Single_new(PyTypeObject *type, PyObject *args, PyObject *kwds) {
+    PyObject *python;
+    if (kwds != NULL && PyDict_GET_SIZE(kwds) != 0) {
+        PyErr_SetString(PyExc_TypeError, "Single() takes no keyword arguments");
+        return NULL;
+    }
+    if (!PyArg_ParseTuple(args, "O:Single", &python)) return NULL;
+    PyObject *name = PyObject_GetAttrString(python, "__name__");
+    if (name == NULL) return NULL;
+    int kind = -1;
+    for (int i = 0; i < N_KINDS; i++) {
+        if (PyUnicode_Check(name) && PyUnicode_CompareWithASCIIString(name, kind_names[i]) == 0) kind = i;
+    }
+    if (kind < 0) {
+        PyErr_Format(PyExc_ValueError, "no C twin for a function named %R", name);
+        Py_DECREF(name);
+        return NULL;
+    }
+    Py_DECREF(name);
+    Single *self = (Single *)type->tp_alloc(type, 0);
+    if (self == NULL) return NULL;
+    self->vectorcall = Single_vectorcall;
+    Py_INCREF(python);
+    self->python = python;
+    self->kind = kind;
+    return (PyObject *)self;
+}
+
+static int Single_traverse(PyObject *op, visitproc visit, void *arg) {
+    Py_VISIT(((Single *)op)->python);
+    return 0;
+}
+
+static int Single_clear(PyObject *op) {
+    Py_CLEAR(((Single *)op)->python);
+    return 0;
+}
+
+static void Single_dealloc(PyObject *op) {
+    PyObject_GC_UnTrack(op);
+    Single_clear(op);
+    Py_TYPE(op)->tp_free(op);
+}
+
+/* __name__, __qualname__, __module__ and __doc__ are the Python function's, so help()
+ * and tracebacks read as before; __wrapped__ is the function itself. */
+static PyObject *Single_getattro(PyObject *op, PyObject *name) {
+    Single *self = (Single *)op;
+    if (PyUnicode_Check(name)) {
+        if (PyUnicode_CompareWithASCIIString(name, "__wrapped__") == 0) {
+            Py_INCREF(self->python);
+            return self->python;
+        }
+        static const char *const forwarded[] = {"__name__", "__qualname__", "__module__", "__doc__"};
+        for (size_t i = 0; i < sizeof forwarded / sizeof *forwarded; i++) {
+            if (PyUnicode_CompareWithASCIIString(name, forwarded[i]) == 0) return PyObject_GetAttr(self->python, name);
+        }
+    }
+    return PyObject_GenericGetAttr(op, name);
+}
+
+static PyObject *Single_repr(PyObject *op) {
+    return PyUnicode_FromFormat("<C twin of %R>", ((Single *)op)->python);
+}
+
+static PyTypeObject SingleType = {
+    PyVarObject_HEAD_INIT(NULL, 0)
+    .tp_name = "orientation._single.Single",
+    .tp_doc = "Single(f): f of orientation.ops, computed in C for single float items.",
+    .tp_basicsize = sizeof(Single),
+    .tp_flags = Py_TPFLAGS_DEFAULT | Py_TPFLAGS_HAVE_GC | Py_TPFLAGS_HAVE_VECTORCALL,
+    .tp_vectorcall_offset = offsetof(Single, vectorcall),
+    .tp_call = PyVectorcall_Call,
+    .tp_new = Single_new,
+    .tp_dealloc = Single_dealloc,
+    .tp_traverse = Single_traverse,
+    .tp_clear = Single_clear,
+    .tp_getattro = Single_getattro,
+    .tp_repr = Single_repr,
+};
+
+static struct PyModuleDef module = {
+    PyModuleDef_HEAD_INIT, "orientation._single",
+    "C twins of the single-item paths of orientation.ops (bit for bit the same results).", -1, NULL,
+};
+
+PyMODINIT_FUNC PyInit__single(void) {
+    import_array();
+    if (PyType_Ready(&SingleType) < 0) return NULL;
+    PyObject *m = PyModule_Create(&module);
+    if (m == NULL) return NULL;
+    Py_INCREF(&SingleType);
+    if (PyModule_AddObject(m, "Single", (PyObject *)&SingleType) < 0) {
+        Py_DECREF(&SingleType);
+        Py_DECREF(m);
+        return NULL;
+    }
+    PyObject *names = PyTuple_New(N_KINDS);
+    if (names == NULL) {
+        Py_DECREF(m);
+        return NULL;
+    }
+    for (int i = 0; i < N_KINDS; i++) PyTuple_SET_ITEM(names, i, PyUnicode_FromString(kind_names[i]));
+    if (PyModule_AddObject(m, "NAMES", names) < 0) {
+        Py_DECREF(names);
+        Py_DECREF(m);
+        return NULL;
+    }
+    return m;
+}

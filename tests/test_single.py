@@ -1,0 +1,171 @@
+"""The C twins of the single-item paths (``orientation._single``): built, and bit for bit
+the plain-Python path they stand in for, on every input; every other input and every
+error goes to the Python function unchanged."""
+
+from __future__ import annotations
+
+import math
+import pickle
+import re
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from orientation import Rotation, ops
+from tests import edge_cases
+
+try:
+    from orientation import _single
+except ImportError:  # pragma: no cover - the message is the test
+    _single = None
+
+TWINS = [ops.matrix_from_quat, ops.rotvec_from_quat, ops.quat_angle, ops.quat_from_rotvec, ops.quat_rotate]
+QUAT_TWINS = [ops.matrix_from_quat, ops.rotvec_from_quat, ops.quat_angle]
+
+
+def bits(x) -> tuple:
+    """Type, dtype, shape and exact bytes: equal only for identical results (-0.0 != 0.0)."""
+    a = np.asarray(x)
+    return type(x), a.dtype, a.shape, a.tobytes()
+
+
+def same(twin, *args) -> None:
+    assert bits(twin(*args)) == bits(twin.__wrapped__(*args)), (twin.__name__, [np.asarray(a).tolist() for a in args])
+
+
+def test_the_extension_is_built_and_serves_ops():
+    assert _single is not None, "orientation._single was not built: installing needs a C compiler and Python headers"
+    assert sorted(_single.NAMES) == sorted(f.__name__ for f in TWINS)
+    for twin in TWINS:
+        assert isinstance(twin, _single.Single)
+        assert callable(twin.__wrapped__) and twin.__wrapped__.__name__ == twin.__name__
+        assert twin.__doc__ == twin.__wrapped__.__doc__ and twin.__module__ == "orientation.ops"
+        assert repr(twin.__wrapped__) in repr(twin)
+
+
+def test_a_function_without_a_twin_is_refused():
+    def compose(q):  # pragma: no cover - never called
+        return q
+
+    with pytest.raises(ValueError, match="no C twin for a function named 'compose'"):
+        _single.Single(compose)
+    with pytest.raises(TypeError):
+        _single.Single(ops.quat_angle.__wrapped__, extra=1)
+
+
+@pytest.mark.parametrize("twin", QUAT_TWINS, ids=lambda f: f.__name__)
+def test_quaternion_exporters_match_the_python_path_on_the_edge_bank(twin):
+    bank = edge_cases.quaternions()
+    for q in np.concatenate([bank, -bank]):
+        same(twin, q)
+        same(twin, q.astype(np.float32))
+
+
+def test_rotation_vectors_and_rotate_match_on_the_edge_bank():
+    bank = edge_cases.quaternions()
+    vectors = [Rotation.from_quat(q).as_rotvec() for q in bank]
+    for v in vectors + [np.zeros(3), -np.zeros(3)]:
+        same(ops.quat_from_rotvec, v)
+        same(ops.quat_from_rotvec, v.astype(np.float32))
+    for q, v in zip(bank, vectors[::-1]):
+        same(ops.quat_rotate, q, v)
+        same(ops.quat_rotate, q.astype(np.float32), v.astype(np.float32))
+        same(ops.quat_rotate, q.astype(np.float32), v)
+
+
+# rotation vectors from the subnormal to the float limit, and angles near multiples of pi
+magnitudes = st.sampled_from([0.0, 5e-324, 1e-310, 1e-160, 1e-154, 1e-12, 1.0, math.pi, 2 * math.pi, 1e6, 1e150, 1e160, 1e300])
+components = st.floats(allow_nan=False, allow_infinity=False, width=64)
+
+
+@given(st.tuples(components, components, components), magnitudes)
+def test_rotation_vectors_match_for_any_size(v, size):
+    v = np.array(v)
+    m = np.max(np.abs(v))
+    if m > 0 and size > 0:
+        v = v / m * size
+    try:
+        q = ops.quat_from_rotvec.__wrapped__(v)
+    except ValueError as python_error:  # a norm beyond the float range
+        with pytest.raises(ValueError, match=re.escape(str(python_error))):
+            ops.quat_from_rotvec(v)
+        return
+    same(ops.quat_from_rotvec, v)
+    for twin in QUAT_TWINS:
+        same(twin, q)
+
+
+@given(st.lists(components, min_size=4, max_size=4), st.lists(components, min_size=3, max_size=3))
+def test_rotate_matches_for_any_vector(q, v):
+    q = np.array(q)
+    if not 1e-100 < np.max(np.abs(q)) < 1e100:
+        q = np.array([1.0, 0.0, 0.0, 0.0])
+    same(ops.quat_rotate, ops.quat_normalize(q), np.array(v))
+
+
+def test_other_inputs_take_the_python_path():
+    q = Rotation.random(rng=1).as_quat()
+    batch = Rotation.random(5, rng=2).as_quat()
+    # batches, integer and float16 arrays, byte-swapped and unaligned arrays, subclasses
+    swapped = q.astype(">f8")
+    raw = np.zeros(4 * 8 + 1, np.uint8)
+    unaligned = raw[1:].view(np.float64)
+    unaligned[:] = q
+    for arg in [batch, batch[:1], q.astype(np.float16), swapped, unaligned, np.ma.masked_array(q)]:
+        for twin in QUAT_TWINS:
+            assert bits(twin(arg)) == bits(twin.__wrapped__(arg))
+    assert not unaligned.flags.aligned and swapped.dtype.byteorder == ">"
+
+
+def test_strided_and_read_only_items_are_served():
+    q = Rotation.random(rng=3).as_quat()
+    strided = np.repeat(q, 2)[::2]
+    frozen = q.copy()
+    frozen.flags.writeable = False
+    for arg in [strided, frozen]:
+        for twin in QUAT_TWINS:
+            same(twin, arg)
+
+
+def test_errors_are_the_python_paths():
+    for bad in [np.array([np.nan, 0.0, 1.0]), np.array([np.inf, 0.0, 0.0]), np.array([1.7e308, 1.7e308, 1.7e308])]:
+        with pytest.raises(ValueError) as c_error:
+            ops.quat_from_rotvec(bad)
+        with pytest.raises(ValueError) as python_error:
+            ops.quat_from_rotvec.__wrapped__(bad)
+        assert str(c_error.value) == str(python_error.value)
+    with pytest.raises(ValueError, match="expected finite vectors"):
+        ops.quat_rotate(np.array([1.0, 0, 0, 0]), np.array([np.nan, 0.0, 0.0]))
+    with pytest.raises(TypeError):
+        ops.quat_angle()
+    with pytest.raises(TypeError):
+        ops.quat_angle(np.array([1.0, 0, 0, 0]), extra=True)
+
+
+def outcome(f, *args):
+    try:
+        return bits(f(*args))
+    except Exception as exc:  # the Python path's error, whatever it is, must be the C path's
+        return type(exc), str(exc)
+
+
+def test_quaternions_that_are_no_rotation_behave_as_in_python():
+    odd = [np.zeros(4), np.full(4, 1e-200), np.full(4, 1e200), np.array([0.0, 0.0, 0.0, 1e-170]),
+           np.array([np.inf, 0, 0, 0]), np.array([np.nan, 1.0, 0, 0]), np.array([2.0, 0, 0, 0])]  # fmt: skip
+    for q in odd:
+        for twin in QUAT_TWINS:
+            assert outcome(twin, q) == outcome(twin.__wrapped__, q), (twin.__name__, q)
+        v = np.array([1.0, -2.0, 3.0])
+        assert outcome(ops.quat_rotate, q, v) == outcome(ops.quat_rotate.__wrapped__, q, v), q
+
+
+def test_results_are_fresh_writable_arrays_and_rotations_still_pickle():
+    r = Rotation.random(rng=4)
+    a, b = r.as_matrix(), r.as_matrix()
+    assert a is not b and a.flags.writeable and a.flags.c_contiguous and not np.shares_memory(a, b)
+    a[0, 0] = 7.0
+    assert r.as_matrix()[0, 0] != 7.0
+    assert type(r.magnitude()) is np.float64 and type(Rotation.from_quat(r.as_quat().astype(np.float32)).magnitude()) is np.float32
+    assert pickle.loads(pickle.dumps(r)) == r
