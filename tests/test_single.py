@@ -7,6 +7,8 @@ from __future__ import annotations
 import math
 import pickle
 import re
+import shutil
+import sysconfig
 
 import numpy as np
 import pytest
@@ -18,8 +20,16 @@ from tests import edge_cases
 
 try:
     from orientation import _single
-except ImportError:  # pragma: no cover - the message is the test
+except ImportError:
     _single = None
+
+# Without a C compiler the package installs without its C twins (single items then take
+# the Python path, which the other test modules cover); with one, they must be there.
+_CC = (sysconfig.get_config_var("CC") or "cc").split()[0]
+pytestmark = pytest.mark.skipif(
+    _single is None and shutil.which(_CC) is None,
+    reason=f"no C compiler ({_CC}) to build orientation._single with: single items take the Python path",
+)
 
 TWINS = [ops.matrix_from_quat, ops.rotvec_from_quat, ops.quat_angle, ops.quat_from_rotvec, ops.quat_rotate]
 QUAT_TWINS = [ops.matrix_from_quat, ops.rotvec_from_quat, ops.quat_angle]
@@ -36,7 +46,7 @@ def same(twin, *args) -> None:
 
 
 def test_the_extension_is_built_and_serves_ops():
-    assert _single is not None, "orientation._single was not built: installing needs a C compiler and Python headers"
+    assert _single is not None, f"orientation._single was not built, though {_CC} is here: see the install's output"
     assert sorted(_single.NAMES) == sorted(f.__name__ for f in TWINS)
     for twin in TWINS:
         assert isinstance(twin, _single.Single)
