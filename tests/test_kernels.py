@@ -13,6 +13,7 @@ from orientation._kernels import jit_disabled, jit_enabled, kernel
 from orientation._kernels import matrix as km
 from orientation._kernels import quaternion as kq
 from orientation._kernels import rotvec as kr
+from orientation._kernels.quaternion import rotation_angle
 from orientation._kernels.rotvec import _norm3_split
 
 G = np.random.default_rng(11)
@@ -83,6 +84,25 @@ def test_single_item_path_matches_batch_path():
 def _norm3_split_rows(v, out):
     for i in range(v.shape[0]):
         out[i, 0], out[i, 1], out[i, 2] = _norm3_split(v[i, 0], v[i, 1], v[i, 2])
+
+
+@kernel
+def _rotation_angle_each_row(q, out):
+    for i in range(q.shape[0]):
+        out[i] = rotation_angle(q[i, 0], q[i, 1], q[i, 2], q[i, 3])
+
+
+def test_angle_rows_redo_the_rows_whose_squares_leave_the_range(jit):
+    """The angle loop's branch-free pass and its second pass are rotation_angle row by row."""
+    q = U.copy()
+    q[3] = [1.0, 1e-160, -1e-170, 0.0]  # squares below 1e-300: scaled by norm3
+    q[9] = [1.0, 5e-324, 0.0, 0.0]
+    q[11] = [1.0, 0.0, 0.0, 0.0]  # zero vector part: in the first pass
+    each = np.empty(len(q))
+    _rotation_angle_each_row(q, each)
+    assert np.array_equal(ops.quat_angle(q), each)
+    assert each[3] == 2 * np.hypot(1e-160, 1e-170) and each[9] == 1e-323 and each[11] == 0.0
+    assert np.array_equal(ops.quat_angle(U), ops.quat_angle(np.concatenate([U, q[:12]]))[: len(U)])
 
 
 def test_norm3_split_twins_agree_bit_for_bit():

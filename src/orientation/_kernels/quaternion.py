@@ -293,10 +293,27 @@ def rotate_rows(q, v, out):
 
 @kernel
 def rotation_angle_rows(q, out):
+    """:func:`rotation_angle` of each row, in two passes: the first takes every vector
+    part's squared norm as safe (so it has no branch and vectorises) and counts the rows
+    where it is not, which the second redoes with :func:`norm3`'s scaling. Where it is
+    safe, or the vector part is zero, :func:`norm3` is that square root, so the results
+    are the same (a square of 0 may come from a nonzero subnormal component)."""
     if q.shape[1] != 4:
         raise ValueError(_WIDTH_ERROR)
-    for i in range(q.shape[0]):
-        out[i] = rotation_angle(q[i, 0], q[i, 1], q[i, 2], q[i, 3])
+    n = q.shape[0]
+    flat = q.ravel()
+    redo = 0
+    for r in range(n):
+        w, x, y, z = flat[4 * r], flat[4 * r + 1], flat[4 * r + 2], flat[4 * r + 3]
+        s = x * x + y * y + z * z
+        out[r] = 2.0 * atan2(math.sqrt(s), abs(w))
+        redo += not (((s >= _N2_MIN) & (s <= _N2_MAX)) | ((x == 0.0) & (y == 0.0) & (z == 0.0)))
+    if redo:
+        for r in range(n):
+            w, x, y, z = q[r, 0], q[r, 1], q[r, 2], q[r, 3]
+            s = x * x + y * y + z * z
+            if not (((s >= _N2_MIN) & (s <= _N2_MAX)) | ((x == 0.0) & (y == 0.0) & (z == 0.0))):
+                out[r] = rotation_angle(w, x, y, z)
 
 
 @kernel
