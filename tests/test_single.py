@@ -4,6 +4,7 @@ error goes to the Python function unchanged."""
 
 from __future__ import annotations
 
+import itertools
 import math
 import pickle
 import re
@@ -15,7 +16,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from orientation import Rotation, ops
+from orientation import Rotation, euler, ops
 from tests import edge_cases
 
 try:
@@ -31,7 +32,8 @@ pytestmark = pytest.mark.skipif(
     reason=f"no C compiler ({_CC}) to build orientation._single with: single items take the Python path",
 )
 
-TWINS = [ops.matrix_from_quat, ops.rotvec_from_quat, ops.quat_angle, ops.quat_from_rotvec, ops.quat_rotate]
+TWINS = [ops.matrix_from_quat, ops.rotvec_from_quat, ops.quat_angle, ops.quat_from_rotvec, ops.quat_rotate,
+         euler.euler_from_quat_one]  # fmt: skip
 QUAT_TWINS = [ops.matrix_from_quat, ops.rotvec_from_quat, ops.quat_angle]
 
 
@@ -51,7 +53,7 @@ def test_the_extension_is_built_and_serves_ops():
     for twin in TWINS:
         assert isinstance(twin, _single.Single)
         assert callable(twin.__wrapped__) and twin.__wrapped__.__name__ == twin.__name__
-        assert twin.__doc__ == twin.__wrapped__.__doc__ and twin.__module__ == "orientation.ops"
+        assert twin.__doc__ == twin.__wrapped__.__doc__ and twin.__module__ in ("orientation.ops", "orientation.euler")
         assert repr(twin.__wrapped__) in repr(twin)
 
 
@@ -154,9 +156,61 @@ def test_errors_are_the_python_paths():
         ops.quat_angle(np.array([1.0, 0, 0, 0]), extra=True)
 
 
+SEQUENCES = ["XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX", "XYX", "XZX", "YXY", "YZY", "ZXZ", "ZYZ"]
+
+
+def _near_lock(seq: str) -> np.ndarray:
+    """Quaternions at, within a few eps of, and 1e-9 away from this sequence's gimbal lock,
+    and rotations about one or two of its axes."""
+    lock = 0.0 if seq[0] == seq[2] else 90.0
+    rows = []
+    for middle in [lock, -lock, 180.0 - lock] + [lock + d for d in (1e-14, -3e-14, 1e-9, -1e-7)]:
+        rows.append(Rotation.from_euler(seq, [37.0, middle, -121.0], degrees=True).as_quat())
+    # single-axis and two-axis rotations: angles of exactly (signed) zero and of 180
+    values = (0.0, -0.0, 30.0, -30.0, 180.0)
+    for angles in itertools.product(values, (0.0, -0.0, 20.0, -20.0), values):
+        rows.append(Rotation.from_euler(seq, angles, degrees=True).as_quat())
+    return np.array(rows)
+
+
+@pytest.mark.parametrize("seq", SEQUENCES + [s.lower() for s in SEQUENCES])
+def test_euler_angles_match_the_python_path(seq):
+    bank = np.concatenate([edge_cases.quaternions(), -edge_cases.quaternions()[:50], _near_lock(seq.upper())])
+    plan = euler._plan(seq)
+    seen_locked = False
+    for q in bank:
+        for scale in (1.0, euler._DEG):
+            for tol in (euler._LOCK_TOL_64, 1e-6):
+                for item in (q, q.astype(np.float32)):
+                    args = (item, *plan[1:], scale, tol)
+                    c_angles, c_locked = euler.euler_from_quat_one(*args)
+                    py_angles, py_locked = euler.euler_from_quat_one.__wrapped__(*args)
+                    assert bits(c_angles) == bits(py_angles) and c_locked is py_locked, (seq, q.tolist(), scale, tol)
+                    seen_locked |= py_locked
+    assert seen_locked
+
+
+def test_the_facade_calls_the_euler_twin_with_the_types_it_serves():
+    """Exact ints, a bool and floats: anything else would quietly take the slower Python path."""
+    for seq in SEQUENCES + ["zyx", euler.EulerSequence("ZYX", "extrinsic")]:
+        _, i, j, k, intrinsic = euler._plan(seq)
+        assert type(i) is type(j) is type(k) is int and type(intrinsic) is bool
+    assert type(euler._DEG) is float and type(euler._LOCK_TOL_64) is float
+    assert all(type(t) is float for t in euler._LOCK_TOL.values())
+
+
+def test_euler_twin_leaves_odd_arguments_to_python():
+    q = Rotation.random(rng=5).as_quat()
+    for args in [(q, 0, 1, 2, True, 1.0), (q, 0, 0, 2, False, 1.0, 1e-15), (q, 0, 1, 3, False, 1.0, 1e-15),
+                 (q, np.int64(0), 1, 2, False, 1.0, 1e-15), (q, 0, 1, 2, 1, 1.0, 1e-15), (q, 0, 1, 2, False, 1, 1e-15),
+                 (q, 2**70, 1, 2, False, 1.0, 1e-15), (q, -1, 1, 2, False, 1.0, 1e-15), (q[:3], 0, 1, 2, False, 1.0, 1e-15)]:  # fmt: skip
+        assert outcome(euler.euler_from_quat_one, *args) == outcome(euler.euler_from_quat_one.__wrapped__, *args)
+
+
 def outcome(f, *args):
     try:
-        return bits(f(*args))
+        result = f(*args)
+        return tuple(map(bits, result)) if type(result) is tuple else bits(result)
     except Exception as exc:  # the Python path's error, whatever it is, must be the C path's
         return type(exc), str(exc)
 

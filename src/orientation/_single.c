@@ -27,14 +27,15 @@
 #define N2_MAX 1e300
 #define SPLIT 134217729.0 /* Veltkamp's 2^27 + 1 */
 
-enum kind { MATRIX_FROM_QUAT, ROTVEC_FROM_QUAT, QUAT_ANGLE, QUAT_FROM_ROTVEC, QUAT_ROTATE, N_KINDS };
+enum kind { MATRIX_FROM_QUAT, ROTVEC_FROM_QUAT, QUAT_ANGLE, QUAT_FROM_ROTVEC, QUAT_ROTATE, EULER_FROM_QUAT_ONE, N_KINDS };
 
 static const char *const kind_names[N_KINDS] = {
-    "matrix_from_quat", "rotvec_from_quat", "quat_angle", "quat_from_rotvec", "quat_rotate",
+    "matrix_from_quat", "rotvec_from_quat", "quat_angle", "quat_from_rotvec", "quat_rotate", "euler_from_quat_one",
 };
 
-/* Python's max(a, b) of two floats: b only if b > a. */
+/* Python's max(a, b) and min(a, b) of two floats: b only if b > a (b < a). */
 static inline double py_max(double a, double b) { return b > a ? b : a; }
+static inline double py_min(double a, double b) { return b < a ? b : a; }
 
 /* _kernels.quaternion.norm3 */
 static double norm3(double x, double y, double z) {
@@ -184,6 +185,59 @@ static int quat_rotate(const double *q, const double *v, double *o) {
     return 1;
 }
 
+/* _kernels.euler.from_quat for basis axes i, j, k (0, 1, 2 for x, y, z): euler_abcd,
+ * middle_angle, first_angle, third_angle and in_caller_order. 0 at gimbal lock, whose
+ * rule (and report) the Python path applies. */
+static int euler_from_quat(const double *q, long i, long j, long k, int intrinsic, double scale, double lock_tol,
+                           double *o) {
+    double w = q[0], v[3] = {q[1], q[2], q[3]};
+    if (intrinsic) {
+        long t = i;
+        i = k;
+        k = t;
+    }
+    int proper = k == i;
+    long m = proper ? 3 - i - j : k;
+    double e = (((j - i) % 3 + 3) % 3) == 1 ? 1.0 : -1.0; /* Python's % is never negative */
+    double vi = v[i], vj = v[j], vm = v[m];
+    double a, b, c, d, lam, sign3;
+    if (proper) {
+        a = w;
+        b = vi;
+        c = vj;
+        d = e * vm;
+        lam = 0.0;
+        sign3 = 1.0;
+    } else {
+        a = w - vj;
+        b = vi + e * vm;
+        c = w + vj;
+        d = e * vm - vi;
+        lam = 0.5 * M_PI;
+        sign3 = e;
+    }
+    double hab = sqrt(a * a + b * b);
+    double hcd = sqrt(c * c + d * d);
+    double middle = 2.0 * atan2(hcd, hab) - lam;
+    if (py_min(hab, hcd) <= 0.5 * lock_tol * py_max(hab, hcd)) return 0;
+    double t1 = atan2(b * c - a * d, a * c + b * d);
+    if (t1 == -M_PI) t1 = M_PI;
+    double t3 = atan2(b * c + a * d, a * c - b * d);
+    if (t3 == -M_PI) t3 = M_PI;
+    t3 = sign3 * t3;
+    if (t3 == -M_PI) t3 = M_PI;
+    if (intrinsic) {
+        o[0] = t3 * scale;
+        o[1] = middle * scale;
+        o[2] = t1 * scale;
+    } else {
+        o[0] = t1 * scale;
+        o[1] = middle * scale;
+        o[2] = t3 * scale;
+    }
+    return 1;
+}
+
 /* -- arrays in and out ---------------------------------------------------------------- */
 
 /* The k components of a plain one-dimensional float64 or float32 ndarray of length k,
@@ -251,6 +305,33 @@ static PyObject *compute(int kind, PyObject *const *args, Py_ssize_t nargs) {
         if (nargs != 1 || !read_item(args[0], 3, in, &type) || !quat_from_rotvec(in, out)) return NULL;
         dims[0] = 4;
         return new_array(1, dims, type, out, 4);
+    case EULER_FROM_QUAT_ONE: {
+        /* (q, i, j, k, intrinsic, scale, lock_tol) -> (angles, False) */
+        if (nargs != 7 || !read_item(args[0], 4, in, &type)) return NULL;
+        long axes[3];
+        for (int n = 0; n < 3; n++) {
+            if (!PyLong_CheckExact(args[1 + n])) return NULL;
+            axes[n] = PyLong_AsLong(args[1 + n]);
+            if (axes[n] < 0 || axes[n] > 2) return NULL; /* also -1 for an error, cleared below */
+        }
+        if (!PyBool_Check(args[4]) || !PyFloat_CheckExact(args[5]) || !PyFloat_CheckExact(args[6])) return NULL;
+        if (axes[1] == axes[0] || axes[1] == axes[2]) return NULL;
+        if (!euler_from_quat(in, axes[0], axes[1], axes[2], args[4] == Py_True, PyFloat_AS_DOUBLE(args[5]),
+                             PyFloat_AS_DOUBLE(args[6]), out))
+            return NULL;
+        dims[0] = 3;
+        PyObject *angles = new_array(1, dims, type, out, 3);
+        if (angles == NULL) return NULL;
+        PyObject *pair = PyTuple_New(2);
+        if (pair == NULL) {
+            Py_DECREF(angles);
+            return NULL;
+        }
+        Py_INCREF(Py_False);
+        PyTuple_SET_ITEM(pair, 0, angles);
+        PyTuple_SET_ITEM(pair, 1, Py_False);
+        return pair;
+    }
     case QUAT_ROTATE:
         if (nargs != 2 || !read_item(args[0], 4, in, &type) || !read_item(args[1], 3, in2, &type2)) return NULL;
         if (!quat_rotate(in, in2, out)) return NULL;
@@ -272,7 +353,11 @@ static PyObject *Single_vectorcall(PyObject *op, PyObject *const *args, size_t n
     Single *self = (Single *)op;
     if (kwnames == NULL) {
         PyObject *result = compute(self->kind, args, PyVectorcall_NARGS(nargsf));
-        if (result != NULL || PyErr_Occurred()) return result;
+        if (result != NULL) return result;
+        if (PyErr_Occurred()) {
+            if (!PyErr_ExceptionMatches(PyExc_OverflowError)) return NULL;
+            PyErr_Clear(); /* an axis index beyond a C long: the Python path says what it is */
+        }
     }
     return PyObject_Vectorcall(self->python, args, nargsf, kwnames);
 }

@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from . import ops
+from .ops import _c_twin
 from ._kernels import euler as _ke
 from ._validate import choice, warn
 
@@ -99,7 +100,10 @@ class EulerSequence:
         """A sequence from scipy's string form (UPPER = intrinsic, lower = extrinsic)."""
         if isinstance(seq, EulerSequence):
             return seq
-        return _parse(seq)
+        try:
+            return _parse(seq)
+        except TypeError:
+            raise _not_a_sequence(seq) from None  # unhashable, so no string
 
     @property
     def intrinsic(self) -> bool:
@@ -132,10 +136,14 @@ class EulerSequence:
         return "extrinsic " + "-".join(self.axes.lower())
 
 
+def _not_a_sequence(seq: Any) -> TypeError:
+    return TypeError(f"expected an Euler sequence as a string such as 'ZYX' or an EulerSequence, got {seq!r}")
+
+
 @functools.lru_cache(maxsize=256)
 def _parse(seq: Any) -> EulerSequence:
     if not isinstance(seq, str):
-        raise TypeError(f"expected an Euler sequence as a string such as 'ZYX' or an EulerSequence, got {seq!r}")
+        raise _not_a_sequence(seq)
     if seq.isupper():
         return EulerSequence(seq, "intrinsic")
     if seq.islower():
@@ -154,16 +162,28 @@ _LOCK_TOL = {np.dtype(np.float64): 4.0 * float(np.finfo(np.float64).eps),
              np.dtype(np.float32): 4.0 * float(np.finfo(np.float32).eps)}  # fmt: skip
 
 
+_F64 = np.dtype(np.float64)
+_LOCK_TOL_64 = _LOCK_TOL[_F64]
+
+
 def _lock_tol(dtype: np.dtype, tol: float | None) -> float:
-    return _LOCK_TOL.get(dtype, _LOCK_TOL[np.dtype(np.float64)]) if tol is None else float(tol)
+    return _LOCK_TOL.get(dtype, _LOCK_TOL_64) if tol is None else float(tol)
 
 
-@functools.lru_cache(maxsize=256)
+_PLANS: dict[Any, tuple[EulerSequence, int, int, int, bool]] = {}  # valid sequences only: a few dozen
+
+
 def _plan(seq: Any) -> tuple[EulerSequence, int, int, int, bool]:
     """The parsed sequence with its padded axis indices (-1 for absent axes)."""
-    s = EulerSequence.parse(seq)
-    i, j, k = s.indices + (-1,) * (3 - len(s.axes))
-    return s, i, j, k, s.intrinsic
+    try:
+        plan = _PLANS.get(seq)
+    except TypeError:
+        raise _not_a_sequence(seq) from None  # unhashable, so no string
+    if plan is None:
+        s = EulerSequence.parse(seq)
+        i, j, k = s.indices + (-1,) * (3 - len(s.axes))
+        plan = _PLANS[seq] = s, i, j, k, s.intrinsic
+    return plan
 
 
 def _report(n_locked: int, size: int, seq: Any, gimbal: str, stacklevel: int = 4) -> None:
@@ -228,6 +248,17 @@ def euler_from_quat(
     return _euler_from_quat(q, seq, degrees, gimbal, lock_tol, 5)
 
 
+@_c_twin
+def euler_from_quat_one(
+    q: np.ndarray, i: int, j: int, k: int, intrinsic: bool, scale: float, lock_tol: float
+) -> tuple[np.ndarray, bool]:
+    """Euler angles ``(3,)`` of one unit quaternion ``(4,)``, in its dtype, about basis
+    axes ``(i, j, k)``, and whether it is within ``lock_tol`` of gimbal lock."""
+    w, x, y, z = q.tolist()
+    t1, t2, t3, locked = _ke.from_quat(w, x, y, z, i, j, k, intrinsic, scale, lock_tol)
+    return np.array((t1, t2, t3), q.dtype), locked
+
+
 def _euler_from_quat(
     q: np.ndarray, seq: str | EulerSequence, degrees: bool, gimbal: str, lock_tol: float | None, stacklevel: int
 ) -> np.ndarray:
@@ -236,13 +267,14 @@ def _euler_from_quat(
         _three(s, "as_euler")
     if gimbal != "warn":
         choice(gimbal, "gimbal", ("warn", "raise", "ignore"))
-    scale, tol = _DEG if degrees else 1.0, _lock_tol(q.dtype, lock_tol)
+    scale = _DEG if degrees else 1.0
+    dtype = q.dtype
+    tol = (_LOCK_TOL_64 if dtype is _F64 else _lock_tol(dtype, None)) if lock_tol is None else float(lock_tol)
     if q.ndim == 1:
-        w, x, y, z = q.tolist()
-        t1, t2, t3, locked = _ke.from_quat(w, x, y, z, i, j, k, intrinsic, scale, tol)
+        angles, locked = euler_from_quat_one(q, i, j, k, intrinsic, scale, tol)
         if locked:
             _report(1, 1, s, gimbal, stacklevel)
-        return np.array((t1, t2, t3), q.dtype)
+        return angles
     box = [0]
 
     def one(w: float, x: float, y: float, z: float) -> tuple[float, ...]:

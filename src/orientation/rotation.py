@@ -267,7 +267,7 @@ class Rotation:
         ``seq`` may also be a tool's convention (``orientation.conventions.UNITY``): the
         angles come in its storage order and units.
         """
-        if hasattr(seq, "from_rotation"):
+        if type(seq) is not str and hasattr(seq, "from_rotation"):
             _check_units(seq, degrees)
             if hint is not None or lock_tol is not None:
                 raise ValueError(f"hint= and lock_tol= take an Euler sequence, not the convention {seq.name!r}")
