@@ -1,22 +1,39 @@
 """The C twins of the single-item paths (``orientation._single``).
 
-Optional: where no C compiler is found the package installs without them and single
-items take the plain-Python path (the same results, about a microsecond slower a call).
+Optional: where no C compiler (or no numpy to build against) is found the package
+installs without them and single items take the plain-Python path (the same results,
+about a microsecond slower a call).
 """
 
-import numpy
 from setuptools import Extension, setup
+from setuptools.command.build_ext import build_ext
+
+
+class BuildExt(build_ext):
+    """Finds numpy's headers when building, so that reading this file needs no numpy."""
+
+    def finalize_options(self) -> None:
+        super().finalize_options()
+        try:
+            import numpy
+        except ImportError:
+            return  # the compile fails for want of numpy's headers, and is optional
+        for extension in self.extensions:
+            extension.include_dirs.append(numpy.get_include())
+
 
 setup(
+    cmdclass={"build_ext": BuildExt},
     ext_modules=[
         Extension(
             "orientation._single",
             ["src/orientation/_single.c"],
-            include_dirs=[numpy.get_include()],
             define_macros=[("NPY_NO_DEPRECATED_API", "NPY_1_7_API_VERSION")],
-            # IEEE arithmetic exactly as written: the results must be the Python path's bits
-            extra_compile_args=["-O2", "-ffp-contract=off", "-fno-fast-math"],
+            libraries=["m"],
+            # IEEE arithmetic exactly as written, and sin and cos as separate libm calls:
+            # the results must be the bits of the Python path (CPython's math module)
+            extra_compile_args=["-O2", "-ffp-contract=off", "-fno-fast-math", "-fno-builtin-sin", "-fno-builtin-cos"],
             optional=True,
         )
-    ]
+    ],
 )

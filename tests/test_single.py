@@ -4,9 +4,14 @@ error goes to the Python function unchanged."""
 
 from __future__ import annotations
 
+import copy
+import inspect
 import itertools
 import math
 import pickle
+import typing
+import warnings
+import weakref
 import re
 import shutil
 import sysconfig
@@ -223,6 +228,79 @@ def test_quaternions_that_are_no_rotation_behave_as_in_python():
             assert outcome(twin, q) == outcome(twin.__wrapped__, q), (twin.__name__, q)
         v = np.array([1.0, -2.0, 3.0])
         assert outcome(ops.quat_rotate, q, v) == outcome(ops.quat_rotate.__wrapped__, q, v), q
+
+
+def test_twins_pickle_copy_and_document_as_the_functions_do():
+    for twin in TWINS:
+        assert pickle.loads(pickle.dumps(twin)) is twin
+        assert copy.copy(twin) is twin and copy.deepcopy({"f": twin})["f"] is twin
+        assert weakref.ref(twin)() is twin
+        assert inspect.isroutine(twin) and inspect.signature(twin) == inspect.signature(twin.__wrapped__)
+        assert typing.get_type_hints(twin) == typing.get_type_hints(twin.__wrapped__)
+        assert twin.__qualname__ == twin.__name__ and twin.__annotations__ is twin.__wrapped__.__annotations__
+
+    class Holder:
+        angle = ops.quat_angle
+
+    assert Holder().angle is ops.quat_angle  # not bound, as a builtin function is not
+
+
+def test_non_finite_components_take_the_python_path():
+    """Their NaNs are CPython's (libm passes a NaN's sign and payload through), and the
+    errors are the Python path's."""
+    payload = np.array([0x7FF8000000000123, 0xFFF8000000000000], np.uint64).view(np.float64)
+    q = Rotation.random(rng=6).as_quat()
+    v = np.array([0.3, -0.2, 0.1])
+    for bad in [np.nan, -np.nan, np.inf, -np.inf, *payload]:
+        for n in range(4):
+            p = q.copy()
+            p[n] = bad
+            for twin in QUAT_TWINS:
+                assert outcome(twin, p) == outcome(twin.__wrapped__, p), (twin.__name__, p)
+            assert outcome(ops.quat_rotate, p, v) == outcome(ops.quat_rotate.__wrapped__, p, v)
+            plan = euler._plan("ZYX")[1:]
+            assert outcome(euler.euler_from_quat_one, p, *plan, 1.0, 1e-15) == outcome(
+                euler.euler_from_quat_one.__wrapped__, p, *plan, 1.0, 1e-15
+            )
+        for n in range(3):
+            u = v.copy()
+            u[n] = bad
+            assert outcome(ops.quat_from_rotvec, u) == outcome(ops.quat_from_rotvec.__wrapped__, u), u
+            assert outcome(ops.quat_rotate, q, u) == outcome(ops.quat_rotate.__wrapped__, q, u), u
+
+
+def test_a_float32_overflow_warns_as_in_python():
+    q = Rotation.from_rotvec([0.3, -0.7, 0.2]).as_quat().astype(np.float32)
+    v = np.full(3, 3e38, np.float32)
+    caught = []
+    for f in (ops.quat_rotate, ops.quat_rotate.__wrapped__):
+        with warnings.catch_warnings(record=True) as seen:
+            warnings.simplefilter("always")
+            caught.append((bits(f(q, v)), [(w.category, str(w.message)) for w in seen]))
+    assert caught[0] == caught[1] and caught[0][1], caught
+
+
+def test_vector_twins_leave_other_inputs_to_python():
+    q = Rotation.random(rng=7).as_quat()
+    v = np.array([0.3, -0.2, 0.1])
+    qs, vs = Rotation.random(4, rng=8).as_quat(), np.arange(12.0).reshape(4, 3)
+    for args in [(qs, vs), (q, vs), (qs, v), (q, v.astype(">f8")), (q.astype(">f8"), v), (q, v[:2]), (q[:3], v)]:
+        assert outcome(ops.quat_rotate, *args) == outcome(ops.quat_rotate.__wrapped__, *args)
+    for arg in [vs, v.astype(">f8"), v[None], np.repeat(v, 2)[::2], v[::-1], v.astype(np.float16)]:
+        assert outcome(ops.quat_from_rotvec, arg) == outcome(ops.quat_from_rotvec.__wrapped__, arg)
+
+
+def test_rotation_vectors_at_the_range_boundaries():
+    """Norms whose squares sit at the compensated norm's range limits (1e-300, 1e300),
+    a few ulps either side, along an axis and along a diagonal."""
+    for limit in (1e-150, 1e150, 1e-154, 1e154):
+        for norm in [limit * (1 + k * 2.0**-52) for k in range(-4, 5)]:
+            for direction in (np.array([1.0, 0, 0]), np.array([1.0, -1.0, 1.0]) / math.sqrt(3), np.array([0.6, 0, -0.8])):
+                v = direction * norm
+                same(ops.quat_from_rotvec, v)
+                q = Rotation.from_rotvec(v).as_quat()
+                for twin in QUAT_TWINS:
+                    same(twin, q)
 
 
 def test_results_are_fresh_writable_arrays_and_rotations_still_pickle():

@@ -9,10 +9,11 @@
  * math module calls them. So the results are bit for bit those of the Python path;
  * tests/test_single.py checks that on the edge-case bank and on random input.
  *
- * `Single(f)` wraps the Python function `f` of orientation.ops. Called with exactly the
- * arrays it accelerates (plain native-order float64 or float32 ndarrays of one item),
- * it computes here; with anything else (batches, other types, rows that raise or need
- * a rare branch), it calls `f` with the same arguments, so behaviour never differs.
+ * `Single(f)` wraps the Python function `f` of orientation.ops (or orientation.euler).
+ * Called with exactly the arrays it accelerates (plain native-order float64 or float32
+ * ndarrays of one item with finite components), it computes here; with anything else
+ * (batches, other types, NaN or infinity, items on which the Python path raises or
+ * warns, gimbal lock), it calls `f` with the same arguments, so behaviour never differs.
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -143,8 +144,7 @@ static double quat_angle(const double *q) { return 2.0 * atan2(norm3(q[1], q[2],
 
 /* _kernels.rotvec.rotvec_to_quat and _rotvec_combine */
 static int quat_from_rotvec(const double *v, double *o) {
-    double x = v[0], y = v[1], z = v[2];
-    if (!(isfinite(x) && isfinite(y) && isfinite(z))) return 0;
+    double x = v[0], y = v[1], z = v[2]; /* finite: read_item */
     double t, t_lo, rel;
     norm3_split(x, y, z, &t, &t_lo, &rel);
     if (!(t > 0.0)) {
@@ -166,11 +166,10 @@ static int quat_from_rotvec(const double *v, double *o) {
     return 1;
 }
 
-/* _kernels.quaternion.rotate, with the finiteness check of ops.quat_rotate */
+/* _kernels.quaternion.rotate (ops.quat_rotate raises for a non-finite vector) */
 static int quat_rotate(const double *q, const double *v, double *o) {
     double w = q[0], x = q[1], y = q[2], z = q[3];
-    double vx = v[0], vy = v[1], vz = v[2];
-    if (!(isfinite(vx) && isfinite(vy) && isfinite(vz))) return 0;
+    double vx = v[0], vy = v[1], vz = v[2]; /* finite: read_item */
     double cx = y * vz - z * vy;
     double cy = z * vx - x * vz;
     double cz = x * vy - y * vx;
@@ -241,7 +240,9 @@ static int euler_from_quat(const double *q, long i, long j, long k, int intrinsi
 /* -- arrays in and out ---------------------------------------------------------------- */
 
 /* The k components of a plain one-dimensional float64 or float32 ndarray of length k,
- * as doubles; its type number in *type. 0 when `obj` is anything else. */
+ * as doubles; its type number in *type. 0 when `obj` is anything else, or when a
+ * component is not finite: the Python path answers for those (it raises, or returns the
+ * NaN that CPython's math functions make, whose sign and payload libm's may not share). */
 static int read_item(PyObject *obj, npy_intp k, double *out, int *type) {
     if (!PyArray_CheckExact(obj)) return 0;
     PyArrayObject *a = (PyArrayObject *)obj;
@@ -256,12 +257,22 @@ static int read_item(PyObject *obj, npy_intp k, double *out, int *type) {
     } else {
         return 0;
     }
+    for (npy_intp i = 0; i < k; i++) {
+        if (!isfinite(out[i])) return 0;
+    }
     *type = t;
     return 1;
 }
 
-/* A new array of shape dims (nd axes) and type number `type` holding the n values. */
+/* A new array of shape dims (nd axes) and type number `type` holding the n values; NULL
+ * with no exception set where a value overflows float32 (numpy warns about that, so the
+ * Python path answers). */
 static PyObject *new_array(int nd, npy_intp *dims, int type, const double *values, int n) {
+    if (type == NPY_FLOAT) {
+        for (int i = 0; i < n; i++) {
+            if (isinf((float)values[i]) && !isinf(values[i])) return NULL;
+        }
+    }
     PyObject *out = PyArray_SimpleNew(nd, dims, type);
     if (out == NULL) return NULL;
     void *data = PyArray_DATA((PyArrayObject *)out);
@@ -346,6 +357,7 @@ typedef struct {
     PyObject_HEAD
     vectorcallfunc vectorcall;
     PyObject *python; /* the Python function: every other input, and its metadata */
+    PyObject *weakrefs;
     int kind;
 } Single;
 
@@ -402,12 +414,14 @@ static int Single_clear(PyObject *op) {
 
 static void Single_dealloc(PyObject *op) {
     PyObject_GC_UnTrack(op);
+    if (((Single *)op)->weakrefs != NULL) PyObject_ClearWeakRefs(op);
     Single_clear(op);
     Py_TYPE(op)->tp_free(op);
 }
 
-/* __name__, __qualname__, __module__ and __doc__ are the Python function's, so help()
- * and tracebacks read as before; __wrapped__ is the function itself. */
+/* The Python function's attributes (__name__, __qualname__, __module__, __doc__,
+ * __annotations__, ...), so help(), inspect and typing read as before; __wrapped__ is
+ * the function itself. */
 static PyObject *Single_getattro(PyObject *op, PyObject *name) {
     Single *self = (Single *)op;
     if (PyUnicode_Check(name)) {
@@ -415,13 +429,31 @@ static PyObject *Single_getattro(PyObject *op, PyObject *name) {
             Py_INCREF(self->python);
             return self->python;
         }
-        static const char *const forwarded[] = {"__name__", "__qualname__", "__module__", "__doc__"};
-        for (size_t i = 0; i < sizeof forwarded / sizeof *forwarded; i++) {
-            if (PyUnicode_CompareWithASCIIString(name, forwarded[i]) == 0) return PyObject_GetAttr(self->python, name);
-        }
+        if (PyUnicode_CompareWithASCIIString(name, "__doc__") == 0 ||
+            PyUnicode_CompareWithASCIIString(name, "__module__") == 0)
+            return PyObject_GetAttr(self->python, name);
     }
-    return PyObject_GenericGetAttr(op, name);
+    PyObject *value = PyObject_GenericGetAttr(op, name);
+    if (value != NULL || !PyErr_ExceptionMatches(PyExc_AttributeError)) return value;
+    PyErr_Clear();
+    return PyObject_GetAttr(self->python, name);
 }
+
+/* Pickled (and copied) by reference, as functions are: module and qualified name. */
+static PyObject *Single_reduce(PyObject *op, PyObject *unused) {
+    return PyObject_GetAttrString(((Single *)op)->python, "__qualname__");
+}
+
+/* Looked up on a class, it stays itself (as a builtin function does): no binding. */
+static PyObject *Single_get(PyObject *op, PyObject *obj, PyObject *type) {
+    Py_INCREF(op);
+    return op;
+}
+
+static PyMethodDef Single_methods[] = {
+    {"__reduce__", Single_reduce, METH_NOARGS, NULL},
+    {NULL, NULL, 0, NULL},
+};
 
 static PyObject *Single_repr(PyObject *op) {
     return PyUnicode_FromFormat("<C twin of %R>", ((Single *)op)->python);
@@ -441,6 +473,9 @@ static PyTypeObject SingleType = {
     .tp_clear = Single_clear,
     .tp_getattro = Single_getattro,
     .tp_repr = Single_repr,
+    .tp_methods = Single_methods,
+    .tp_descr_get = Single_get,
+    .tp_weaklistoffset = offsetof(Single, weakrefs),
 };
 
 static struct PyModuleDef module = {
