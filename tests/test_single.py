@@ -38,7 +38,7 @@ pytestmark = pytest.mark.skipif(
 )
 
 TWINS = [ops.matrix_from_quat, ops.rotvec_from_quat, ops.quat_angle, ops.quat_from_rotvec, ops.quat_rotate,
-         euler.euler_from_quat_one]  # fmt: skip
+         euler.euler_from_quat_one, euler.euler_to_quat_one]  # fmt: skip
 QUAT_TWINS = [ops.matrix_from_quat, ops.rotvec_from_quat, ops.quat_angle]
 
 
@@ -193,6 +193,39 @@ def test_euler_angles_match_the_python_path(seq):
                     assert bits(c_angles) == bits(py_angles) and c_locked is py_locked, (seq, q.tolist(), scale, tol)
                     seen_locked |= py_locked
     assert seen_locked
+
+
+# degrees: multiples of 45 and 90 (exact quaternions), halves of odd numbers (Python's
+# round() rounds half to even), signed zeros, beyond one turn, near 2^52 (reduced in
+# integers above); radians: small, multiples of pi, large
+DEGREES = [0.0, -0.0, 45.0, -45.0, 90.0, -90.0, 135.0, 180.0, -180.0, 270.0, 360.0, -360.0, 540.0, 900.0, 1e-300,
+           0.1, -30.0, 89.99999999999999, 90.00000000000001, 179.99999999999997, 45.00000000000001, 1e6 + 0.5,
+           -7.5e8, 4503599627370495.5, 4503599627370496.0, -9.9e15, 1e300]  # fmt: skip
+RADIANS = [0.0, -0.0, 1e-300, 1e-9, 0.5, math.pi, -math.pi, 2 * math.pi, 100.0, 1e8, 1e300]
+
+
+@pytest.mark.parametrize("seq", SEQUENCES + [s.lower() for s in SEQUENCES])
+def test_euler_to_quaternion_matches_the_python_path(seq):
+    _, i, j, k, intrinsic = euler._plan(seq)
+    rng = np.random.default_rng(9)
+    for degrees, values in ((True, DEGREES), (False, RADIANS)):
+        triples = [np.array(t) for t in itertools.product(values[::3], values[1::3], values[2::3])]
+        triples += [np.array(t) for t in itertools.product((0.0, -0.0, 360.0, -360.0), repeat=3)]
+        triples += [rng.uniform(-400, 400, 3) for _ in range(200)] + [rng.uniform(-400, 400, 3).round() for _ in range(50)]
+        for angles in triples:
+            for item in (angles, angles.astype(np.float32)) if np.all(np.abs(angles) < 1e38) else (angles,):
+                args = (item, i, j, k, intrinsic, degrees)
+                assert outcome(euler.euler_to_quat_one, *args) == outcome(euler.euler_to_quat_one.__wrapped__, *args), (
+                    seq, angles.tolist(), degrees)  # fmt: skip
+
+
+def test_euler_to_quaternion_leaves_odd_arguments_to_python():
+    a = np.array([10.0, 20.0, 30.0])
+    for args in [(a, 0, 1, 2, True), (a, 0, 1, 2, True, 1), (a, 0, 0, 2, True, False), (a, 0, 1, 2, 1, False),
+                 (a, np.int64(0), 1, 2, True, False), (a, 2**80, 1, 2, True, False), (a[:2], 0, 1, 2, True, False),
+                 (np.array([np.nan, 0, 0]), 0, 1, 2, True, False), (np.array([0, np.inf, 0]), 0, 1, 2, True, True),
+                 (a.astype(">f8"), 0, 1, 2, True, True), (a[None], 0, 1, 2, True, True)]:  # fmt: skip
+        assert outcome(euler.euler_to_quat_one, *args) == outcome(euler.euler_to_quat_one.__wrapped__, *args), args
 
 
 def test_the_facade_calls_the_euler_twin_with_the_types_it_serves():

@@ -28,10 +28,14 @@
 #define N2_MAX 1e300
 #define SPLIT 134217729.0 /* Veltkamp's 2^27 + 1 */
 
-enum kind { MATRIX_FROM_QUAT, ROTVEC_FROM_QUAT, QUAT_ANGLE, QUAT_FROM_ROTVEC, QUAT_ROTATE, EULER_FROM_QUAT_ONE, N_KINDS };
+enum kind {
+    MATRIX_FROM_QUAT, ROTVEC_FROM_QUAT, QUAT_ANGLE, QUAT_FROM_ROTVEC, QUAT_ROTATE, EULER_FROM_QUAT_ONE,
+    EULER_TO_QUAT_ONE, N_KINDS
+};
 
 static const char *const kind_names[N_KINDS] = {
     "matrix_from_quat", "rotvec_from_quat", "quat_angle", "quat_from_rotvec", "quat_rotate", "euler_from_quat_one",
+    "euler_to_quat_one",
 };
 
 /* Python's max(a, b) and min(a, b) of two floats: b only if b > a (b < a). */
@@ -237,6 +241,75 @@ static int euler_from_quat(const double *q, long i, long j, long k, int intrinsi
     return 1;
 }
 
+/* _kernels.quaternion.multiply: the Hamilton product a b */
+static void multiply(const double *a, const double *b, double *o) {
+    o[0] = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
+    o[1] = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
+    o[2] = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
+    o[3] = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
+}
+
+/* _kernels.euler.half_sincos and reduce_degrees: (cos, sin) of half an angle; 0 for
+ * degrees of 2^52 or more, which the Python path reduces in integer arithmetic. */
+static int half_sincos(double angle, int degrees, double *c, double *s) {
+    if (!degrees) {
+        double h = 0.5 * angle;
+        *c = cos(h);
+        *s = sin(h);
+        return 1;
+    }
+    if (!(fabs(angle) < 4503599627370496.0)) return 0;
+    /* Python's round() rounds half to even, as nearbyint does, and returns an int: its
+     * zero has no sign (+ 0.0 turns -0.0 into 0.0 and leaves every other value alone) */
+    double n = nearbyint(angle / 360.0) + 0.0;
+    double h = 0.5 * (angle - 360.0 * n);
+    double a = fabs(h);
+    if (a == 45.0) {
+        *c = sqrt(0.5);
+        *s = copysign(sqrt(0.5), h);
+    } else if (a > 45.0) {
+        double t = (90.0 - a) * (M_PI / 180.0);
+        *c = sin(t);
+        *s = copysign(cos(t), h);
+    } else {
+        double t = h * (M_PI / 180.0);
+        *c = cos(t);
+        *s = sin(t);
+    }
+    return 1;
+}
+
+/* _kernels.euler.to_quat (axis_quat, chain) for three basis axes i, j, k. */
+static int euler_to_quat(const double *angles, const long *axes, int intrinsic, int degrees, double *o) {
+    double q[3][4], m[4];
+    for (int n = 0; n < 3; n++) {
+        double c, s;
+        if (!half_sincos(angles[n], degrees, &c, &s)) return 0;
+        q[n][0] = c;
+        q[n][1] = q[n][2] = q[n][3] = 0.0;
+        q[n][1 + axes[n]] = s;
+    }
+    if (intrinsic) {
+        multiply(q[0], q[1], m);
+        multiply(m, q[2], o);
+    } else {
+        multiply(q[2], q[1], m);
+        multiply(m, q[0], o);
+    }
+    return 1;
+}
+
+/* Three axis indices (exact ints 0, 1, 2, the middle one unlike its neighbours) from
+ * args[0..2]; 0 for anything else (an OverflowError may be set, which the caller clears). */
+static int read_axes(PyObject *const *args, long *axes) {
+    for (int n = 0; n < 3; n++) {
+        if (!PyLong_CheckExact(args[n])) return 0;
+        axes[n] = PyLong_AsLong(args[n]);
+        if (axes[n] < 0 || axes[n] > 2) return 0;
+    }
+    return axes[1] != axes[0] && axes[1] != axes[2];
+}
+
 /* -- arrays in and out ---------------------------------------------------------------- */
 
 /* The k components of a plain one-dimensional float64 or float32 ndarray of length k,
@@ -318,15 +391,9 @@ static PyObject *compute(int kind, PyObject *const *args, Py_ssize_t nargs) {
         return new_array(1, dims, type, out, 4);
     case EULER_FROM_QUAT_ONE: {
         /* (q, i, j, k, intrinsic, scale, lock_tol) -> (angles, False) */
-        if (nargs != 7 || !read_item(args[0], 4, in, &type)) return NULL;
         long axes[3];
-        for (int n = 0; n < 3; n++) {
-            if (!PyLong_CheckExact(args[1 + n])) return NULL;
-            axes[n] = PyLong_AsLong(args[1 + n]);
-            if (axes[n] < 0 || axes[n] > 2) return NULL; /* also -1 for an error, cleared below */
-        }
+        if (nargs != 7 || !read_item(args[0], 4, in, &type) || !read_axes(args + 1, axes)) return NULL;
         if (!PyBool_Check(args[4]) || !PyFloat_CheckExact(args[5]) || !PyFloat_CheckExact(args[6])) return NULL;
-        if (axes[1] == axes[0] || axes[1] == axes[2]) return NULL;
         if (!euler_from_quat(in, axes[0], axes[1], axes[2], args[4] == Py_True, PyFloat_AS_DOUBLE(args[5]),
                              PyFloat_AS_DOUBLE(args[6]), out))
             return NULL;
@@ -342,6 +409,15 @@ static PyObject *compute(int kind, PyObject *const *args, Py_ssize_t nargs) {
         PyTuple_SET_ITEM(pair, 0, angles);
         PyTuple_SET_ITEM(pair, 1, Py_False);
         return pair;
+    }
+    case EULER_TO_QUAT_ONE: {
+        /* (angles, i, j, k, intrinsic, degrees) -> quaternion */
+        long axes[3];
+        if (nargs != 6 || !read_item(args[0], 3, in, &type) || !read_axes(args + 1, axes)) return NULL;
+        if (!PyBool_Check(args[4]) || !PyBool_Check(args[5])) return NULL;
+        if (!euler_to_quat(in, axes, args[4] == Py_True, args[5] == Py_True, out)) return NULL;
+        dims[0] = 4;
+        return new_array(1, dims, type, out, 4);
     }
     case QUAT_ROTATE:
         if (nargs != 2 || !read_item(args[0], 4, in, &type) || !read_item(args[1], 3, in2, &type2)) return NULL;

@@ -198,6 +198,15 @@ def _report(n_locked: int, size: int, seq: Any, gimbal: str, stacklevel: int = 4
         warn(message + "; gimbal='ignore' silences this, gimbal='raise' makes it an error", stacklevel=stacklevel)
 
 
+@_c_twin
+def euler_to_quat_one(angles: np.ndarray, i: int, j: int, k: int, intrinsic: bool, degrees: bool) -> np.ndarray | None:
+    """The unit quaternion ``(4,)`` of three Euler angles ``(3,)`` about basis axes
+    ``(i, j, k)``, in their dtype; None where an angle is not finite."""
+    a, b, c = angles.tolist()
+    w, x, y, z, status = _ke.to_quat(a, b, c, i, j, k, intrinsic, degrees)
+    return np.array((w, x, y, z), angles.dtype) if status == _ke.OK else None
+
+
 def quat_from_euler(seq: str | EulerSequence, angles: np.ndarray, *, degrees: bool = False) -> np.ndarray:
     """Unit quaternions ``(..., 4)`` of Euler angles.
 
@@ -213,10 +222,9 @@ def quat_from_euler(seq: str | EulerSequence, angles: np.ndarray, *, degrees: bo
     deg = bool(degrees)
     n = len(s.axes)
     if angles.ndim == 1 and n == 3 and angles.shape[0] == 3:
-        a, b, c = angles.tolist()
-        w, x, y, z, status = _ke.to_quat(a, b, c, i, j, k, intrinsic, deg)
-        if status == _ke.OK:
-            return np.array((w, x, y, z), angles.dtype)
+        q = euler_to_quat_one(angles, i, j, k, intrinsic, deg)
+        if q is not None:
+            return q
     if n == 1:
         angles = angles[..., None]
     elif angles.ndim == 0 or angles.shape[-1] != n:

@@ -26,9 +26,10 @@ from ._kernels import rotvec as _kr
 from ._validate import as_array as asarray
 
 try:
+    from ._single import NAMES as _C_NAMES
     from ._single import Single as _Single
 except ImportError:  # built without a C compiler: single items take the Python path
-    _Single = None
+    _Single, _C_NAMES = None, ()
 
 __all__ = [
     "asarray", "quat_normalize", "quat_to_xyzw", "quat_dot", "quat_multiply", "quat_compose", "quat_conjugate", "quat_rotate",
@@ -71,9 +72,10 @@ def _shaped(out: np.ndarray, batch: tuple[int, ...], tail: tuple[int, ...], dtyp
 
 def _c_twin(f: Callable[..., Any]) -> Any:
     """``f``, served for single float items by its C twin in ``orientation._single``
-    (the same bits, a tenth of the time) when that module was built; every other input,
-    and every error, goes to ``f`` itself (``__wrapped__``)."""
-    return f if _Single is None else _Single(f)
+    (the same bits, a tenth of the time) when that module was built (and is not older
+    than ``f``: tests/test_single.py checks every twin is there); every other input, and
+    every error, goes to ``f`` itself (``__wrapped__``)."""
+    return _Single(f) if f.__name__ in _C_NAMES else f
 
 
 def _fail(what: str, batch: tuple[int, ...], i: int, row: Any, status: int) -> ValueError:
