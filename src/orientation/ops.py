@@ -4,7 +4,8 @@ Every function takes float32 or float64 arrays whose trailing axes are the
 representation (``(..., 4)`` scalar-first quaternions, ``(..., 3, 3)`` matrices,
 ``(..., 3)`` vectors) and returns arrays of the same float type with the same batch
 shape. A single item (no batch axes) is computed in plain Python by the scalar
-kernels; a batch is flattened to rows and handed to a compiled loop kernel. The
+kernels (the commonest ones by their C twins in ``orientation._single``, which give the
+same bits); a batch is flattened to rows and handed to a compiled loop kernel. The
 formulas are the kernels'; this module only moves data and reports bad rows.
 
 Conventions: quaternions ``(w, x, y, z)``, Hamilton product, active rotations of
