@@ -5,10 +5,13 @@ error goes to the Python function unchanged."""
 from __future__ import annotations
 
 import copy
+import ctypes
+import ctypes.util
 import inspect
 import itertools
 import math
 import pickle
+import platform
 import typing
 import warnings
 import weakref
@@ -193,6 +196,11 @@ def test_euler_angles_match_the_python_path(seq):
                     assert bits(c_angles) == bits(py_angles) and c_locked is py_locked, (seq, q.tolist(), scale, tol)
                     seen_locked |= py_locked
     assert seen_locked
+    # far from unit: squares beyond the float range, lock tolerances that cannot trigger
+    for q in (np.full(4, 1e200), np.array([1.7e308, 0.0, -1.7e308, 1.0]), np.array([1e160, -1e160, 3.0, 1e155])):
+        for tol in (0.0, 5e-324, euler._LOCK_TOL_64):
+            args = (q, *plan[1:], 1.0, tol)
+            assert outcome(euler.euler_from_quat_one, *args) == outcome(euler.euler_from_quat_one.__wrapped__, *args)
 
 
 # degrees: multiples of 45 and 90 (exact quaternions), halves of odd numbers (Python's
@@ -217,6 +225,26 @@ def test_euler_to_quaternion_matches_the_python_path(seq):
                 args = (item, i, j, k, intrinsic, degrees)
                 assert outcome(euler.euler_to_quat_one, *args) == outcome(euler.euler_to_quat_one.__wrapped__, *args), (
                     seq, angles.tolist(), degrees)  # fmt: skip
+
+
+def test_degrees_round_half_to_even_in_any_rounding_mode():
+    """Python's round() does not follow the FPU's rounding mode; the twin must not either."""
+    libm = ctypes.CDLL(ctypes.util.find_library("m"))
+    FE_UPWARD, FE_DOWNWARD, FE_TOWARDZERO = 0x800, 0x400, 0xC00  # x86-64 <fenv.h>
+    if platform.machine() not in ("x86_64", "AMD64"):
+        pytest.skip("the FE_* values above are x86-64's")
+    _, i, j, k, intrinsic = euler._plan("xyz")
+    for mode in (FE_UPWARD, FE_DOWNWARD, FE_TOWARDZERO):
+        results = []
+        libm.fesetround(mode)
+        try:
+            for angle in (100.0, -100.0, 180.0, 540.0, -900.0, 0.1, 359.9):
+                a = np.array([angle, 0.0, 0.0])
+                results.append((outcome(euler.euler_to_quat_one, a, i, j, k, intrinsic, True),
+                                outcome(euler.euler_to_quat_one.__wrapped__, a, i, j, k, intrinsic, True)))  # fmt: skip
+        finally:
+            libm.fesetround(0)
+        assert all(c == p for c, p in results), mode
 
 
 def test_euler_to_quaternion_leaves_odd_arguments_to_python():

@@ -221,6 +221,9 @@ static int euler_from_quat(const double *q, long i, long j, long k, int intrinsi
     }
     double hab = sqrt(a * a + b * b);
     double hcd = sqrt(c * c + d * d);
+    /* squares beyond the float range (a quaternion far from unit): the products below may
+     * make NaNs, whose sign libm's atan2 keeps and CPython's does not */
+    if (isinf(hab) || isinf(hcd)) return 0;
     double middle = 2.0 * atan2(hcd, hab) - lam;
     if (py_min(hab, hcd) <= 0.5 * lock_tol * py_max(hab, hcd)) return 0;
     double t1 = atan2(b * c - a * d, a * c + b * d);
@@ -259,9 +262,12 @@ static int half_sincos(double angle, int degrees, double *c, double *s) {
         return 1;
     }
     if (!(fabs(angle) < 4503599627370496.0)) return 0;
-    /* Python's round() rounds half to even, as nearbyint does, and returns an int: its
-     * zero has no sign (+ 0.0 turns -0.0 into 0.0 and leaves every other value alone) */
-    double n = nearbyint(angle / 360.0) + 0.0;
+    /* Python's round(): half to even in any rounding mode (as CPython computes it), and
+     * an int, whose zero has no sign (+ 0.0 turns -0.0 into 0.0, leaves the rest alone) */
+    double turns = angle / 360.0;
+    double n = round(turns);
+    if (fabs(turns - n) == 0.5) n = 2.0 * round(turns / 2.0);
+    n = n + 0.0;
     double h = 0.5 * (angle - 360.0 * n);
     double a = fabs(h);
     if (a == 45.0) {
