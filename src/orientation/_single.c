@@ -1,4 +1,4 @@
-/* The single-item paths of orientation.ops in C.
+/* The single-item paths of orientation.ops (and of orientation.euler) in C.
  *
  * A call on one rotation costs a microsecond in the interpreter before any arithmetic
  * (unpacking the array, building the result); here it costs about 0.1 us. Each function

@@ -13,6 +13,11 @@ When a kernel is compiled, the scalar functions it names are swapped for their c
 twins (compiled the same way, recursively), so one Python source serves both paths.
 ``NUMBA_DISABLE_JIT=1``, or :func:`jit_disabled`, runs every kernel as plain Python, which
 lets tests see inside the kernel bodies.
+
+The commonest single-rotation calls also have C twins (``src/orientation/_single.c``,
+which names the scalar functions each one writes out): a change to one of those scalar
+functions needs the same change there, and ``tests/test_single.py`` fails until the two
+agree bit for bit.
 """
 
 from __future__ import annotations
