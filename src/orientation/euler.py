@@ -277,6 +277,7 @@ def _euler_from_quat(
         choice(gimbal, "gimbal", ("warn", "raise", "ignore"))
     scale = _DEG if degrees else 1.0
     dtype = q.dtype
+    # _lock_tol with its float64 case first: the call alone would cost a single as_euler 8%
     tol = (_LOCK_TOL_64 if dtype is _F64 else _lock_tol(dtype, None)) if lock_tol is None else float(lock_tol)
     if q.ndim == 1:
         angles, locked = euler_from_quat_one(q, i, j, k, intrinsic, scale, tol)

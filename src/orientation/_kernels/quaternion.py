@@ -34,6 +34,16 @@ def norm3(x, y, z):
     return m * math.sqrt(x * x + y * y + z * z)
 
 
+@scalar(inline=True)
+def _norm3_unscaled(x, y, z):
+    """``sqrt(x^2 + y^2 + z^2)`` with no branch, and whether it is :func:`norm3` (the
+    squares neither overflow nor underflow, or the vector is zero: a square of 0 may come
+    from a nonzero subnormal component)."""
+    s = x * x + y * y + z * z
+    safe = ((s >= _N2_MIN) & (s <= _N2_MAX)) | ((x == 0.0) & (y == 0.0) & (z == 0.0))
+    return math.sqrt(s), safe
+
+
 @scalar
 def unit3(x, y, z):
     """``v / |v|`` for any nonzero finite ``v``, subnormal or near the float limit, by
@@ -294,26 +304,24 @@ def rotate_rows(q, v, out):
 @kernel
 def rotation_angle_rows(q, out):
     """:func:`rotation_angle` of each row, in two passes: the first takes every vector
-    part's squared norm as safe (so it has no branch and vectorises) and counts the rows
-    where it is not, which the second redoes with :func:`norm3`'s scaling. Where it is
-    safe, or the vector part is zero, :func:`norm3` is that square root, so the results
-    are the same (a square of 0 may come from a nonzero subnormal component)."""
+    part's norm unscaled (so it has no branch and vectorises) and counts the rows where
+    that is not :func:`norm3`, which the second redoes with its scaling: the same
+    results."""
     if q.shape[1] != 4:
         raise ValueError(_WIDTH_ERROR)
     n = q.shape[0]
     flat = q.ravel()
     redo = 0
     for r in range(n):
-        w, x, y, z = flat[4 * r], flat[4 * r + 1], flat[4 * r + 2], flat[4 * r + 3]
-        s = x * x + y * y + z * z
-        out[r] = 2.0 * atan2(math.sqrt(s), abs(w))
-        redo += not (((s >= _N2_MIN) & (s <= _N2_MAX)) | ((x == 0.0) & (y == 0.0) & (z == 0.0)))
+        w = flat[4 * r]
+        t, safe = _norm3_unscaled(flat[4 * r + 1], flat[4 * r + 2], flat[4 * r + 3])
+        out[r] = 2.0 * atan2(t, abs(w))
+        redo += not safe
     if redo:
         for r in range(n):
-            w, x, y, z = q[r, 0], q[r, 1], q[r, 2], q[r, 3]
-            s = x * x + y * y + z * z
-            if not (((s >= _N2_MIN) & (s <= _N2_MAX)) | ((x == 0.0) & (y == 0.0) & (z == 0.0))):
-                out[r] = rotation_angle(w, x, y, z)
+            t, safe = _norm3_unscaled(q[r, 1], q[r, 2], q[r, 3])
+            if not safe:
+                out[r] = rotation_angle(q[r, 0], q[r, 1], q[r, 2], q[r, 3])
 
 
 @kernel
