@@ -27,6 +27,9 @@ near_identity
 near_half_turn
     Angles pi - 1e-12 and pi - 1e-9 about each axis, written directly as
     ``(sin(d/2), cos(d/2) n)`` so that ``w`` carries all its digits.
+gimbal_lock
+    For each of the 12 axis sequences, its middle angle at the lock (+-pi/2 Tait-Bryan,
+    0 and pi proper Euler) and 1e-12 / 1e-8 from it, the outer angles random.
 negative_w
     ``-q`` for every quaternion above: the same rotations with ``w < 0`` (``w = -0.0``
     for the half turns).
@@ -38,6 +41,7 @@ random
 from __future__ import annotations
 
 import functools
+import math
 
 import numpy as np
 
@@ -129,6 +133,23 @@ def _build() -> dict[str, tuple[list[str], np.ndarray]]:
         for name, n in AXES.items():
             near_pi.append((f"{d:g}/{name}", np.r_[np.sin(0.5 * d), np.cos(0.5 * d) * n]))
     fam["near_half_turn"] = _family(near_pi)
+
+    # Gimbal lock of every sequence (middle angle +-pi/2 for Tait-Bryan, 0 and pi for proper
+    # Euler) and 1e-12 / 1e-8 from it, outer angles random: built from axis quaternions here.
+    lock, g_lock = [], np.random.default_rng(SEED + 1)  # its own stream: the others stay as they were
+    basis = {"x": 0, "y": 1, "z": 2}
+    for seq in ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz"):
+        proper = seq[0] == seq[2]
+        for centre in ((0.0, math.pi) if proper else (0.5 * math.pi, -0.5 * math.pi)):
+            for offset in (0.0, 1e-12, -1e-12, 1e-8):
+                outer = g_lock.uniform(-math.pi, math.pi, 2)
+                q = np.array([1.0, 0.0, 0.0, 0.0])
+                for axis, angle in zip(seq, (outer[0], centre + offset, outer[1])):
+                    e = np.zeros(4)
+                    e[0], e[1 + basis[axis]] = math.cos(0.5 * angle), math.sin(0.5 * angle)
+                    q = _hamilton(q, e)
+                lock.append((f"{seq}/{centre:.3f}/{offset:g}", q))
+    fam["gimbal_lock"] = _family(lock)
 
     neg_names, neg = [], []
     for key, (names, q) in list(fam.items()):

@@ -12,8 +12,8 @@ through the ``jit`` fixture). Run with ``-s`` to see the precision budget of eac
 and worst error in eps and the input where the worst one occurred.
 
 The oracle is slow, so the library side is vectorised and the oracle loops once per
-distinct (input, output) row: the single and batch paths mostly give the same bits, and
-those rows are measured once.
+distinct (input, output) row: the single and batch paths give the same bits, so each
+row is measured once.
 """
 
 from __future__ import annotations
@@ -345,17 +345,14 @@ def test_batch(name, jit):
 
 
 def test_batch_matches_single(jit):
-    """The batch kernels and the scalar path are one formula: the same bits, except where
-    a compiled loop uses the vectorisable twin of a libm function (atan2 in the angle of
-    as_rotvec, as_axis_angle and magnitude), which agrees with libm to 2 eps."""
+    """The batch kernels and the scalar path are one formula: the same bits (the full
+    single/batch parity over every operation is tests/test_single_batch.py)."""
     for conv in CONVERSIONS:
         args, _ = conv.inputs()
         _, single = _single(conv, args)
         _, batch = conv.run(*args)
         for a, b in zip(single, batch):
-            a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-            tol = 2 * EPS64 * np.maximum(1.0, np.abs(b))
-            assert np.all(np.abs(a - b) <= tol), conv.name
+            assert np.asarray(a).tobytes() == np.asarray(b).tobytes(), conv.name
 
 
 # -- properties of the exported values beyond the rotation they stand for -----------------

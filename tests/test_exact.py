@@ -1,6 +1,6 @@
-"""Error-free transformations: the compiled fma instruction, its Python evaluation and
-Dekker's square agree bit for bit, and all are exact (squares while their errors are
-normal numbers)."""
+"""Error-free transformations: the compiled fma instruction and its interpreted
+evaluations (libm's through orientation._single, the exact rational one) agree bit for
+bit, and squares are exact while their errors are normal numbers."""
 
 from __future__ import annotations
 
@@ -65,11 +65,13 @@ def test_compiled_fma_is_the_python_fma():
     with jit_disabled():
         _fma_rows(a, b, c, python)
     assert _same(compiled, python)
+    exact_rational = np.array([exact._fma_exact(x, y, z) for x, y, z in zip(a.tolist(), b.tolist(), c.tolist())])
+    assert _same(compiled, exact_rational)
 
 
 @pytest.mark.parametrize("scale", [1.0, 1e-140, 1e140])
 def test_square_is_exact_and_paths_agree(scale):
-    """``p + e = a * a`` exactly, with fma (compiled) and with Dekker's split (Python)."""
+    """``p + e = a * a`` exactly, compiled and interpreted alike."""
     a = G.standard_normal(2000) * scale
     p, e = np.empty_like(a), np.empty_like(a)
     _square_rows(a, p, e)

@@ -12,9 +12,8 @@ from orientation import Quaternion, Rotation, ops
 from orientation._kernels import jit_disabled, jit_enabled, kernel
 from orientation._kernels import matrix as km
 from orientation._kernels import quaternion as kq
-from orientation._kernels import rotvec as kr
 from orientation._kernels.quaternion import rotation_angle
-from orientation._kernels.rotvec import _norm3_split
+from orientation._kernels.quaternion import norm3_split
 
 G = np.random.default_rng(11)
 Q = G.standard_normal((64, 4))
@@ -83,7 +82,7 @@ def test_single_item_path_matches_batch_path():
 @kernel
 def _norm3_split_rows(v, out):
     for i in range(v.shape[0]):
-        out[i, 0], out[i, 1], out[i, 2] = _norm3_split(v[i, 0], v[i, 1], v[i, 2])
+        out[i, 0], out[i, 1], out[i, 2] = norm3_split(v[i, 0], v[i, 1], v[i, 2])
 
 
 @kernel
@@ -105,19 +104,16 @@ def test_angle_rows_redo_the_rows_whose_squares_leave_the_range(jit):
     assert np.array_equal(ops.quat_angle(U), ops.quat_angle(np.concatenate([U, q[:12]]))[: len(U)])
 
 
-def test_norm3_split_twins_agree_bit_for_bit():
-    """The interpreter's written-out twin and the compiled source of the split norm."""
+def test_norm3_split_compiled_and_interpreted_agree_bit_for_bit():
+    """The split norm compiled in a loop and called as Python, on every range."""
     v = G.standard_normal((3000, 3)) * 10.0 ** G.uniform(-170, 170, (3000, 1))
     v[::7, 1:] = 0.0
     v[1::7, 0] = np.inf
     v[2::7, 2] = np.nan
     compiled = np.empty_like(v)
     _norm3_split_rows(v, compiled)
-    twin = np.array([kr._norm3_split(*row) for row in v.tolist()])
-    assert np.array_equal(compiled, twin, equal_nan=True)
-    with jit_disabled():
-        source = np.array([kr._norm3_split.__wrapped__(*row) for row in v.tolist()])
-    assert np.array_equal(source, twin, equal_nan=True)
+    python = np.array([norm3_split(*row) for row in v.tolist()])
+    assert np.array_equal(compiled, python, equal_nan=True)
 
 
 def test_jit_switch():
@@ -128,14 +124,40 @@ def test_jit_switch():
     assert isinstance(kq.normalize_rows, kernel) and kq.normalize_rows.__name__ == "normalize_rows"
 
 
-def test_every_loop_kernel_is_exercised():
-    """Each loop kernel of the kernel modules backs some operation tested above."""
-    loops = {name for mod in (kq, km, kr) for name, obj in vars(mod).items() if isinstance(obj, kernel)}
-    used = {name for name in loops if any(name in src for src in _OPS_SOURCE)}
-    assert loops == used, f"untested kernels: {sorted(loops - used)}"
+def test_every_loop_kernel_runs(monkeypatch):
+    """The registry's operations (and the few that act along a batch axis) run every loop
+    kernel of every kernel module: counted by running them, not by reading names."""
+    import importlib
+    import pkgutil
 
+    import orientation._kernels as kernels
+    from orientation import RotationSpline, Slerp, Squad, calculus, interpolate_euler, sign_continuous, unwrap_euler
+    from tests import edge_cases
+    from tests.registry import OPERATIONS
 
-_OPS_SOURCE = [open(ops.__file__).read()]
+    loops = {
+        obj
+        for info in pkgutil.iter_modules(kernels.__path__)
+        for obj in vars(importlib.import_module(f"orientation._kernels.{info.name}")).values()
+        if isinstance(obj, kernel)
+    }
+    ran = set()
+    call = kernel.__call__
+    monkeypatch.setattr(kernel, "__call__", lambda self, *args: (ran.add(self), call(self, *args))[1])
+    q = edge_cases.quaternions()[::9]
+    for op in OPERATIONS:
+        op.call(*op.inputs(q))
+    r = Rotation.from_quat(q)
+    times = np.arange(len(q), dtype=float)
+    for cls in (Slerp, Squad, RotationSpline):
+        cls(times, r)(times[:-1] + 0.5, *((1,) if cls is RotationSpline else ()))
+    angles = r.as_euler("ZYX", gimbal="ignore")
+    unwrap_euler(angles, "ZYX"), interpolate_euler(angles[0], angles[1], np.linspace(0, 1, 3))
+    sign_continuous(r), Rotation.from_quat(q[:, [1, 2, 3, 0]], scalar_first=False), r.as_quat(canonical=True)
+    r.integrate(np.ones((len(q), 3)), 1e-3), ops.matrix_residual(r.as_matrix()), Quaternion.from_array(q).exp()
+    calculus.integrate_series(q[0], np.ones((4, 3)), 1e-3), Rotation.random(5000, rng=1).mean()
+    missing = sorted(f"{k.__module__}.{k.__name__}" for k in loops - ran)
+    assert not missing, f"loop kernels no operation ran: {missing}"
 
 
 def test_import_compiles_nothing():
@@ -155,18 +177,3 @@ def test_facades_use_the_functional_layer():
     assert np.array_equal(r.as_quat(), ops.quat_normalize(Q))
     assert np.array_equal(r.as_matrix(), ops.matrix_from_quat(ops.quat_normalize(Q)))
     assert np.array_equal((Quaternion.from_array(Q) * Quaternion.from_array(Q)).components, ops.quat_multiply(Q, Q))
-
-
-def test_scalar_with_python_twin_is_bound_to_it():
-    """Euler kernels compile a Cephes atan2 but call libm's in Python: the two agree."""
-    import math
-
-    from orientation._kernels import euler as ke
-
-    cephes = ke.atan2.__wrapped__
-    g = np.random.default_rng(5)
-    ys = np.concatenate([g.standard_normal(4000) * 10.0 ** g.uniform(-12, 3, 4000), [0.0, 1.0, -1.0, 1e-300]])
-    xs = np.concatenate([g.standard_normal(4000) * 10.0 ** g.uniform(-12, 3, 4000), [1.0, 0.0, -1.0, 1.0]])
-    worst = max(abs(cephes(y, x) - math.atan2(y, x)) for y, x in zip(ys.tolist(), xs.tolist()))
-    assert worst <= 2 * np.finfo(np.float64).eps
-    assert ke.atan2(1.0, 2.0) == math.atan2(1.0, 2.0)

@@ -1,5 +1,5 @@
-"""``orientation._kernels.trig``: the compiled ``atan2`` against mpmath and against libm,
-whose function serves the plain-Python calls.
+"""``orientation._kernels.trig``: ``atan2`` and ``sincos`` against mpmath and libm, and
+their compiled and interpreted runs against each other (one source, the same bits).
 
 Errors are measured on the float inputs passed, against mpmath at 40 digits, in eps
 absolute (the result lies in [-pi, pi], and the absolute error is what an angle carries
@@ -20,12 +20,12 @@ from .conftest import EPS64
 
 DPS = 40
 
-ATAN2 = trig.atan2.__wrapped__
+ATAN2 = trig.atan2
 
-ATAN2_BUDGET = 2.5
-"""Worst absolute error of ``atan2``, in eps: about 1 ulp of the result, which is 2 eps for
-results in [2, pi] (measured: 2.08 eps at ``atan2(-0.873, -0.487) = -2.08``, where the
-octant shift ``pi - r`` rounds once more)."""
+ATAN2_BUDGET = 1.5
+"""Worst absolute error of ``atan2``, in eps: under 0.75 ulp of the result (its roundings
+are carried as a tail and the sum rounded once), and an ulp is 2 eps for results in
+[2, pi]."""
 
 ATAN2_PARITY = 2.0
 """Worst ``|atan2 - math.atan2|``, in eps: one ulp of the top binade."""
@@ -68,13 +68,20 @@ def test_atan2_special_values():
         assert math.copysign(1.0, ours) == math.copysign(1.0, libm), (y, x)
     assert ATAN2(1.0, 0.0) == 0.5 * math.pi and ATAN2(0.0, -1.0) == math.pi
     assert ATAN2(1e-300, 1.0) == 1e-300
-    # x = -0 counts as +0 (libm gives +-pi for y = +-0), as in the Euler kernels before the move
-    assert ATAN2(0.0, -0.0) == 0.0 and math.copysign(1.0, ATAN2(-0.0, -0.0)) == -1.0
+    # C99's signed zeros and infinities, as libm
+    assert ATAN2(0.0, -0.0) == math.pi and ATAN2(-0.0, -0.0) == -math.pi
+    assert ATAN2(-0.0, 0.0) == 0.0 and math.copysign(1.0, ATAN2(-0.0, 0.0)) == -1.0
+    inf = math.inf
+    for y, x in ((inf, inf), (-inf, inf), (inf, -inf), (-inf, -inf), (inf, 1.0), (-1.0, inf), (2.0, -inf), (-inf, -0.0)):
+        assert ATAN2(y, x) == math.atan2(y, x), (y, x)
+    assert math.isnan(ATAN2(math.nan, 1.0)) and math.isnan(ATAN2(1.0, math.nan))
 
 
-def test_python_calls_are_libm():
-    """Single rotations call ``math.atan2``, not the polynomial."""
-    assert atan2(0.3, -2.0) == math.atan2(0.3, -2.0)
+def test_atan2_rounds_as_libm_mostly():
+    """Carrying each rounding as a tail makes nearly every result the correctly rounded one."""
+    pairs = atan2_arguments()
+    same = sum(ATAN2(y, x) == math.atan2(y, x) for y, x in pairs)
+    assert same >= 0.97 * len(pairs)
 
 
 @kernel
@@ -105,7 +112,7 @@ def sincos_arguments() -> list[float]:
     return xs + [0.0, -0.0, 5e-324, 1e-300]
 
 
-SINCOS = trig.sincos.__wrapped__
+SINCOS = trig.sincos
 
 
 def test_sincos_accuracy_and_parity_with_libm():
@@ -126,4 +133,4 @@ def test_sincos_accuracy_and_parity_with_libm():
 def test_sincos_flags_arguments_beyond_its_range():
     for x in (math.nextafter(trig.SINCOS_MAX, math.inf), 1e7, -1e300, math.inf, math.nan):
         assert not SINCOS(x)[2]
-    assert trig.sincos(1e7) == (math.sin(1e7), math.cos(1e7), True)  # plain Python: libm's
+    assert not trig.sincos(1e7)[2]  # interpreted as compiled: the caller redoes it with libm

@@ -2,18 +2,21 @@
  *
  * A call on one rotation costs a microsecond in the interpreter before any arithmetic
  * (unpacking the array, building the result); here it costs about 0.1 us. Each function
- * below is the plain-Python scalar kernel it names (orientation/_kernels), written out
- * with the same operations in the same order: IEEE double arithmetic with no
- * contraction into fused multiply-adds and no reassociation (build with
- * -ffp-contract=off, never -ffast-math), libm's sqrt, sin, cos and atan2 as Python's
- * math module calls them. So the results are bit for bit those of the Python path;
- * tests/test_single.py checks that on the edge-case bank and on random input.
+ * below is the scalar kernel it names (orientation/_kernels), written out with the same
+ * operations in the same order: IEEE double arithmetic with no contraction into fused
+ * multiply-adds and no reassociation (build with -ffp-contract=off, never -ffast-math),
+ * fma() where the kernel calls exact.fma (one rounding, as the compiled loops' fma
+ * instruction), the kernels' own polynomial atan2 and sincos, and libm's sqrt, sin and
+ * cos where the kernels call those. So the results are bit for bit those of the compiled
+ * loops and of the interpreted kernels; tests/test_single.py and
+ * tests/test_single_batch.py check that on the edge-case bank and on random input.
  *
  * `Single(f)` wraps the Python function `f` of orientation.ops (or orientation.euler).
  * Called with exactly the arrays it accelerates (plain native-order float64 or float32
  * ndarrays of one item with finite components), it computes here; with anything else
  * (batches, other types, NaN or infinity, items on which the Python path raises or
  * warns, gimbal lock), it calls `f` with the same arguments, so behaviour never differs.
+ * The module also exports `fma(a, b, c)`, libm's, for interpreted kernels.
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
@@ -23,10 +26,9 @@
 #include <numpy/arrayobject.h>
 #include <numpy/arrayscalars.h>
 
-/* orientation/_kernels/quaternion.py and exact.py */
+/* orientation/_kernels/quaternion.py */
 #define N2_MIN 1e-300
 #define N2_MAX 1e300
-#define SPLIT 134217729.0 /* Veltkamp's 2^27 + 1 */
 
 enum kind {
     MATRIX_FROM_QUAT, ROTVEC_FROM_QUAT, QUAT_ANGLE, QUAT_FROM_ROTVEC, QUAT_ROTATE, EULER_FROM_QUAT_ONE,
@@ -42,6 +44,14 @@ static const char *const kind_names[N_KINDS] = {
 static inline double py_max(double a, double b) { return b > a ? b : a; }
 static inline double py_min(double a, double b) { return b < a ? b : a; }
 
+/* _kernels.exact.two_sum: a + b = *s + *e exactly */
+static inline void two_sum(double a, double b, double *s, double *e) {
+    double ss = a + b;
+    double bb = ss - a;
+    *s = ss;
+    *e = (a - (ss - bb)) + (b - bb);
+}
+
 /* _kernels.quaternion.norm3 */
 static double norm3(double x, double y, double z) {
     double s = x * x + y * y + z * z;
@@ -55,40 +65,153 @@ static double norm3(double x, double y, double z) {
     return m * sqrt(x * x + y * y + z * z);
 }
 
-/* The error of a * a by Dekker's split, as in _kernels.rotvec._norm3_split_python. */
-static inline double square_error(double a, double p) {
-    double c = SPLIT * a;
-    double hi = c - (c - a);
-    double lo = a - hi;
-    return ((hi * hi - p) + 2.0 * hi * lo) + lo * lo;
-}
-
-/* _kernels.rotvec._norm3_split_python: |v| = t + t_lo, rel = t_lo / t. */
-static void norm3_split(double x, double y, double z, double *t_out, double *t_lo_out, double *rel_out) {
-    double p1 = x * x, e1 = square_error(x, p1);
-    double p2 = y * y, e2 = square_error(y, p2);
-    double p3 = z * z, e3 = square_error(z, p3);
-    double s = p1 + p2;
-    double b = s - p1;
-    double c1 = (p1 - (s - b)) + (p2 - b);
-    double s2 = s + p3;
-    b = s2 - s;
-    double c2 = (s - (s2 - b)) + (p3 - b);
-    s = s2;
-    if (!(N2_MIN <= s && s <= N2_MAX)) {
-        *t_out = norm3(x, y, z);
-        *t_lo_out = 0.0;
-        *rel_out = 0.0;
-        return;
-    }
+/* _kernels.quaternion.norm3_exact: |v| = t + t_lo for s in [N2_MIN, N2_MAX]; s, rel = t_lo / t */
+static void norm3_exact(double x, double y, double z, double *t_out, double *t_lo_out, double *s_out,
+                        double *rel_out) {
+    double p1 = x * x, e1 = fma(x, x, -p1);
+    double p2 = y * y, e2 = fma(y, y, -p2);
+    double p3 = z * z, e3 = fma(z, z, -p3);
+    double s, c1, c2;
+    two_sum(p1, p2, &s, &c1);
+    two_sum(s, p3, &s, &c2);
+    double lo = ((e1 + e2) + e3) + (c1 + c2);
     double t = sqrt(s);
-    double tt = t * t;
-    double te = square_error(t, tt);
     double r = t > 0.0 ? 1.0 / t : 0.0;
-    double t_lo = (((s - tt) - te) + (((e1 + e2) + e3) + (c1 + c2))) * (0.5 * r);
+    double t_lo = (fma(-t, t, s) + lo) * (0.5 * r);
     *t_out = t;
     *t_lo_out = t_lo;
+    *s_out = s;
     *rel_out = t_lo * r;
+}
+
+/* _kernels.quaternion.norm3_split */
+static void norm3_split(double x, double y, double z, double *t, double *t_lo, double *rel) {
+    double s;
+    norm3_exact(x, y, z, t, t_lo, &s, rel);
+    if (!(N2_MIN <= s && s <= N2_MAX)) {
+        *t = norm3(x, y, z);
+        *t_lo = 0.0;
+        *rel = 0.0;
+    }
+}
+
+/* _kernels.trig.atan2 */
+static const double R[9] = {-0.041034266985419496, 0.057529943904780285, -0.06658687414697743,
+                            0.07692017877237385, -0.09090902874969416, 0.11111111035986847,
+                            -0.1428571428525851, 0.19999999999998933, -0.3333333333333333};
+#define ATAN_HALF 0.4636476090008061
+#define ATAN_HALF_TAIL 2.2698777452961687e-17
+#define PI_4 0.7853981633974483
+#define PI_4_TAIL 3.061616997868383e-17
+#define MOREBITS 6.123233995736765886130e-17
+#define HALF_PI (0.5 * M_PI)
+
+/* Dekker's Fast2Sum: a + b = *s + *e exactly when a = 0 or |a| >= |b| (_kernels.exact.fast_two_sum) */
+static inline void fast_two_sum(double a, double b, double *s, double *e) {
+    double ss = a + b;
+    *s = ss;
+    *e = b - (ss - a);
+}
+
+/* _kernels.trig._atan2_quadrant: atan2(ay, ax) for ay, ax >= 0 as *h + *lo */
+static void atan2_quadrant(double ay, double ax, double *h_out, double *lo_out) {
+    int swap = ay > ax;
+    double n = swap ? ax : ay;
+    double d = swap ? ay : ax;
+    int big = d == INFINITY;
+    n = big ? (n == INFINITY ? 1.0 : 0.0) : n;
+    d = big ? 1.0 : d;
+    d = d == 0.0 ? 1.0 : d;
+    double rd = 1.0 / d;
+    double t = n * rd;
+    double t_lo = fma(-t, d, n) * rd;
+    int low = t <= 0.25, high = t > 0.75;
+    double c = low ? 0.0 : (high ? 1.0 : 0.5);
+    double head = low ? 0.0 : (high ? PI_4 : ATAN_HALF);
+    double tail = low ? 0.0 : (high ? PI_4_TAIL : ATAN_HALF_TAIL);
+    double num = t - c;
+    double den, den_e, h, lo, e;
+    fast_two_sum(1.0, t * c, &den, &den_e);
+    double rden = 1.0 / den;
+    double u = num * rden;
+    double u_lo = (fma(-u, den, num) + (t_lo - u * (den_e + c * t_lo))) * rden;
+    double z = u * u;
+    double rz = fma(fma(fma(fma(fma(fma(fma(fma(R[0], z, R[1]), z, R[2]), z, R[3]), z, R[4]), z, R[5]), z, R[6]), z,
+                        R[7]),
+                    z, R[8]);
+    fast_two_sum(head, u, &h, &lo);
+    lo = lo + ((u * z * rz + u_lo * (1.0 - z)) + tail);
+    if (swap) {
+        fast_two_sum(HALF_PI, -h, &h, &e);
+        lo = e + (MOREBITS - lo);
+    }
+    *h_out = h;
+    *lo_out = lo;
+}
+
+/* _kernels.trig.atan2 */
+static double poly_atan2(double y, double x) {
+    double h, lo, e;
+    atan2_quadrant(fabs(y), fabs(x), &h, &lo);
+    if (copysign(1.0, x) < 0.0) {
+        fast_two_sum(M_PI, -h, &h, &e);
+        lo = e + (2.0 * MOREBITS - lo);
+    }
+    return copysign(h + lo, y);
+}
+
+/* _kernels.trig.atan2_nonneg */
+static double poly_atan2_nonneg(double y, double x) {
+    double h, lo;
+    atan2_quadrant(y, x, &h, &lo);
+    return h + lo;
+}
+
+/* _kernels.trig.sincos: sin x, cos x and whether |x| <= SINCOS_MAX (else not sin and cos) */
+#define P1 1.57079632673412561417e00
+#define P2 6.07710050630396597660e-11
+#define P3 2.02226624871116645580e-21
+#define P4 8.47842766036889956997e-32
+#define TWO_OVER_PI 6.36619772367581382433e-01
+#define REDUCE_MAX (2097152.0 * P1)
+#define ROUND_CONST 6755399441055744.0
+static const double SP[6] = {1.58962301576546568060e-10, -2.50507477628578072866e-8, 2.75573136213857245213e-6,
+                             -1.98412698295895385996e-4, 8.33333333332211858878e-3, -1.66666666666666307295e-1};
+static const double CP[6] = {-1.13585365213876817300e-11, 2.08757008419747316778e-9, -2.75573141792967388112e-7,
+                             2.48015872888517045348e-5, -1.38888888888730564116e-3, 4.16666666666665929218e-2};
+
+static int poly_sincos(double x, double *sin_out, double *cos_out) {
+    int exact = fabs(x) <= REDUCE_MAX;
+    double a = exact ? fabs(x) : REDUCE_MAX;
+    double n = (a * TWO_OVER_PI + ROUND_CONST) - ROUND_CONST;
+    double t = fma(-n, P1, a);
+    double w = n * P2;
+    double r = t - w;
+    double b = r - t;
+    double e = (t - (r - b)) - (w + b);
+    w = n * P3;
+    double y0 = r - w;
+    b = y0 - r;
+    e = fma(-n, P4, e + ((r - (y0 - b)) - (w + b)));
+    r = y0 + e;
+    double y1 = e - (r - y0);
+    y0 = r;
+    double z = y0 * y0;
+    double sp = fma(fma(fma(fma(fma(SP[0], z, SP[1]), z, SP[2]), z, SP[3]), z, SP[4]), z, SP[5]);
+    double cp = fma(fma(fma(fma(fma(CP[0], z, CP[1]), z, CP[2]), z, CP[3]), z, CP[4]), z, CP[5]);
+    double hz = 0.5 * z;
+    double s = y0 + fma(y0 * z, sp, y1 * (1.0 - hz));
+    w = 1.0 - hz;
+    double c = w + (((1.0 - w) - hz) + fma(z * z, cp, -(y0 * y1)));
+    long k = (long)n;
+    int odd = (k & 1) == 1;
+    double sa = odd ? c : s;
+    double ca = odd ? s : c;
+    sa = (k & 2) == 2 ? -sa : sa;
+    ca = ((k + 1) & 2) == 2 ? -ca : ca;
+    *sin_out = copysign(1.0, x) * sa;
+    *cos_out = ca;
+    return exact;
 }
 
 /* Each function below returns 0 where the Python path must answer: where it raises
@@ -133,7 +256,7 @@ static int rotvec_from_quat(const double *q, double *o) {
         o[2] = 2.0 * z;
         return 1;
     }
-    double a = atan2(s, w);
+    double a = poly_atan2_nonneg(s, w);
     double n2 = s * s + w * w;
     if (n2 == 0.0) return 0;
     double k = 2.0 * (a + s_lo * (w / n2 - a / s)) / s;
@@ -144,12 +267,29 @@ static int rotvec_from_quat(const double *q, double *o) {
 }
 
 /* _kernels.quaternion.rotation_angle */
-static double quat_angle(const double *q) { return 2.0 * atan2(norm3(q[1], q[2], q[3]), fabs(q[0])); }
+static double quat_angle(const double *q) { return 2.0 * poly_atan2_nonneg(norm3(q[1], q[2], q[3]), fabs(q[0])); }
 
-/* _kernels.rotvec.rotvec_to_quat and _rotvec_combine */
+/* _kernels.rotvec._rotvec_combine */
+static void rotvec_combine(double x, double y, double z, double t, double t_lo, double rel, double sn, double c,
+                           double *o) {
+    double d = 0.5 * t_lo;
+    double s = (sn + (d * c - sn * rel)) / t;
+    o[0] = c - d * sn;
+    o[1] = s * x;
+    o[2] = s * y;
+    o[3] = s * z;
+}
+
+/* _kernels.rotvec.rotvec_to_quat and rotvec_to_quat_common */
 static int quat_from_rotvec(const double *v, double *o) {
     double x = v[0], y = v[1], z = v[2]; /* finite: read_item */
-    double t, t_lo, rel;
+    double t, t_lo, s2, rel, sn, c;
+    norm3_exact(x, y, z, &t, &t_lo, &s2, &rel);
+    int common = (s2 >= N2_MIN) & (s2 <= N2_MAX);
+    t = common ? t : 1.0;
+    int exact = poly_sincos(0.5 * t, &sn, &c);
+    rotvec_combine(x, y, z, t, t_lo, rel, sn, c, o);
+    if (common & exact) return 1;
     norm3_split(x, y, z, &t, &t_lo, &rel);
     if (!(t > 0.0)) {
         o[0] = 1.0;
@@ -160,13 +300,7 @@ static int quat_from_rotvec(const double *v, double *o) {
     }
     if (t == INFINITY) return 0;
     double h = 0.5 * t;
-    double sn = sin(h), c = cos(h);
-    double d = 0.5 * t_lo;
-    double s = (sn + (d * c - sn * rel)) / t;
-    o[0] = c - d * sn;
-    o[1] = s * x;
-    o[2] = s * y;
-    o[3] = s * z;
+    rotvec_combine(x, y, z, t, t_lo, rel, sin(h), cos(h), o);
     return 1;
 }
 
@@ -221,14 +355,13 @@ static int euler_from_quat(const double *q, long i, long j, long k, int intrinsi
     }
     double hab = sqrt(a * a + b * b);
     double hcd = sqrt(c * c + d * d);
-    /* squares beyond the float range (a quaternion far from unit): the products below may
-     * make NaNs, whose sign libm's atan2 keeps and CPython's does not */
+    /* squares beyond the float range (a quaternion far from unit): the Python path answers */
     if (isinf(hab) || isinf(hcd)) return 0;
-    double middle = 2.0 * atan2(hcd, hab) - lam;
+    double middle = 2.0 * poly_atan2_nonneg(hcd, hab) - lam;
     if (py_min(hab, hcd) <= 0.5 * lock_tol * py_max(hab, hcd)) return 0;
-    double t1 = atan2(b * c - a * d, a * c + b * d);
+    double t1 = poly_atan2(b * c - a * d, a * c + b * d);
     if (t1 == -M_PI) t1 = M_PI;
-    double t3 = atan2(b * c + a * d, a * c - b * d);
+    double t3 = poly_atan2(b * c + a * d, a * c - b * d);
     if (t3 == -M_PI) t3 = M_PI;
     t3 = sign3 * t3;
     if (t3 == -M_PI) t3 = M_PI;
@@ -560,9 +693,29 @@ static PyTypeObject SingleType = {
     .tp_weaklistoffset = offsetof(Single, weakrefs),
 };
 
+/* fma(a, b, c): libm's a * b + c with one rounding, for the interpreted kernels (the
+ * compiled ones emit the instruction); quiet, as the instruction is, about inf and NaN. */
+static PyObject *module_fma(PyObject *unused, PyObject *const *args, Py_ssize_t nargs) {
+    if (nargs != 3) {
+        PyErr_Format(PyExc_TypeError, "fma expected 3 arguments, got %zd", nargs);
+        return NULL;
+    }
+    double v[3];
+    for (int i = 0; i < 3; i++) {
+        v[i] = PyFloat_CheckExact(args[i]) ? PyFloat_AS_DOUBLE(args[i]) : PyFloat_AsDouble(args[i]);
+        if (v[i] == -1.0 && PyErr_Occurred()) return NULL;
+    }
+    return PyFloat_FromDouble(fma(v[0], v[1], v[2]));
+}
+
+static PyMethodDef module_methods[] = {
+    {"fma", (PyCFunction)(void (*)(void))module_fma, METH_FASTCALL, "fma(a, b, c): a * b + c rounded once."},
+    {NULL, NULL, 0, NULL},
+};
+
 static struct PyModuleDef module = {
     PyModuleDef_HEAD_INIT, "orientation._single",
-    "C twins of the single-item paths of orientation.ops (bit for bit the same results).", -1, NULL,
+    "C twins of the single-item paths of orientation.ops (bit for bit the same results).", -1, module_methods,
 };
 
 PyMODINIT_FUNC PyInit__single(void) {

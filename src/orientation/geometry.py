@@ -221,6 +221,8 @@ def align_vectors(
     dtype = np.float32 if va.dtype == np.float32 and vb.dtype == np.float32 else np.float64
     q_out = quat.reshape(batch + (4,)).astype(dtype, copy=False)
     rms_out = rms.reshape(batch).astype(dtype, copy=False)
+    if not batch:  # a single problem: a numpy scalar, as every single-item result
+        rms_out = rms_out[()]
     if not return_sensitivity:
         return q_out, rms_out
     bm = bmat.reshape(p, 3, 3)

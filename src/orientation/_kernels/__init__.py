@@ -36,7 +36,6 @@ _ENV_DISABLED = os.environ.get("NUMBA_DISABLE_JIT", "0").strip() not in ("", "0"
 _state = {"jit": not _ENV_DISABLED}
 
 _SCALAR_MARK = "_orientation_scalar"
-_COMPILE_FROM = "_orientation_compile_from"
 _INLINE = "_orientation_inline"
 _COMPILED_BY = "_orientation_compiled_by"
 _compiled_scalars: dict[Callable[..., Any], Any] = {}
@@ -45,52 +44,31 @@ _compiled_scalars: dict[Callable[..., Any], Any] = {}
 def scalar(
     fn: Callable[..., Any] | None = None,
     *,
-    python: Callable[..., Any] | None = None,
     inline: bool = False,
     compiled: Callable[[], Any] | None = None,
 ) -> Any:
     """Mark a float-in, float-out function as usable inside kernels.
+
+    The function is the one implementation of its formula: a single item calls it as
+    Python, and a compiled kernel calls its compiled copy, so the two give the same bits.
 
     ``inline=True`` has numba inline the compiled function into its callers: LLVM's own
     inliner leaves functions of a few dozen operations (an ``atan2``) as calls, and a
     call in a loop's body keeps the loop from vectorising. It costs compile time, so it
     is kept for the small functions on the hot paths.
 
-    With ``python=f``, plain-Python calls go to ``f`` (say libm's ``math.atan2``, which
-    is fast in Python) while compiled kernels use the decorated source (say a polynomial
-    that vectorises, where libm's call is slow). The two are then two implementations of
-    one function, and a parity test must bind them; the source stays reachable as
-    ``__wrapped__``.
-
     With ``compiled=factory``, compiled kernels call what ``factory()`` returns (a numba
-    intrinsic, say, for an instruction Python has no name for) and Python calls the
-    decorated function; a parity test binds these too. The factory runs only when a
-    kernel compiles, so it may import numba.
+    intrinsic for an instruction Python has no name for, such as a fused multiply-add)
+    and Python calls the decorated function, which must compute the same correctly
+    rounded result. The factory runs only when a kernel compiles, so it may import numba.
     """
 
     def mark(source: Callable[..., Any]) -> Callable[..., Any]:
-        if python is None:
-            setattr(source, _SCALAR_MARK, True)
-            setattr(source, _INLINE, inline)
-            if compiled is not None:
-                setattr(source, _COMPILED_BY, compiled)
-            return source
-
-        if isinstance(python, types.FunctionType):
-            # a copy of the twin under the source's name: no wrapper call on the hot path
-            call = types.FunctionType(
-                python.__code__, python.__globals__, source.__name__, python.__defaults__, python.__closure__
-            )
-        else:
-
-            def call(*args: Any) -> Any:
-                return python(*args)
-
-        functools.update_wrapper(call, source)
-        setattr(call, _COMPILE_FROM, source)
-        setattr(call, _SCALAR_MARK, True)
-        setattr(call, _INLINE, inline)
-        return call
+        setattr(source, _SCALAR_MARK, True)
+        setattr(source, _INLINE, inline)
+        if compiled is not None:
+            setattr(source, _COMPILED_BY, compiled)
+        return source
 
     return mark if fn is None else mark(fn)
 
@@ -108,9 +86,8 @@ def _rebind(fn: Callable[..., Any]) -> Callable[..., Any]:
             if target not in _compiled_scalars and hasattr(target, _COMPILED_BY):
                 _compiled_scalars[target] = getattr(target, _COMPILED_BY)()
             elif target not in _compiled_scalars:
-                source = getattr(target, _COMPILE_FROM, target)
                 options = {"inline": "always"} if getattr(target, _INLINE, False) else {}
-                _compiled_scalars[target] = numba.njit(cache=True, error_model="numpy", **options)(_rebind(source))
+                _compiled_scalars[target] = numba.njit(cache=True, error_model="numpy", **options)(_rebind(target))
             namespace[name] = _compiled_scalars[target]
     clone = types.FunctionType(
         fn.__code__, namespace, fn.__name__, fn.__defaults__, fn.__closure__

@@ -21,7 +21,7 @@ import numpy as np
 
 from . import kernel, scalar
 from .quaternion import NONFINITE, OK, multiply
-from .trig import atan2
+from .trig import atan2, atan2_nonneg
 
 _SQRT_HALF = math.sqrt(0.5)
 _RAD = math.pi / 180.0
@@ -140,26 +140,26 @@ def double_angle(y, x):
     return math.pi if t == -math.pi else t
 
 
-@scalar
+@scalar(inline=True)
 def middle_angle(a, b, c, d, lam, flip_middle, lock_tol):
     """The middle angle ``2 atan2(|c + id|, |a + ib|) - lam`` (negated if ``flip_middle``), and
     whether the rotation is within ``lock_tol`` of gimbal lock: ``tan(distance / 2) <= lock_tol / 2``."""
     hab = math.sqrt(a * a + b * b)
     hcd = math.sqrt(c * c + d * d)
-    middle = 2.0 * atan2(hcd, hab) - lam
+    middle = 2.0 * atan2_nonneg(hcd, hab) - lam
     if flip_middle:
         middle = -middle
     return middle, min(hab, hcd) <= 0.5 * lock_tol * max(hab, hcd)
 
 
-@scalar
+@scalar(inline=True)
 def first_angle(a, b, c, d):
     """``t1 = arg((a + ib) conj(c + id))`` in (-pi, pi]."""
     t = atan2(b * c - a * d, a * c + b * d)
     return math.pi if t == -math.pi else t
 
 
-@scalar
+@scalar(inline=True)
 def third_angle(a, b, c, d, sign3):
     """``t3 = sign3 arg((a + ib)(c + id))`` in (-pi, pi]."""
     t = atan2(b * c + a * d, a * c - b * d)
@@ -218,9 +218,9 @@ def angles_from_abcd(a, b, c, d, lam, sign3, flip_middle, intrinsic, scale, lock
     about the locked axis. Tait-Bryan and Davenport sequences reach this form through a
     rotation of the quaternion by ``lam`` about the middle axis (``t2 = t2' - lam``).
 
-    Each step is its own small function holding at most one ``atan2``: LLVM inlines those
-    into a loop but not a function with two, and a loop left with a call does not
-    vectorise (see :func:`from_quat_rows`).
+    Each step is its own small function holding one ``atan2``, inlined into the loops
+    (``inline=True``: LLVM's own inliner leaves them as calls, and a loop left with a
+    call does not vectorise; see :func:`from_quat_rows`).
     """
     middle, locked = middle_angle(a, b, c, d, lam, flip_middle, lock_tol)
     if locked:
@@ -305,7 +305,7 @@ def lock_distance(a, b, c, d):
     """Angle in [0, pi/2] between the middle angle and the nearest singular value."""
     hab = math.sqrt(a * a + b * b)
     hcd = math.sqrt(c * c + d * d)
-    return 2.0 * atan2(min(hab, hcd), max(hab, hcd))
+    return 2.0 * atan2_nonneg(min(hab, hcd), max(hab, hcd))
 
 
 @scalar

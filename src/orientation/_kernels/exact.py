@@ -1,12 +1,10 @@
 """Error-free transformations: a product or a sum as a rounded value plus its exact error.
 
 ``fma(a, b, c)`` rounds ``a * b + c`` once. Compiled kernels get it as the hardware
-instruction (LLVM's ``llvm.fma.f64``, which vectorises); plain Python gets ``math.fma``
-(Python 3.13+) or an exact rational evaluation. ``square`` uses it in kernels and
-Dekker's splitting in Python: both give the exact error of ``a * a`` whenever that error
-is a normal number (``|a| > 1.5e-154``), so the two paths agree bit for bit there
-(``tests/test_exact.py``); below, the error terms are subnormal and may differ in their
-last digits, by less than 1e-308.
+instruction (LLVM's ``llvm.fma.f64``, which vectorises); interpreted code gets libm's
+``fma`` through ``orientation._single`` where that module is built, else ``math.fma``
+(Python 3.13+), else an exact rational evaluation: all correctly rounded, so every path
+gives the same bits.
 """
 
 from __future__ import annotations
@@ -17,12 +15,7 @@ from typing import Any
 
 from . import scalar
 
-__all__ = ["fma", "square", "two_sum"]
-
-# Veltkamp's splitting constant 2^27 + 1: ``a = hi + lo`` with both halves of 26 bits,
-# so ``hi * hi``, ``hi * lo`` and ``lo * lo`` are exact.
-_SPLIT = 134217729.0
-
+__all__ = ["fma", "square", "two_sum", "fast_two_sum"]
 
 def _llvm_fma() -> Any:
     """A numba intrinsic that emits ``llvm.fma.f64`` on float64 arguments."""
@@ -62,27 +55,27 @@ def _fma_exact(a: float, b: float, c: float) -> float:
         return math.inf if value > 0 else -math.inf
 
 
+def _fma_math(a: float, b: float, c: float) -> float:
+    """``math.fma``, quiet as the instruction is: it raises where IEEE 754 gives inf or NaN."""
+    try:
+        return math.fma(a, b, c)  # type: ignore[attr-defined]
+    except (ValueError, OverflowError):
+        return _fma_exact(a, b, c)
+
+
+try:
+    from .._single import fma as _fma
+except ImportError:  # built without a C compiler
+    _fma = _fma_math if hasattr(math, "fma") else _fma_exact
+
+
 @scalar(compiled=_llvm_fma)
 def fma(a, b, c):
     """``a * b + c`` with a single rounding."""
     return _fma(a, b, c)
 
 
-_fma = getattr(math, "fma", _fma_exact)
-
-
-def _square_dekker(a):
-    """``a * a = p + e`` exactly, for ``|a| < 1e150``, without fma (Dekker, "A
-    floating-point technique for extending the available precision", Numer. Math. 18,
-    1971, mul12)."""
-    p = a * a
-    c = _SPLIT * a
-    hi = c - (c - a)
-    lo = a - hi
-    return p, ((hi * hi - p) + 2.0 * hi * lo) + lo * lo
-
-
-@scalar(python=_square_dekker, inline=True)
+@scalar(inline=True)
 def square(a):
     """``a * a = p + e`` exactly, for ``|a| < 1e150``: ``e = fma(a, a, -p)``."""
     p = a * a
@@ -95,3 +88,12 @@ def two_sum(a, b):
     s = a + b
     bb = s - a
     return s, (a - (s - bb)) + (b - bb)
+
+
+@scalar(inline=True)
+def fast_two_sum(a, b):
+    """``a + b = s + e`` exactly when ``a = 0`` or ``|a| >= |b|`` (Dekker's Fast2Sum, "A
+    floating-point technique for extending the available precision", Numer. Math. 18,
+    1971): three operations where :func:`two_sum` takes six."""
+    s = a + b
+    return s, b - (s - a)

@@ -16,7 +16,8 @@ import numpy as np
 from . import kernel, scalar
 from .matrix import from_quat as matrix_of
 from .matrix import shepperd
-from .quaternion import NONFINITE, OK, ZERO, multiply, norm3, norm4, rotate, unit3
+from .quaternion import NONFINITE, OK, ZERO, hypot, multiply, norm3, norm4, rotate, unit3
+from .trig import atan2
 
 PARALLEL = 32  # distinct from the status codes of the other kernel modules
 
@@ -142,7 +143,7 @@ def swing_twist(w, x, y, z, nx, ny, nz):
     if w < 0.0:
         w, x, y, z = -w, -x, -y, -z
     d = x * nx + y * ny + z * nz
-    t = math.hypot(w, d)
+    t = hypot(w, d)
     if t == 0.0:
         return w, x, y, z, 1.0, 0.0, 0.0, 0.0
     tw, tx, ty, tz = w / t, d * nx / t, d * ny / t, d * nz / t
@@ -165,7 +166,7 @@ def distances(pw, px, py, pz, qw, qx, qy, qz):
     dp = norm4(pw + qw, px + qx, py + qy, pz + qz)
     if dm > dp:
         dm, dp = dp, dm
-    t = 4.0 * math.atan2(dm, dp)
+    t = 4.0 * atan2(dm, dp)
     return t, 2.0 * math.sin(0.25 * t), 2.0 * math.sqrt(2.0) * math.sin(0.5 * t)
 
 
@@ -298,7 +299,7 @@ def _primary_twist(ax, ay, az, q0, q1, q2, q3, a, b, w, start, n, primary):
         nb = ax * bx + ay * by + az * bz
         ys += w[i] * (a[i, 0] * cx + a[i, 1] * cy + a[i, 2] * cz)
         xs += w[i] * (a[i, 0] * bx + a[i, 1] * by + a[i, 2] * bz - na * nb)
-    return math.atan2(ys, xs), math.hypot(xs, ys)
+    return atan2(ys, xs), hypot(xs, ys)
 
 
 _ZERO13 = (0.0,) * 13

@@ -22,6 +22,7 @@ import math
 
 from . import kernel, scalar
 from .quaternion import OK, multiply, norm3, normalize
+from .trig import atan2
 from .rotvec import rotvec_to_quat
 
 SHORT, LONG, GIVEN = 0, 1, 2
@@ -47,7 +48,7 @@ def arc(aw, ax, ay, az, bw, bx, by, bz, path):
     s = norm3(vx, vy, vz)
     if s == 0.0:
         return (0.0 if d >= 0.0 else math.pi), 1.0, 0.0, 0.0
-    return math.atan2(s, d), vx / s, vy / s, vz / s
+    return atan2(s, d), vx / s, vy / s, vz / s
 
 
 @scalar

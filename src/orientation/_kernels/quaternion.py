@@ -9,7 +9,8 @@ from __future__ import annotations
 import math
 
 from . import kernel, scalar
-from .trig import atan2
+from .exact import fma, square, two_sum
+from .trig import atan2, atan2_nonneg
 
 # Squared norms inside [_N2_MIN, _N2_MAX] are computed without overflow or harmful
 # underflow: the largest square is a normal number and 1/sqrt(n2) stays below 1e150.
@@ -44,6 +45,50 @@ def _norm3_unscaled(x, y, z):
     return math.sqrt(s), safe
 
 
+@scalar(inline=True)
+def norm3_split(x, y, z):
+    """``(t, t_lo, t_lo / t)``: ``|v| = t + t_lo`` with ``t`` the rounded norm and
+    ``t_lo`` its rounding error to about eps^2 relative.
+
+    Rotation angles are norms, and an angle's rounding error is a rotation error of the
+    same size: ``|v|`` rounded once costs up to ``|v| eps`` (4 eps at ``|v| = 4``), which
+    alone would spend the whole accuracy budget. With ``t_lo`` the formulas below use the
+    exact angle to first order. The squares are summed exactly (Dekker, Knuth) and the
+    square root corrected by one Newton step ``t_lo = (s - t^2) / 2t``, where ``s - t^2``
+    is exact (by fma). Outside the range where the squares neither overflow nor underflow, the
+    plain norm is returned with ``t_lo = 0``.
+    """
+    t, t_lo, s, rel = norm3_exact(x, y, z)
+    if not (_N2_MIN <= s <= _N2_MAX):
+        return norm3(x, y, z), 0.0, 0.0
+    return t, t_lo, rel
+
+
+@scalar(inline=True)
+def norm3_exact(x, y, z):
+    """:func:`norm3_split` without its range check: ``(t, t_lo, s, t_lo / t)`` with
+    ``s`` the rounded sum of squares, valid when ``_N2_MIN <= s <= _N2_MAX``."""
+    p1, e1 = square(x)
+    p2, e2 = square(y)
+    p3, e3 = square(z)
+    s, c1 = two_sum(p1, p2)
+    s, c2 = two_sum(s, p3)
+    lo = ((e1 + e2) + e3) + (c1 + c2)
+    t = math.sqrt(s)
+    r = 1.0 / t if t > 0.0 else 0.0
+    # s - t^2 is exact for t = sqrt(s) rounded
+    t_lo = (fma(-t, t, s) + lo) * (0.5 * r)
+    return t, t_lo, s, t_lo * r
+
+
+@scalar(inline=True)
+def hypot(a, b):
+    """``sqrt(a^2 + b^2)`` to about half an ulp, without overflow or underflow: the
+    compensated norm :func:`norm3_split` rounded once."""
+    t, t_lo, _ = norm3_split(a, b, 0.0)
+    return t + t_lo
+
+
 @scalar
 def unit3(x, y, z):
     """``v / |v|`` for any nonzero finite ``v``, subnormal or near the float limit, by
@@ -59,7 +104,7 @@ def unit3(x, y, z):
 @scalar
 def norm4(w, x, y, z):
     """``|q|``, safe against overflow and underflow."""
-    return math.hypot(w, norm3(x, y, z))
+    return hypot(w, norm3(x, y, z))
 
 
 @scalar
@@ -130,7 +175,7 @@ def rotation_angle(w, x, y, z):
 
     ``2 atan2(|v|, |w|)`` is accurate for every angle, unlike ``2 acos(|w|)`` near 0.
     """
-    return 2.0 * atan2(norm3(x, y, z), abs(w))
+    return 2.0 * atan2_nonneg(norm3(x, y, z), abs(w))
 
 
 @scalar
@@ -161,7 +206,7 @@ def log(w, x, y, z):
     giving ``log|q| + pi i``.
     """
     t = norm3(x, y, z)
-    n = math.hypot(w, t)
+    n = hypot(w, t)
     if not math.isfinite(n):
         return w, x, y, z, NONFINITE
     if n == 0.0:
@@ -171,7 +216,7 @@ def log(w, x, y, z):
     # where log(n) would round it to 0
     lognorm = 0.5 * math.log1p((w - 1.0) * (w + 1.0) + t * t) if 0.5 < n < 2.0 else math.log(n)
     if t > 0.0:
-        k = math.atan2(t, w) / t
+        k = atan2(t, w) / t
         return lognorm, k * x, k * y, k * z, OK
     if w > 0.0:
         return lognorm, 0.0, 0.0, 0.0, OK
@@ -182,10 +227,10 @@ def log(w, x, y, z):
 def polar(w, x, y, z):
     """``(|q|, angle, axis)`` with ``q = |q| (cos angle + axis sin angle)``, angle in [0, pi]."""
     t = norm3(x, y, z)
-    n = math.hypot(w, t)
+    n = hypot(w, t)
     if t == 0.0:
         return n, (0.0 if w >= 0.0 else math.pi), 1.0, 0.0, 0.0
-    return n, math.atan2(t, w), x / t, y / t, z / t
+    return n, atan2(t, w), x / t, y / t, z / t
 
 
 # The loop kernels below that check their rows' widths do so for speed, not only safety:
@@ -315,7 +360,7 @@ def rotation_angle_rows(q, out):
     for r in range(n):
         w = flat[4 * r]
         t, safe = _norm3_unscaled(flat[4 * r + 1], flat[4 * r + 2], flat[4 * r + 3])
-        out[r] = 2.0 * atan2(t, abs(w))
+        out[r] = 2.0 * atan2_nonneg(t, abs(w))
         redo += not safe
     if redo:
         for r in range(n):

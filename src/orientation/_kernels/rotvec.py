@@ -11,86 +11,8 @@ import math
 import numpy as np
 
 from . import kernel, scalar
-from .quaternion import _N2_MAX, _N2_MIN, _WIDTH_ERROR, NONFINITE, OK, OVERFLOW, ZERO, norm3, unit3
-from .exact import _SPLIT, fma, square, two_sum
-from .trig import atan2, sincos
-
-
-def _norm3_split_python(x, y, z):
-    """:func:`_norm3_split` written out for the interpreter, where a call costs more than
-    the arithmetic: the same operations in the same order, with Dekker's split for the
-    squares (exact, as fma is, while their errors are normal numbers), so the two agree
-    bit for bit (tests/test_kernels.py) but for components below 1.5e-154 beside larger
-    ones, where ``t_lo`` may differ by less than 1e-308."""
-    p1 = x * x
-    c = _SPLIT * x
-    hi = c - (c - x)
-    lo = x - hi
-    e1 = ((hi * hi - p1) + 2.0 * hi * lo) + lo * lo
-    p2 = y * y
-    c = _SPLIT * y
-    hi = c - (c - y)
-    lo = y - hi
-    e2 = ((hi * hi - p2) + 2.0 * hi * lo) + lo * lo
-    p3 = z * z
-    c = _SPLIT * z
-    hi = c - (c - z)
-    lo = z - hi
-    e3 = ((hi * hi - p3) + 2.0 * hi * lo) + lo * lo
-    s = p1 + p2
-    b = s - p1
-    c1 = (p1 - (s - b)) + (p2 - b)
-    s2 = s + p3
-    b = s2 - s
-    c2 = (s - (s2 - b)) + (p3 - b)
-    s = s2
-    if not (_N2_MIN <= s <= _N2_MAX):
-        return norm3(x, y, z), 0.0, 0.0
-    t = math.sqrt(s)
-    tt = t * t
-    c = _SPLIT * t
-    hi = c - (c - t)
-    lo = t - hi
-    te = ((hi * hi - tt) + 2.0 * hi * lo) + lo * lo
-    r = 1.0 / t if t > 0.0 else 0.0
-    t_lo = (((s - tt) - te) + (((e1 + e2) + e3) + (c1 + c2))) * (0.5 * r)
-    return t, t_lo, t_lo * r
-
-
-@scalar(python=_norm3_split_python, inline=True)
-def _norm3_split(x, y, z):
-    """``(t, t_lo, t_lo / t)``: ``|v| = t + t_lo`` with ``t`` the rounded norm and
-    ``t_lo`` its rounding error to about eps^2 relative.
-
-    Rotation angles are norms, and an angle's rounding error is a rotation error of the
-    same size: ``|v|`` rounded once costs up to ``|v| eps`` (4 eps at ``|v| = 4``), which
-    alone would spend the whole accuracy budget. With ``t_lo`` the formulas below use the
-    exact angle to first order. The squares are summed exactly (Dekker, Knuth) and the
-    square root corrected by one Newton step ``t_lo = (s - t^2) / 2t``, where ``s - t^2``
-    is exact. Outside the range where the squares neither overflow nor underflow, the
-    plain norm is returned with ``t_lo = 0``.
-    """
-    t, t_lo, s, rel = _norm3_exact(x, y, z)
-    if not (_N2_MIN <= s <= _N2_MAX):
-        return norm3(x, y, z), 0.0, 0.0
-    return t, t_lo, rel
-
-
-@scalar(inline=True)
-def _norm3_exact(x, y, z):
-    """:func:`_norm3_split` without its range check: ``(t, t_lo, s, t_lo / t)`` with
-    ``s`` the rounded sum of squares, valid when ``_N2_MIN <= s <= _N2_MAX``."""
-    p1, e1 = square(x)
-    p2, e2 = square(y)
-    p3, e3 = square(z)
-    s, c1 = two_sum(p1, p2)
-    s, c2 = two_sum(s, p3)
-    lo = ((e1 + e2) + e3) + (c1 + c2)
-    t = math.sqrt(s)
-    r = 1.0 / t if t > 0.0 else 0.0
-    # s - t^2 is exact for t = sqrt(s) rounded (as is the sum of Dekker's split in the twin)
-    t_lo = (fma(-t, t, s) + lo) * (0.5 * r)
-    return t, t_lo, s, t_lo * r
+from .quaternion import _N2_MAX, _N2_MIN, _WIDTH_ERROR, NONFINITE, OK, OVERFLOW, ZERO, norm3, norm3_exact, norm3_split, unit3
+from .trig import atan2_nonneg, sincos
 
 
 @scalar
@@ -112,14 +34,18 @@ def rotvec_to_quat(x, y, z):
 
     ``sin(theta/2) / theta`` is evaluated directly: it has no cancellation, and the only
     special point is theta = 0 exactly, where its limit is 1/2. The angle is
-    ``theta = t + t_lo`` (:func:`_norm3_split`); with ``h = t/2`` and ``d = t_lo/2``,
+    ``theta = t + t_lo`` (:func:`.quaternion.norm3_split`); with ``h = t/2`` and ``d = t_lo/2``,
     first-order Taylor terms give ``cos(h + d) = cos h - d sin h``,
     ``sin(h + d) = sin h + d cos h`` and ``1/theta = (1 - t_lo/t) / t``, whose neglected
     terms are of order ``d^2 < (theta eps)^2``.
     """
     if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
         return 0.0, 0.0, 0.0, 0.0, NONFINITE
-    t, t_lo, rel = _norm3_split(x, y, z)
+    w, a, b, c, common = rotvec_to_quat_common(x, y, z)
+    if common:
+        return w, a, b, c, OK
+    # squares beyond the float range, or a half angle beyond SINCOS_MAX: libm's sin and cos
+    t, t_lo, rel = norm3_split(x, y, z)
     if not t > 0.0:
         return 1.0, 0.5 * x, 0.5 * y, 0.5 * z, OK
     if t == math.inf:
@@ -144,7 +70,7 @@ def rotvec_to_quat_common(x, y, z):
     was one: a norm whose squares neither overflow nor underflow (so also finite and
     nonzero) and a half angle within :data:`trig.SINCOS_MAX`. Other rows need
     :func:`rotvec_to_quat` itself."""
-    t, t_lo, s, rel = _norm3_exact(x, y, z)
+    t, t_lo, s, rel = norm3_exact(x, y, z)
     common = (s >= _N2_MIN) & (s <= _N2_MAX)
     t = t if common else 1.0  # other rows are redone by the caller; no division by 0 here
     sn, c, exact = sincos(0.5 * t)
@@ -160,7 +86,7 @@ def quat_to_axis_angle(w, x, y, z):
     s = norm3(x, y, z)
     if s == 0.0:
         return 1.0, 0.0, 0.0, 0.0
-    return x / s, y / s, z / s, 2.0 * atan2(s, w)
+    return x / s, y / s, z / s, 2.0 * atan2_nonneg(s, w)
 
 
 @scalar(inline=True)
@@ -172,13 +98,13 @@ def quat_to_rotvec(w, x, y, z):
     """
     if w < 0.0:
         w, x, y, z = -w, -x, -y, -z
-    s, s_lo, _ = _norm3_split(x, y, z)
+    s, s_lo, _ = norm3_split(x, y, z)
     if not s > 0.0:
         return 2.0 * x, 2.0 * y, 2.0 * z
     # The norm's rounding error s_lo changes the angle by s_lo w / (s^2 + w^2) and the
     # divisor by s_lo / s (first-order Taylor terms, see rotvec_to_quat): near pi the
     # angle barely moves while the division by s would carry s_lo / s into every component.
-    a = atan2(s, w)
+    a = atan2_nonneg(s, w)
     k = 2.0 * (a + s_lo * (w / (s * s + w * w) - a / s)) / s
     return k * x, k * y, k * z
 

@@ -1,14 +1,14 @@
-"""``atan2`` as arithmetic, so loops that need it can vectorise.
+"""``atan2`` and ``sincos`` as arithmetic: one implementation for single items and loops.
 
 A call to libm's ``atan2`` inside a loop kernel cannot be vectorised (numba has no vector
-math library here, and fastmath is not used), so loops bound by it run one row at a time.
-The function below is a polynomial and exact floating-point steps only, which LLVM turns
-into SIMD code once it is inlined into a loop (``inline=True``). It is a
-``@scalar(python=...)`` pair: plain-Python calls (a single rotation) go to
-``math.atan2``, which is faster there, and ``tests/test_trig.py`` binds the two.
+math library here, and fastmath is not used), so loops bound by it would run one row at
+a time. The functions below are polynomials and exact floating-point steps only, which
+LLVM turns into SIMD code once they are inlined into a loop (``inline=True``). A single
+item runs the same source (interpreted, or in ``orientation._single``'s C, which writes
+the same operations out), so a single rotation and its row of a batch get the same bits.
 
-``sincos`` does the same for the rotation-vector loop, for arguments up to
-``SINCOS_MAX``; it flags larger ones, which that loop redoes with libm.
+``sincos`` covers arguments up to ``SINCOS_MAX``; it flags larger ones, which callers
+redo with libm's ``sin`` and ``cos`` (in both paths alike).
 """
 
 from __future__ import annotations
@@ -16,47 +16,89 @@ from __future__ import annotations
 import math
 
 from . import scalar
-from .exact import fma
+from .exact import fast_two_sum, fma
 
-__all__ = ["atan2", "sincos", "SINCOS_MAX"]
+__all__ = ["atan2", "atan2_nonneg", "sincos", "SINCOS_MAX"]
 
 _HALF_PI = 0.5 * math.pi
-_PI_4 = 0.25 * math.pi
 
-# Cephes atan (S. L. Moshier, Cephes Math Library, atan.c): atan(u) = u + u^3 P(u^2)/Q(u^2)
-# on |u| <= 0.66, peak relative error 2.6e-18.
-_AP = (-8.750608600031904122785e-1, -1.615753718733365076637e1, -7.500855792314704667340e1,
-       -1.228866684490136173410e2, -6.485021904942025371773e1)  # fmt: skip
-_AQ = (2.485846490142306297962e1, 1.650270098316988542046e2, 4.328810604912902668951e2,
-       4.853903996359136964868e2, 1.945506571482613964425e2)  # fmt: skip
-_MOREBITS = 6.123233995736765886130e-17  # pi/2 - fl(pi/2)
+# atan u = u + u^3 R(u^2) on |u| <= 1/4: R is the Chebyshev fit of degree 8 to
+# (atan u - u) / u^3 on u^2 in [0, 1/16] (mpmath.chebyfit at 40 digits), within 4.1e-18
+# of it; the coefficients from the highest power down.
+_R = (-0.041034266985419496, 0.057529943904780285, -0.06658687414697743, 0.07692017877237385,
+      -0.09090902874969416, 0.11111111035986847, -0.1428571428525851, 0.19999999999998933,
+      -0.3333333333333333)  # fmt: skip
+_MOREBITS = 6.123233995736765886130e-17  # pi/2 - fl(pi/2); pi carries twice it
+
+# atan(1/2) and atan(1) = pi/4 as head + tail (to 2^-106 relative): the reduction points.
+_ATAN_HALF, _ATAN_HALF_TAIL = 0.4636476090008061, 2.2698777452961687e-17
+_PI_4, _PI_4_TAIL = 0.7853981633974483, 3.061616997868383e-17
 
 
-@scalar(python=math.atan2, inline=True)
+@scalar(inline=True)
 def atan2(y, x):
-    """``atan2(y, x)`` in [-pi, pi], absolute error about 1 eps (tested against mpmath).
+    """``atan2(y, x)`` in [-pi, pi] to within about 0.51 ulp, nearly always correctly
+    rounded (tested against mpmath), with C99's values at signed zeros and infinities.
 
-    ``t = min/max`` of ``|x|, |y|`` lies in [0, 1]; above 0.66 Cephes' reduction
-    ``(t - 1)/(t + 1)`` (``t - 1`` exact) maps it into the core interval. The octant is
-    restored with ``pi/2`` and ``pi`` written as ``fl + _MOREBITS`` terms.
+    ``t = n/d``, the smaller of ``|x|, |y|`` over the larger, lies in [0, 1]. With ``c``
+    the nearest of 0, 1/2 and 1, ``atan t = atan c + atan u``, ``u = (t - c)/(1 + t c)``,
+    ``|u| <= 1/4``, where a polynomial approximates ``atan u`` with a tail ``u^3 R(u^2)``
+    below 0.006 ``|u|``, so its own roundings hardly count. Each rounding on
+    the way is carried as a second, small term: ``t`` is ``n`` times the rounded ``1/d``
+    and ``t_lo = (n - t d)/d`` (the residual by fma); ``t - c`` and ``t c`` are exact,
+    ``1 + t c`` is summed exactly (Dekker's Fast2Sum), ``u``'s residual is taken by fma, and
+    ``atan(u + u_lo) = atan u + u_lo (1 - u^2)`` to first order. The octant is restored
+    by exact sums with ``pi/2`` and ``pi`` as ``fl + _MOREBITS`` terms, and the head and
+    tail are rounded once at the end. Two divisions (Cephes' atan2 has three), and no
+    branch or table lookup (either would keep a loop from vectorising).
     """
-    ax, ay = abs(x), abs(y)
+    h, lo = _atan2_quadrant(abs(y), abs(x))
+    if math.copysign(1.0, x) < 0.0:
+        h, e = fast_two_sum(math.pi, -h)
+        lo = e + (2.0 * _MOREBITS - lo)
+    return math.copysign(h + lo, y)
+
+
+@scalar(inline=True)
+def atan2_nonneg(y, x):
+    """:func:`atan2` of ``y >= 0`` and ``x >= 0`` (or ``x = -0.0`` with ``y > 0``), in
+    [0, pi/2]: the same bits for those, without the steps for the other quadrants (the
+    angle of a rotation, the middle Euler angle)."""
+    h, lo = _atan2_quadrant(y, x)
+    return h + lo
+
+
+@scalar(inline=True)
+def _atan2_quadrant(ay, ax):
+    """``atan2(ay, ax)`` for ``ay, ax >= 0`` as an unevaluated sum ``h + lo`` (see :func:`atan2`)."""
     swap = ay > ax
-    n, d = (ax, ay) if swap else (ay, ax)
-    t = n / d if d > 0.0 else 0.0
-    mid = t > 0.66
-    u = (t - 1.0) / (t + 1.0) if mid else t
+    n = ax if swap else ay
+    d = ay if swap else ax
+    # an infinite d: the ratio is 1 (both infinite, the octant's diagonal) or 0
+    big = d == math.inf
+    n = (1.0 if n == math.inf else 0.0) if big else n
+    d = 1.0 if big else d
+    d = 1.0 if d == 0.0 else d  # both zero: t = 0, the signs pick 0 or pi in atan2
+    rd = 1.0 / d
+    t = n * rd
+    t_lo = fma(-t, d, n) * rd
+    low, high = t <= 0.25, t > 0.75
+    c = 0.0 if low else (1.0 if high else 0.5)
+    head = 0.0 if low else (_PI_4 if high else _ATAN_HALF)
+    tail = 0.0 if low else (_PI_4_TAIL if high else _ATAN_HALF_TAIL)
+    num = t - c  # exact (Sterbenz), as t c is
+    den, den_e = fast_two_sum(1.0, t * c)
+    rden = 1.0 / den
+    u = num * rden
+    u_lo = (fma(-u, den, num) + (t_lo - u * (den_e + c * t_lo))) * rden
     z = u * u
-    p = (((( _AP[0] * z + _AP[1]) * z + _AP[2]) * z + _AP[3]) * z + _AP[4]) * z
-    q = ((((z + _AQ[0]) * z + _AQ[1]) * z + _AQ[2]) * z + _AQ[3]) * z + _AQ[4]
-    r = u + u * (p / q)
-    if mid:
-        r = _PI_4 + (r + 0.5 * _MOREBITS)
+    rz = fma(fma(fma(fma(fma(fma(fma(fma(_R[0], z, _R[1]), z, _R[2]), z, _R[3]), z, _R[4]), z, _R[5]), z, _R[6]), z, _R[7]), z, _R[8])  # fmt: skip
+    h, lo = fast_two_sum(head, u)  # |u| < head, or head = 0
+    lo = lo + ((u * z * rz + u_lo * (1.0 - z)) + tail)
     if swap:
-        r = _HALF_PI + (_MOREBITS - r)
-    if x < 0.0:
-        r = math.pi + (2.0 * _MOREBITS - r)
-    return math.copysign(r, y)
+        h, e = fast_two_sum(_HALF_PI, -h)
+        lo = e + (_MOREBITS - lo)
+    return h, lo
 
 
 # Cody & Waite, "Software Manual for the Elementary Functions", Prentice-Hall, 1980,
@@ -82,11 +124,7 @@ _C = (-1.13585365213876817300e-11, 2.08757008419747316778e-9, -2.755731417929673
       2.48015872888517045348e-5, -1.38888888888730564116e-3, 4.16666666666665929218e-2)  # fmt: skip
 
 
-def _libm_sincos(x):
-    return math.sin(x), math.cos(x), True
-
-
-@scalar(python=_libm_sincos, inline=True)
+@scalar(inline=True)
 def sincos(x):
     """``(sin x, cos x, exact)`` by reduction modulo pi/2, about 1 ulp (see the tests).
 
@@ -99,10 +137,9 @@ def sincos(x):
     ``cos(y0 + y1) = cos y0 - y1 sin y0`` (``y1 <= ulp(y0)/2``, so higher terms vanish),
     and ``cos y0 = w + ((1 - w) - r^2/2 + ...)`` with ``w = 1 - r^2/2``, whose rounding
     error ``(1 - w) - r^2/2`` is exact (fdlibm k_cos.c). The quadrant ``n mod 4`` then
-    picks and signs the pair. Polynomials and products run as fused multiply-adds (one
-    instruction in kernels; evaluated exactly when this source runs as Python, as with
-    jit disabled: plain calls go to libm). Every step is a select, not a branch (a libm call under a
-    branch would keep a loop from vectorising): larger arguments are clamped and flagged.
+    picks and signs the pair. Polynomials and products run as fused multiply-adds (see
+    :mod:`.exact`). Every step is a select, not a branch (a libm call under a branch
+    would keep a loop from vectorising): larger arguments are clamped and flagged.
     """
     exact = abs(x) <= _REDUCE_MAX
     a = abs(x) if exact else _REDUCE_MAX  # also for nan

@@ -1,0 +1,166 @@
+"""The public operations, one entry each, for tests that run every operation the same way.
+
+An entry names an operation and says how to call it on a batch of inputs built from the
+edge bank: ``inputs(q)`` turns ``(n, 4)`` unit quaternions into the operation's
+arguments (each an array or a facade whose first axis is the batch), and ``call`` maps
+those arguments to the operation's results (an array, a tuple of arrays, or facades).
+Row ``i`` of a batch call must equal the call on row ``i``: the single/batch parity test
+(tests/test_single_batch.py) checks exactly that, bit for bit.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from orientation import Quaternion, Rotation, calculus, geometry, slerp, nlerp, lerp
+from orientation.euler import EulerSequence
+
+__all__ = ["Operation", "OPERATIONS", "SEQUENCES"]
+
+_TAIT_BRYAN = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx")
+_PROPER = ("xyx", "xzx", "yxy", "yzy", "zxz", "zyz")
+#: Every Euler sequence: 12 axis orders, extrinsic (lower case) and intrinsic (upper case).
+SEQUENCES = tuple(s for base in _TAIT_BRYAN + _PROPER for s in (base, base.upper()))
+
+
+@dataclass(frozen=True)
+class Operation:
+    name: str
+    inputs: Callable[[np.ndarray], tuple[Any, ...]]
+    call: Callable[..., Any]
+    #: whether float32 inputs are meaningful (they are for every conversion)
+    float32: bool = True
+    kwargs: dict[str, Any] = field(default_factory=dict)
+
+
+def _rot(q: np.ndarray) -> tuple[Any, ...]:
+    return (Rotation.from_quat(q),)
+
+
+def _two(q: np.ndarray) -> tuple[Any, ...]:
+    return Rotation.from_quat(q), Rotation.from_quat(np.roll(q, 1, axis=0))
+
+
+def _vectors(q: np.ndarray) -> np.ndarray:
+    """Vectors of varied sizes and directions, one per row, derived from the bank."""
+    scale = np.geomspace(1e-9, 1e6, len(q)).astype(q.dtype)
+    return (q[:, 1:] + q[:, :1] * q[:, 2:3]) * scale[:, None]
+
+
+def _rotvecs(q: np.ndarray) -> tuple[Any, ...]:
+    return (Rotation.from_quat(q).as_rotvec(),)
+
+
+def _matrices(q: np.ndarray) -> tuple[Any, ...]:
+    m = Rotation.from_quat(q).as_matrix()
+    # some off the rotation group, to reach the polar-decomposition path
+    return (m * np.linspace(1.0, 1.001, len(q)).astype(q.dtype)[:, None, None],)
+
+
+def _times(q: np.ndarray) -> np.ndarray:
+    return np.linspace(-0.25, 1.25, len(q)).astype(q.dtype)
+
+
+OPERATIONS: list[Operation] = [
+    Operation("from_quat", lambda q: (q * 3.0,), lambda q: Rotation.from_quat(q)),
+    Operation("from_quat_any_norm", lambda q: (q * np.geomspace(1e-200, 1e200, len(q))[:, None],),
+              lambda q: Rotation.from_quat(q)),  # fmt: skip
+    Operation("from_quat_xyzw", lambda q: (q,), lambda q: Rotation.from_quat(q, scalar_first=False)),
+    Operation("as_quat", _rot, lambda r: r.as_quat()),
+    Operation("as_quat_canonical_xyzw", _rot, lambda r: r.as_quat(canonical=True, scalar_first=False)),
+    Operation("as_matrix", _rot, lambda r: r.as_matrix()),
+    Operation("from_matrix", _matrices, lambda m: Rotation.from_matrix(m)),
+    Operation("as_rotvec", _rot, lambda r: r.as_rotvec()),
+    Operation("as_rotvec_degrees", _rot, lambda r: r.as_rotvec(degrees=True)),
+    Operation("from_rotvec", _rotvecs, lambda v: Rotation.from_rotvec(v)),
+    Operation("from_rotvec_large", lambda q: (_vectors(q),), lambda v: Rotation.from_rotvec(v)),
+    Operation("as_axis_angle", _rot, lambda r: r.as_axis_angle()),
+    Operation("from_axis_angle", lambda q: (q[:, 1:] + 1e-3, _times(q) * 7),
+              lambda a, t: Rotation.from_axis_angle(a, t)),  # fmt: skip
+    Operation("as_mrp", _rot, lambda r: r.as_mrp()),
+    Operation("from_mrp", lambda q: (Rotation.from_quat(q).as_mrp() * 1.5,), lambda p: Rotation.from_mrp(p)),
+    Operation("magnitude", _rot, lambda r: r.magnitude()),
+    Operation("inv", _rot, lambda r: r.inv()),
+    Operation("compose", _two, lambda r, s: r * s),
+    Operation("apply", lambda q: (Rotation.from_quat(q), _vectors(q)), lambda r, v: r.apply(v)),
+    Operation("apply_inverse", lambda q: (Rotation.from_quat(q), _vectors(q)), lambda r, v: r.apply(v, inverse=True)),
+    Operation("angle_to", _two, lambda r, s: r.angle_to(s)),
+    Operation("power", lambda q: (Rotation.from_quat(q), _times(q)), lambda r, t: r ** t),
+    Operation("log", _rot, lambda r: r.log()),
+    Operation("exp", _rotvecs, lambda v: Rotation.exp(v)),
+    Operation("distance_chordal_matrix", _two, lambda r, s: r.distance(s, "chordal_matrix")),
+    Operation("distance_chordal_quaternion", _two, lambda r, s: r.distance(s, "chordal_quaternion")),
+    Operation("distance_geodesic", _two, lambda r, s: r.distance(s)),
+    Operation("swing_twist", lambda q: (Rotation.from_quat(q), q[:, 1:] + [0.5, 0.7, 0.3]), lambda r, a: r.swing_twist(a)),
+    Operation("between", lambda q: (q[:, 1:] + 0.25, np.roll(q[:, 1:], 1, axis=0) - 0.125), lambda u, v: Rotation.between(u, v)),
+    Operation("look_at", lambda q: (q[:, 1:] + 0.25, np.cross(q[:, 1:] + 0.25, [0.3, -0.5, 0.8])),
+              lambda f, u: Rotation.look_at(f, u)),  # fmt: skip
+    Operation("angular_velocity", _two, lambda r, s: r.angular_velocity(s, 0.25)),
+    Operation("integrate", lambda q: (Rotation.from_quat(q), _vectors(q) * 1e-3),
+              lambda r, w: r.integrate(w, 0.5)),  # fmt: skip
+    Operation("slerp", lambda q: (*_two(q), _times(q)), lambda a, b, t: slerp(a, b, t)),
+    Operation("slerp_long", lambda q: (*_two(q), _times(q)), lambda a, b, t: slerp(a, b, t, path="long")),
+    Operation("nlerp", lambda q: (*_two(q), _times(q)), lambda a, b, t: nlerp(a, b, t)),
+    Operation("lerp", lambda q: (*_two(q), _times(q)), lambda a, b, t: lerp(a, b, t)),
+    Operation("left_jacobian", _rotvecs, calculus.left_jacobian),
+    Operation("left_jacobian_inv", _rotvecs, calculus.left_jacobian_inv),
+    Operation("right_jacobian", _rotvecs, calculus.right_jacobian),
+    Operation("right_jacobian_inv", _rotvecs, calculus.right_jacobian_inv),
+    Operation("quaternion_multiply", lambda q: (Quaternion.from_array(q * 2), Quaternion.from_array(np.roll(q, 1, 0))),
+              lambda p, q: p * q),  # fmt: skip
+    Operation("quaternion_exp", lambda q: (Quaternion.from_array(q * 2),), lambda p: p.exp()),
+    Operation("quaternion_log", lambda q: (Quaternion.from_array(q * 2),), lambda p: p.log()),
+    Operation("quaternion_inverse", lambda q: (Quaternion.from_array(q * 2),), lambda p: p.inverse()),
+    Operation("quaternion_norm", lambda q: (Quaternion.from_array(q * 2),), lambda p: p.norm()),
+    Operation("quaternion_power", lambda q: (Quaternion.from_array(q * 2),), lambda p: p ** 0.3),
+    Operation("quaternion_polar", lambda q: (Quaternion.from_array(q * 2),), lambda p: p.polar()),
+]
+
+for _seq in SEQUENCES:
+    OPERATIONS.append(
+        Operation(f"as_euler_{_seq}", _rot, lambda r, s=_seq: r.as_euler(s, gimbal="ignore"))
+    )
+    OPERATIONS.append(
+        Operation(f"as_euler_{_seq}_degrees", _rot, lambda r, s=_seq: r.as_euler(s, degrees=True, gimbal="ignore"))
+    )
+    OPERATIONS.append(
+        Operation(f"from_euler_{_seq}", lambda q, s=_seq: (Rotation.from_quat(q).as_euler(s, gimbal="ignore"),),
+                  lambda a, s=_seq: Rotation.from_euler(s, a))  # fmt: skip
+    )
+    OPERATIONS.append(Operation(f"gimbal_lock_{_seq}", _rot, lambda r, s=_seq: r.gimbal_lock(s)))
+
+def _pairs(q: np.ndarray) -> tuple[Any, ...]:
+    """Five vector pairs a problem, one problem a row: b, and a = R b slightly perturbed."""
+    g = np.random.default_rng(len(q))
+    b = g.standard_normal((len(q), 5, 3)).astype(q.dtype)
+    a = Rotation.from_quat(q)[:, None].apply(b) + (1e-3 * g.standard_normal(b.shape)).astype(q.dtype)
+    return a, b
+
+
+def _sets(q: np.ndarray) -> tuple[Any, ...]:
+    """Three rotations a set, one set a row: each row's rotation and two near it."""
+    r = Rotation.from_quat(q)
+    near = Rotation.from_rotvec(np.array([[0.0, 0.0, 0.0], [0.1, -0.2, 0.05], [-0.3, 0.1, 0.2]], q.dtype))
+    return (r[:, None] * near,)
+
+
+OPERATIONS += [
+    Operation("align_vectors", _pairs, lambda a, b: Rotation.align_vectors(a, b)),
+    Operation("mean", _sets, lambda r: r.mean(axis=-1)),
+    Operation("mean_weighted", _sets, lambda r: r.mean([1.0, 2.0, 0.5], axis=-1)),
+    Operation("mean_geodesic", _sets, lambda r: r.mean(axis=-1, method="geodesic")),
+    Operation("as_euler_hint", lambda q: (Rotation.from_quat(q), np.roll(q[:, :3], 1, 0) * 3),
+              lambda r, h: r.as_euler("ZYX", hint=h)),  # fmt: skip
+]
+
+_DAVENPORT_AXES = np.array([[1.0, 0.0, 0.0], [0.0, 0.6, 0.8], [1.0, 0.0, 0.0]])
+OPERATIONS += [
+    Operation("as_davenport", _rot, lambda r: r.as_davenport(_DAVENPORT_AXES, "intrinsic", gimbal="ignore")),
+    Operation("from_davenport", lambda q: (Rotation.from_quat(q).as_euler("xyz", gimbal="ignore"),),
+              lambda a: Rotation.from_davenport(_DAVENPORT_AXES, "extrinsic", a)),  # fmt: skip
+    Operation("as_euler_sequence_object", _rot, lambda r: r.as_euler(EulerSequence("ZYX", "intrinsic"), gimbal="ignore")),
+]
