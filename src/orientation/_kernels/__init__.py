@@ -7,7 +7,8 @@ Two kinds of function live in this package:
   so converting one rotation never imports numba and never compiles anything.
 * ``@kernel`` functions are loops over 2-D ``float64`` arrays that call the scalar
   functions row by row and write into a preallocated ``out``. They are compiled by numba
-  on first call (``cache=True``, never fastmath) and memoised.
+  on first call (never fastmath), memoised, and cached on disk under a hash of this
+  package's source (:func:`_njit` says where, and why not numba's own stamp).
 
 When a kernel is compiled, the scalar functions it names are swapped for their compiled
 twins (compiled the same way, recursively), so one Python source serves both paths.
@@ -97,8 +98,6 @@ def scalar(
 
 def _rebind(fn: Callable[..., Any]) -> Callable[..., Any]:
     """Copy of ``fn`` whose globals name compiled twins of the scalar functions it calls."""
-    import numba
-
     namespace = dict(fn.__globals__)
     # LOAD_GLOBAL names only: co_names also holds attribute names such as the exp of math.exp
     names = {ins.argval for ins in dis.get_instructions(fn) if ins.opname == "LOAD_GLOBAL"}
@@ -110,7 +109,7 @@ def _rebind(fn: Callable[..., Any]) -> Callable[..., Any]:
             elif target not in _compiled_scalars:
                 source = getattr(target, _COMPILE_FROM, target)
                 options = {"inline": "always"} if getattr(target, _INLINE, False) else {}
-                _compiled_scalars[target] = numba.njit(cache=True, error_model="numpy", **options)(_rebind(source))
+                _compiled_scalars[target] = _njit(_rebind(source), **options)
             namespace[name] = _compiled_scalars[target]
     clone = types.FunctionType(
         fn.__code__, namespace, fn.__name__, fn.__defaults__, fn.__closure__
@@ -132,13 +131,7 @@ class kernel:
     def compiled(self) -> Any:
         """The numba dispatcher, compiling (or loading from the disk cache) on first use."""
         if self._compiled is None:
-            import numba
-
-            # error_model="numpy": 1/0 gives inf instead of raising, which also keeps the
-            # loops free of per-division checks; callers validate inputs instead.
-            self._compiled = numba.njit(cache=True, nogil=True, error_model="numpy")(
-                _rebind(self.py)
-            )
+            self._compiled = _njit(_rebind(self.py), nogil=True)
         return self._compiled
 
     def __call__(self, *args: Any) -> Any:
@@ -165,3 +158,172 @@ def jit_disabled() -> Iterator[None]:
         yield
     finally:
         _state["jit"] = previous
+
+
+def _njit(fn: Callable[..., Any], **options: Any) -> Any:
+    """``fn`` compiled by numba, cached on disk where a cache can be written.
+
+    numba stamps a cache entry with the one file its function is written in, but a kernel
+    inlines scalar functions from other files: an entry must be stamped with all of them.
+    So every kernel of a process is cached in one directory, ``kernels-<key>``, and key
+    and stamp are a hash of every source file of this package, of numba's version and of
+    Python's ``-O`` (which strips asserts). The files are stat'ed when this package is
+    imported and hashed when the first kernel compiles, after loading any not loaded yet;
+    if they changed in between, what runs is not what is on disk, and that process
+    compiles in memory only. (Where numba reads ``NUMBA_CACHE_LOCATOR_CLASSES``, that
+    setting replaces this package's locator as it replaces numba's own.)
+
+    The directory is made in the first writable of ``$NUMBA_CACHE_DIR/<copy>/``,
+    ``_kernels/__pycache__/`` and numba's per-user cache (``~/.cache/numba/<copy>/`` on
+    Linux), where ``<copy>`` names this copy's folder as numba does
+    (``_kernels_<sha1 of its path>``). Deleting any of them is safe at any time. Where
+    none can be written, or an entry cannot be read or saved, kernels compile in memory,
+    silently.
+    """
+    import numba
+
+    # error_model="numpy": 1/0 gives inf instead of raising, which also keeps the
+    # loops free of per-division checks; callers validate inputs instead.
+    dispatcher = numba.njit(error_model="numpy", **options)(fn)
+    cache = _disk_cache()
+    if cache is not None:
+        # what cache=True does (Dispatcher.enable_caching), with this package's cache; if
+        # numba cannot make one, the dispatcher keeps its null cache: memory only
+        with contextlib.suppress(Exception):
+            dispatcher._cache = cache(dispatcher.py_func)
+    return dispatcher
+
+
+_KEY_PREFIX = "kernels-"
+_HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def _source_files() -> list[tuple[str, int, int, int]]:
+    """``(path, inode, mtime_ns, size)`` of every Python file of this package, in a fixed order."""
+    found = []
+    for folder, subfolders, names in os.walk(_HERE):
+        subfolders[:] = sorted(name for name in subfolders if name != "__pycache__")
+        for name in sorted(names):
+            if name.endswith(".py"):
+                path = os.path.join(folder, name)
+                stat = os.stat(path)
+                found.append((path, stat.st_ino, stat.st_mtime_ns, stat.st_size))
+    return found
+
+
+try:
+    # stat'ed at import, as the files are loaded (a few microseconds); hashing them waits
+    # for the first compile, which a single rotation never makes
+    _SOURCES_AT_IMPORT: list[tuple[str, int, int, int]] | None = _source_files()
+except OSError:
+    _SOURCES_AT_IMPORT = None
+
+
+@functools.cache
+def _cache_key() -> str | None:
+    """Hash of this package's source as loaded, or None if the files changed since."""
+    import hashlib
+    import importlib
+    import sys
+
+    import numba
+
+    if not _SOURCES_AT_IMPORT:
+        return None
+    # no package version: the source it would stand for is hashed whole
+    digest = hashlib.sha256(f"numba {numba.__version__} -O{sys.flags.optimize}".encode())
+    try:
+        for path, *_ in _SOURCES_AT_IMPORT:
+            relative = os.path.relpath(path, _HERE)
+            # loaded now if not yet: a module loaded later could be a later edit
+            module = ".".join([__name__, *os.path.splitext(relative)[0].split(os.sep)])
+            importlib.import_module(module.removesuffix(".__init__"))
+            with open(path, "rb") as f:
+                source = f.read()
+            digest.update(f"\0{relative}\0{len(source)}\0".encode())
+            digest.update(source)
+        if _source_files() != _SOURCES_AT_IMPORT:
+            return None
+    except Exception:  # unreadable, or a module that fails to load: no key to trust
+        return None
+    return digest.hexdigest()[:16]
+
+
+def _cache_roots() -> Iterator[str]:
+    """Where this copy's key directories may go, in numba's order of preference."""
+    import numba
+    from numba.core.caching import _CacheLocator
+    from numba.misc.appdirs import AppDirs
+
+    copy = _CacheLocator.get_suitable_cache_subpath(os.path.join(_HERE, "__init__.py"))
+    if numba.config.CACHE_DIR:
+        yield os.path.join(numba.config.CACHE_DIR, copy)
+    yield os.path.join(_HERE, "__pycache__")
+    yield os.path.join(AppDirs(appname="numba", appauthor=False).user_cache_dir, copy)
+
+
+@functools.cache
+def _cache_dir() -> str | None:
+    """This process's directory of compiled kernels, or None to compile in memory only."""
+    import tempfile
+
+    key = _cache_key()
+    if key is None:
+        return None
+    for root in _cache_roots():
+        path = os.path.join(root, _KEY_PREFIX + key)
+        try:
+            os.makedirs(path, exist_ok=True)
+            # permission bits do not stop root: only a write tells
+            tempfile.TemporaryFile(dir=path).close()
+        except OSError:
+            continue
+        return path
+    return None
+
+
+@functools.cache
+def _disk_cache() -> Any:
+    """numba's function cache, in :func:`_cache_dir` and stamped with the key; None if none."""
+    directory = _cache_dir()
+    if directory is None:
+        return None
+    from numba.core import caching
+
+    stamp = _cache_key()  # not None: the directory is named by it
+
+    class Locator(caching._CacheLocator):
+        def __init__(self, py_func: Any, py_file: str) -> None:
+            self._py_file = py_file
+            self._lineno = py_func.__code__.co_firstlineno
+
+        def get_cache_path(self) -> str:
+            return directory
+
+        def get_source_stamp(self) -> str | None:
+            return stamp
+
+        def get_disambiguator(self) -> str:
+            return str(self._lineno)
+
+        @classmethod
+        def from_function(cls, py_func: Any, py_file: str) -> Any:
+            return cls(py_func, py_file)
+
+    class Impl(caching.CompileResultCacheImpl):
+        _locator_classes = [Locator]
+
+    class Cache(caching.FunctionCache):
+        _impl_class = Impl
+
+        def load_overload(self, sig: Any, target_context: Any) -> Any:
+            try:
+                return super().load_overload(sig, target_context)
+            except Exception:  # an entry damaged or deleted meanwhile: compiled afresh
+                return None
+
+        def save_overload(self, sig: Any, data: Any) -> None:
+            with contextlib.suppress(Exception):  # the code runs from memory all the same
+                super().save_overload(sig, data)
+
+    return Cache
