@@ -223,6 +223,27 @@ def test_with_no_writable_cache_kernels_compile_in_memory_silently(tmp_path):
     assert _tree(tmp_path) == before  # nothing written anywhere in the package
 
 
+def test_a_new_key_deletes_all_but_the_most_recently_used(tmp_path):
+    kernels = _copy(tmp_path)
+    root = kernels / "__pycache__"
+    root.mkdir()
+    keys = [root / f"kernels-{i:016x}" for i in range(6)]
+    for i, path in enumerate(keys):
+        path.mkdir()
+        (path / "entry.nbi").write_text("")
+        os.utime(path, (1e9 + i, 1e9 + i))
+    strangers = [root / "kernels-not-a-key", root / "kernels-00000000000000000", root / "trig.cpython-311.pyc"]
+    for path in strangers[:2]:
+        path.mkdir()
+    strangers[2].write_text("")
+    script = "import json, orientation, orientation._kernels as k\n"
+    script += "print(json.dumps({'package': orientation.__file__, 'dir': k._cache_dir()}))"
+    made = Path(_run(tmp_path, _env(tmp_path, tmp_path / "home"), script)["dir"])
+    assert made.parent == root and made not in keys
+    assert sorted(p for p in root.iterdir() if p not in strangers) == sorted([made, *keys[-3:]])
+    assert all(p.exists() for p in strangers)
+
+
 def test_kernels_read_only_the_files_their_cache_key_hashes():
     # the key hashes the files of _kernels/: a constant a kernel imported from elsewhere in
     # the package would be frozen into compiled code that an edit to it does not refresh

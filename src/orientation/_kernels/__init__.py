@@ -176,9 +176,9 @@ def _njit(fn: Callable[..., Any], **options: Any) -> Any:
     The directory is made in the first writable of ``$NUMBA_CACHE_DIR/<copy>/``,
     ``_kernels/__pycache__/`` and numba's per-user cache (``~/.cache/numba/<copy>/`` on
     Linux), where ``<copy>`` names this copy's folder as numba does
-    (``_kernels_<sha1 of its path>``). Deleting any of them is safe at any time. Where
-    none can be written, or an entry cannot be read or saved, kernels compile in memory,
-    silently.
+    (``_kernels_<sha1 of its path>``). Making a new one deletes all but the four most
+    recently used there; deleting any of them by hand is safe at any time. Where none can
+    be written, or an entry cannot be read or saved, kernels compile in memory, silently.
     """
     import numba
 
@@ -195,6 +195,7 @@ def _njit(fn: Callable[..., Any], **options: Any) -> Any:
 
 
 _KEY_PREFIX = "kernels-"
+_KEYS_KEPT = 4  # more than one, so that switching back to a branch finds its kernels
 _HERE = os.path.dirname(os.path.abspath(__file__))
 
 
@@ -273,13 +274,37 @@ def _cache_dir() -> str | None:
     for root in _cache_roots():
         path = os.path.join(root, _KEY_PREFIX + key)
         try:
-            os.makedirs(path, exist_ok=True)
+            os.makedirs(root, exist_ok=True)
+            try:
+                os.mkdir(path)
+                new = True
+            except FileExistsError:
+                new = False
             # permission bits do not stop root: only a write tells
             tempfile.TemporaryFile(dir=path).close()
+            os.utime(path)  # its mtime says when a key was last used
         except OSError:
             continue
+        if new:
+            _prune(root)
         return path
     return None
+
+
+def _prune(root: str) -> None:
+    """Delete all but the most recently used key directories of ``root``."""
+    import re
+    import shutil
+
+    pattern = re.compile(re.escape(_KEY_PREFIX) + "[0-9a-f]{16}")
+    used = []
+    with contextlib.suppress(OSError), os.scandir(root) as entries:
+        for entry in entries:
+            if pattern.fullmatch(entry.name) and entry.is_dir(follow_symlinks=False):
+                used.append((entry.stat(follow_symlinks=False).st_mtime_ns, entry.path))
+    for _, path in sorted(used, reverse=True)[_KEYS_KEPT:]:
+        # a process still using it only misses the cache, and makes it anew to save
+        shutil.rmtree(path, ignore_errors=True)
 
 
 @functools.cache
