@@ -4,11 +4,6 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-# Numba's on-disk cache does not notice when a kernel's callee changes in another file,
-# so the cache directory is keyed by the kernels' source.
-KERNEL_HASH := $(shell cat src/orientation/_kernels/*.py 2>/dev/null | cksum | cut -d' ' -f1)
-export NUMBA_CACHE_DIR := $(CURDIR)/$(VENV)/numba-cache/$(KERNEL_HASH)
-
 .PHONY: demo test bench clean
 
 $(STAMP): pyproject.toml setup.py src/orientation/_single.c
