@@ -7,6 +7,7 @@ wrap times, the gimbal-lock distance and the stereographic projection's inverse.
 
 from __future__ import annotations
 
+import math
 import subprocess
 import sys
 
@@ -40,6 +41,25 @@ def agg_backend():
 def close_figures():
     yield
     plt.close("all")
+
+
+def legend_texts(fig) -> str:
+    texts = []
+    for ax in fig.axes:
+        legend = ax.get_legend()
+        if legend is not None:
+            texts += [legend.get_title().get_text()] + [t.get_text() for t in legend.get_texts()]
+    return "\n".join(texts)
+
+
+def runs(values: np.ndarray) -> list[np.ndarray]:
+    """The rows between NaN rows: the pieces matplotlib draws of a line with breaks."""
+    values = values.reshape(len(values), -1)
+    out, start = [], 0
+    for k in np.flatnonzero(np.isnan(values).any(axis=1)):
+        out.append(values[start:k])
+        start = k + 1
+    return [*out, values[start:]]
 
 
 # -- the package and its optional dependency ----------------------------------------------------
@@ -137,3 +157,182 @@ def test_frame_rejects_bad_input():
         plot.frame(r, [np.nan, 0, 0])
     with pytest.raises(ValueError, match="positive finite arrow length"):
         plot.frame(r, length=0.0)
+
+
+# -- trajectory ------------------------------------------------------------------------------------
+
+
+def tumbling(steps: int = 400) -> tuple[Rotation, np.ndarray]:
+    t = np.linspace(0.0, 7.0, steps)
+    r = Rotation.from_axis_angle([0, 0, 1], 0.8 * t) * Rotation.from_axis_angle([1, 0, 0], 1.0)
+    return r * Rotation.from_axis_angle([0, 0, 1], 1.3 * t), t
+
+
+def test_trajectory_traces_are_the_body_axes_on_the_unit_sphere():
+    r, t = tumbling(120)
+    drawn = plot.trajectory(r, t)
+    columns = r.as_matrix()
+    assert len(drawn.traces) == 3
+    for j, trace in enumerate(drawn.traces):
+        points = np.stack(trace.get_data_3d(), axis=-1)
+        np.testing.assert_allclose(points, columns[:, :, j], rtol=0, atol=4 * EPS64)
+        np.testing.assert_allclose(np.linalg.norm(points, axis=-1), 1.0, rtol=0, atol=8 * EPS64)
+        assert int(np.argmax(to_rgb(trace.get_color()))) == j
+    only_z = plot.trajectory(r, ax=(plt.figure().add_subplot(projection="3d"), None), body_axes="z")
+    assert only_z.ball_ax is None and only_z.rotvec_path is None and len(only_z.traces) == 1
+    np.testing.assert_allclose(np.stack(only_z.traces[0].get_data_3d(), axis=-1), columns[:, :, 2], atol=4 * EPS64)
+
+
+def check_rotvec_path(r: Rotation, path: np.ndarray, antipodes: np.ndarray) -> int:
+    """The drawn rotation-vector path stays in the ball, draws no chord through it, and breaks
+    only at antipodal boundary points that are one rotation between two samples; returns
+    the number of breaks."""
+    finite = path[~np.isnan(path).any(axis=1)]
+    assert (np.linalg.norm(finite, axis=1) <= math.pi * (1 + 4 * EPS64)).all()
+    pieces = runs(path)
+    for piece in pieces:
+        # each drawn segment is short: at most twice the rotation angle between its ends
+        # (the rotation-vector map stretches distances by at most pi/2, at the boundary)
+        steps = np.linalg.norm(np.diff(piece, axis=0), axis=1)
+        angles = Rotation.from_rotvec(piece[1:]).angle_to(Rotation.from_rotvec(piece[:-1]))
+        assert (steps <= 2 * angles + 64 * EPS64).all()
+    # inside the pieces, the samples in order, once each; at each end of a break one point more
+    last = len(pieces) - 1
+    inner = [piece[(1 if i else 0) : len(piece) - (1 if i < last else 0)] for i, piece in enumerate(pieces)]
+    np.testing.assert_allclose(np.concatenate(inner), r.as_rotvec(), rtol=0, atol=4 * EPS64)
+    pairs = [(a[-1], b[0]) for a, b in zip(pieces, pieces[1:])]
+    np.testing.assert_array_equal(antipodes, np.reshape(pairs, (-1, 3)))
+    sample = np.cumsum([len(piece) for piece in inner]) - 1  # the last sample before each break
+    for (leave, enter), k in zip(pairs, sample):
+        np.testing.assert_array_equal(leave, -enter)
+        assert abs(np.linalg.norm(leave) - math.pi) <= 8 * EPS64
+        one = Rotation.from_rotvec(leave)
+        assert bool(one.approx_equal(Rotation.from_rotvec(enter), atol=16 * EPS64))
+        # the crossing lies on the geodesic between the samples either side
+        before, after = r[k], r[k + 1]
+        detour = float(one.angle_to(before) + one.angle_to(after) - before.angle_to(after))
+        assert abs(detour) <= 64 * EPS64
+    return len(pairs)
+
+
+def test_rotvec_path_of_a_spin_breaks_at_each_half_turn():
+    # a spin about a fixed axis by 0 to 5.5 pi passes a half turn at pi, 3 pi and 5 pi
+    axis = np.array([1.0, 2.0, 2.0]) / 3.0
+    angles = np.linspace(0.0, 5.5 * math.pi, 97)
+    r = Rotation.from_axis_angle(axis, angles)
+    drawn = plot.trajectory(r)
+    path = np.stack(drawn.rotvec_path.get_data_3d(), axis=-1)
+    antipodes = np.stack(drawn.antipodes.get_data_3d(), axis=-1)
+    assert check_rotvec_path(r, path, antipodes) == 3
+    # the half turns are about the spin's axis: the points are +-pi times it
+    np.testing.assert_allclose(np.abs(antipodes @ axis), math.pi, rtol=0, atol=16 * EPS64)
+    texts = [t.get_text() for t in drawn.ball_ax.texts]
+    assert sorted(texts) == ["1", "1", "2", "2", "3", "3"]
+
+
+def test_rotvec_path_of_a_tumbling_body_stays_in_the_ball():
+    r, t = tumbling()
+    drawn = plot.trajectory(r, t, ax=(None, plt.figure().add_subplot(projection="3d")))
+    assert drawn.sphere_ax is None and drawn.traces == ()
+    path = np.stack(drawn.rotvec_path.get_data_3d(), axis=-1)
+    antipodes = np.stack(drawn.antipodes.get_data_3d(), axis=-1)
+    # the oracle for the count: consecutive samples on either side of a half turn
+    q = r.as_quat()
+    q = q * np.sign(q[:, :1])
+    expected = int((np.einsum("ij,ij->i", q[1:], q[:-1]) < 0).sum())
+    assert expected >= 2
+    assert check_rotvec_path(r, path, antipodes) == expected
+    assert "one rotation" in legend_texts(drawn.ball_ax.figure)
+
+
+def test_trajectory_rejects_bad_input():
+    r, t = tumbling(10)
+    with pytest.raises(ValueError, match=r"shape \(T,\) with T >= 2, got \(\)"):
+        plot.trajectory(r[0])
+    with pytest.raises(TypeError, match="orientation.Rotation"):
+        plot.trajectory(r.as_quat())
+    with pytest.raises(ValueError, match=r"times of shape \(10,\)"):
+        plot.trajectory(r, t[:-1])
+    with pytest.raises(ValueError, match="strictly increasing"):
+        plot.trajectory(r, t[::-1])
+    with pytest.raises(ValueError, match="body_axes"):
+        plot.trajectory(r, body_axes="xw")
+    with pytest.raises(TypeError, match="pair"):
+        plot.trajectory(r, ax=plt.figure().add_subplot(projection="3d"))
+    with pytest.raises(TypeError, match="3D axes"):
+        plot.trajectory(r, ax=(plt.figure().add_subplot(), None))
+    with pytest.raises(ValueError, match="at least one"):
+        plot.trajectory(r, ax=(None, None))
+
+
+# -- compare_interpolations ------------------------------------------------------------------------
+
+
+def scipy_euler_path(a: Rotation, b: Rotation, seq: str, t: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, SciRotation]:
+    """Euler interpolation by scipy and numpy alone: each angle the short way round."""
+    ea, eb = (SciRotation.from_matrix(r.as_matrix()).as_euler(seq) for r in (a, b))
+    d = (eb - ea + math.pi) % (2 * math.pi) - math.pi
+    path = SciRotation.from_euler(seq, ea + t[:, None] * d)
+    return path.apply(u), path
+
+
+def test_compare_interpolations_draws_euler_paths_as_scipy_computes_them():
+    a = Rotation.from_euler("ZYX", [-40, 50, 30], degrees=True)
+    b = Rotation.from_euler("ZYX", [120, -20, -60], degrees=True)
+    drawn = plot.compare_interpolations(a, b, seqs=("ZYX", "xyz", "xzy", "ZXZ"), axis="x", steps=101)
+    assert set(drawn.paths) == {"ZYX", "xyz", "xzy", "ZXZ", "slerp short", "slerp long"} == set(drawn.speeds)
+    t = np.linspace(0.0, 1.0, 101)
+    for seq in ("ZYX", "xyz", "xzy", "ZXZ"):
+        expected, path = scipy_euler_path(a, b, seq, t, np.array([1.0, 0.0, 0.0]))
+        points = np.stack(drawn.paths[seq].get_data_3d(), axis=-1)
+        np.testing.assert_allclose(points, expected, rtol=0, atol=64 * EPS64)
+        speed = (path[1:] * path[:-1].inv()).magnitude() / np.diff(t)
+        x, y = drawn.speeds[seq].get_data()
+        np.testing.assert_allclose(x, (t[1:] + t[:-1]) / 2, rtol=0, atol=EPS64)
+        # steps of about 1/50 rad: the angles carry a few eps over 1/50 of relative error
+        np.testing.assert_allclose(y, speed, rtol=1024 * EPS64)
+    # intrinsic ZYX and extrinsic xyz are one sequence (R = Rz Ry Rx); the others differ
+    # from it, from each other and from the geodesic
+    middle = {k: np.stack(line.get_data_3d(), axis=-1)[50] for k, line in drawn.paths.items()}
+    np.testing.assert_allclose(middle["ZYX"], middle["xyz"], rtol=0, atol=64 * EPS64)
+    apart = [middle[k] for k in ("ZYX", "xzy", "ZXZ", "slerp short")]
+    assert min(np.linalg.norm(p - q) for i, p in enumerate(apart) for q in apart[i + 1 :]) > 0.05
+    texts = legend_texts(drawn.sphere_ax.figure)
+    assert "Euler XYZ (extrinsic)" in texts and "Euler XZY (extrinsic)" in texts and CONVENTION in texts
+
+
+def test_compare_interpolations_slerp_turns_at_the_constant_angle_between_the_ends():
+    # b is a turned by 1.2 rad about a body axis: the short way is 1.2 rad, the long 2 pi - 1.2
+    a = Rotation.from_euler("ZYX", [10, 20, 30], degrees=True)
+    b = a * Rotation.from_axis_angle([0.0, 0.6, 0.8], 1.2)
+    drawn = plot.compare_interpolations(a, b, steps=51, axis=[0.0, 0.0, 3.0])
+    for key, speed in (("slerp short", 1.2), ("slerp long", 2 * math.pi - 1.2)):
+        _, y = drawn.speeds[key].get_data()
+        np.testing.assert_allclose(y, speed, rtol=512 * EPS64)
+        points = np.stack(drawn.paths[key].get_data_3d(), axis=-1)
+        np.testing.assert_allclose(np.linalg.norm(points, axis=-1), 1.0, rtol=0, atol=8 * EPS64)
+        np.testing.assert_allclose(points[[0, -1]], [a.as_matrix()[:, 2], b.as_matrix()[:, 2]], rtol=0, atol=16 * EPS64)
+    in_degrees = plot.compare_interpolations(a, b, steps=51, degrees=True, ax=(None, plt.figure().add_subplot()))
+    assert in_degrees.sphere_ax is None and in_degrees.paths == {}
+    np.testing.assert_allclose(in_degrees.speeds["slerp short"].get_data()[1], math.degrees(1.2), rtol=512 * EPS64)
+    assert "degrees" in in_degrees.speed_ax.get_ylabel()
+
+
+def test_compare_interpolations_rejects_bad_input():
+    a, b = Rotation.identity(), Rotation.from_rotvec([0.1, 0.2, 0.3])
+    with pytest.raises(ValueError, match=r"a single rotation, shape \(\), got \(2,\)"):
+        plot.compare_interpolations(Rotation.identity(2), b)
+    with pytest.raises(TypeError, match="orientation.Rotation"):
+        plot.compare_interpolations(a, [1, 0, 0, 0])
+    with pytest.raises(ValueError, match="non-empty sequence"):
+        plot.compare_interpolations(a, b, seqs="ZYX")
+    with pytest.raises(ValueError, match="three-axis"):
+        plot.compare_interpolations(a, b, seqs=("ZY",))
+    with pytest.raises(ValueError, match="steps"):
+        plot.compare_interpolations(a, b, steps=2)
+    with pytest.raises(ValueError, match="body axis"):
+        plot.compare_interpolations(a, b, axis="w")
+    with pytest.raises(ValueError, match="non-zero 3-vector"):
+        plot.compare_interpolations(a, b, axis=[0, 0, 0])
+    with pytest.raises(TypeError, match="2D axes"):
+        plot.compare_interpolations(a, b, ax=(None, plt.figure().add_subplot(projection="3d")))

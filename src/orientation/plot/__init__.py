@@ -1,6 +1,10 @@
 """Pictures of orientations, drawn with matplotlib (``pip install orientation[plot]``).
 
 * :func:`frame`: body axes as arrows, x red, y green, z blue, at given positions;
+* :func:`trajectory`: a motion as body-axis traces on the unit sphere and as a path of
+  rotation vectors in the ball of radius pi;
+* :func:`compare_interpolations`: Euler interpolation in several sequences against slerp,
+  on the sphere and by angular speed;
 
 Every function draws on the axes it is given (``ax=``) or on a new figure, and returns
 what it drew (a named tuple of matplotlib artists, starting with the axes). The convention
@@ -12,9 +16,10 @@ rotation's body axes are the columns of its matrix; quaternions are ``(w, x, y, 
 
 from ._common import AXIS_COLORS
 from ._frames import Arrow3D, FramePlot, frame
+from ._sphere import InterpolationPlot, TrajectoryPlot, compare_interpolations, trajectory
 
 __all__ = [
-    "frame",
-    "FramePlot", "Arrow3D",
+    "frame", "trajectory", "compare_interpolations",
+    "FramePlot", "TrajectoryPlot", "InterpolationPlot", "Arrow3D",
     "AXIS_COLORS",
 ]  # fmt: skip
