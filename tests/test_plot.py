@@ -265,6 +265,108 @@ def test_trajectory_rejects_bad_input():
         plot.trajectory(r, ax=(None, None))
 
 
+# -- euler -----------------------------------------------------------------------------------------
+
+
+def line_xy(line) -> tuple[np.ndarray, np.ndarray]:
+    x, y = line.get_data()
+    return np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+
+
+def test_euler_breaks_each_wrap_at_the_time_it_reaches_180_degrees():
+    # yaw at 37 degrees per second: as_euler's yaw reaches 180 at t = 180 / 37 and 540 / 37
+    t = np.linspace(0.0, 20.0, 301)
+    yaw = 37.0 * t
+    r = Rotation.from_euler("ZYX", np.stack([yaw, np.full_like(t, 20.0), np.full_like(t, 10.0)], axis=-1), degrees=True)
+    drawn = plot.euler(r, "ZYX", t, degrees=True)
+    x, y = line_xy(drawn.lines[0])
+    gaps = np.flatnonzero(np.isnan(y))
+    assert len(gaps) == 2
+    for gap, when in zip(gaps, (180.0 / 37.0, 540.0 / 37.0)):
+        # up to +180 at the crossing time, a break, on from -180 at the same time
+        np.testing.assert_allclose(x[gap - 1 : gap + 2], when, rtol=0, atol=64 * EPS64 * 20)
+        np.testing.assert_allclose(y[[gap - 1, gap + 1]], [180.0, -180.0], rtol=0, atol=0)
+        # between the two samples either side of the crossing time
+        assert t[t < when][-1] == x[gap - 2] and t[t > when][0] == x[gap + 2]
+    # every piece of the line lies on a line of the true rate: no vertical line anywhere
+    for piece in runs(np.stack([x, y], axis=-1)):
+        assert np.ptp(piece[:, 1] - 37.0 * piece[:, 0]) <= 64 * EPS64 * 740
+    for line, value in zip(drawn.lines[1:], (20.0, 10.0)):
+        x, y = line_xy(line)
+        np.testing.assert_array_equal(x, t)
+        np.testing.assert_allclose(y, value, rtol=0, atol=64 * EPS64 * 180)
+
+
+def test_euler_unwrapped_is_the_continuous_angle():
+    t = np.linspace(0.0, 20.0, 301)
+    yaw = 40.0 * t
+    r = Rotation.from_euler("ZYX", np.stack([yaw, np.full_like(t, 20.0), np.full_like(t, 10.0)], axis=-1), degrees=True)
+    drawn = plot.euler(r, "ZYX", t, degrees=True, unwrap=True)
+    x, y = line_xy(drawn.lines[0])
+    np.testing.assert_array_equal(x, t)
+    np.testing.assert_allclose(y, yaw, rtol=0, atol=64 * EPS64 * 800)
+    assert drawn.ax.get_ylim()[1] >= 800.0
+
+
+def test_euler_breaks_without_a_wrap_where_the_angles_jump_past_the_lock():
+    # pitch 60 -> 120 degrees: past 90, as_euler gives (yaw + 180, 180 - pitch, roll + 180),
+    # so yaw and roll jump by a half turn between the samples either side of 90
+    t = np.linspace(0.0, 1.0, 40)
+    pitch = 60.0 + 60.0 * t
+    r = Rotation.from_euler("ZYX", np.stack([np.full_like(t, 30.0), pitch, np.full_like(t, 10.0)], axis=-1), degrees=True)
+    drawn = plot.euler(r, "ZYX", t, degrees=True)
+    k = np.flatnonzero(pitch < 90.0)[-1]
+    for line, before, after in ((drawn.lines[0], 30.0, -150.0), (drawn.lines[2], 10.0, -170.0)):
+        x, y = line_xy(line)
+        assert np.flatnonzero(np.isnan(y)).tolist() == [k + 1]
+        np.testing.assert_array_equal(np.delete(x, k + 1), t)  # no point inserted
+        np.testing.assert_allclose(y[: k + 1], before, rtol=0, atol=64 * EPS64 * 180)
+        np.testing.assert_allclose(y[k + 2 :], after, rtol=0, atol=64 * EPS64 * 180)
+    x, y = line_xy(drawn.lines[1])  # the pitch turns back at 90: one line
+    np.testing.assert_array_equal(x, t)
+    np.testing.assert_allclose(y, 90.0 - np.abs(90.0 - pitch), rtol=0, atol=64 * EPS64 * 180)
+    # shading: 1 - distance / 15 degrees where the distance 90 - |pitch| is below 15
+    strength = np.asarray(drawn.shading.get_array(), dtype=np.float64).ravel()
+    np.testing.assert_allclose(strength, np.clip(1.0 - np.abs(90.0 - pitch) / 15.0, 0.0, 1.0), rtol=0, atol=64 * EPS64)
+    assert strength.max() > 0.9 and (strength == 0).sum() > 10
+    colours = drawn.shading.to_rgba(strength)
+    assert (np.diff(colours[np.argsort(strength), 3]) >= 0).all()  # darker the closer
+
+
+def test_euler_in_radians_and_proper_sequences(rng):
+    t = np.linspace(0.0, 2.0, 50)
+    r = Rotation.from_rotvec(t[:, None] * np.array([0.5, -1.0, 2.0]))
+    drawn = plot.euler(r, "zxz", t)
+    assert drawn.ax.get_ylim() == pytest.approx((-1.05 * math.pi, 1.05 * math.pi))
+    texts = legend_texts(drawn.ax.figure)
+    assert "ZXZ extrinsic: R = Rz(\u03c63) Rx(\u03c62) Rz(\u03c61)" in texts
+    assert "\u03c61 about fixed z" in texts and "0 or \u03c0" in texts
+    drawn.ax.figure.canvas.draw()
+    labels = {label.get_text() for label in drawn.ax.get_yticklabels()}
+    assert {"\u2212\u03c0", "\u03c0/2", "0"} <= labels
+    # away from wraps and jumps the lines are as_euler's angles
+    angles = r.as_euler("zxz", gimbal="ignore")
+    for i, line in enumerate(drawn.lines):
+        x, y = line_xy(line)
+        if not np.isnan(y).any():
+            np.testing.assert_allclose(y, angles[:, i], rtol=0, atol=0)
+
+
+def test_euler_rejects_bad_input():
+    t = np.linspace(0.0, 1.0, 5)
+    r = Rotation.from_rotvec(t[:, None] * np.array([0.5, -1.0, 2.0]))
+    with pytest.raises(TypeError, match="2D axes"):
+        plot.euler(r, "ZYX", ax=plt.figure().add_subplot(projection="3d"))
+    with pytest.raises(ValueError, match="three-axis"):
+        plot.euler(r, "ZY")
+    with pytest.raises(ValueError, match="lock_threshold"):
+        plot.euler(r, "ZYX", lock_threshold=-1.0)
+    with pytest.raises(ValueError, match=r"times of shape \(5,\)"):
+        plot.euler(r, "ZYX", np.arange(4.0))
+    with pytest.raises(ValueError, match="finite times"):
+        plot.euler(r, "ZYX", [0, 1, 2, 3, np.nan])
+
+
 # -- compare_interpolations ------------------------------------------------------------------------
 
 

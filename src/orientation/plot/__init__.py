@@ -3,6 +3,7 @@
 * :func:`frame`: body axes as arrows, x red, y green, z blue, at given positions;
 * :func:`trajectory`: a motion as body-axis traces on the unit sphere and as a path of
   rotation vectors in the ball of radius pi;
+* :func:`euler`: Euler angles over time, the wrap drawn as it is, gimbal lock shaded;
 * :func:`compare_interpolations`: Euler interpolation in several sequences against slerp,
   on the sphere and by angular speed;
 
@@ -15,11 +16,12 @@ rotation's body axes are the columns of its matrix; quaternions are ``(w, x, y, 
 """
 
 from ._common import AXIS_COLORS
+from ._angles import EulerPlot, euler
 from ._frames import Arrow3D, FramePlot, frame
 from ._sphere import InterpolationPlot, TrajectoryPlot, compare_interpolations, trajectory
 
 __all__ = [
-    "frame", "trajectory", "compare_interpolations",
-    "FramePlot", "TrajectoryPlot", "InterpolationPlot", "Arrow3D",
+    "frame", "trajectory", "euler", "compare_interpolations",
+    "FramePlot", "TrajectoryPlot", "EulerPlot", "InterpolationPlot", "Arrow3D",
     "AXIS_COLORS",
 ]  # fmt: skip
