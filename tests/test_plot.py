@@ -438,3 +438,64 @@ def test_compare_interpolations_rejects_bad_input():
         plot.compare_interpolations(a, b, axis=[0, 0, 0])
     with pytest.raises(TypeError, match="2D axes"):
         plot.compare_interpolations(a, b, ax=(None, plt.figure().add_subplot(projection="3d")))
+
+
+# -- hypersphere -----------------------------------------------------------------------------------
+
+
+def inverse_stereographic(p: np.ndarray) -> np.ndarray:
+    """The unit quaternion (w, x, y, z) that projects from w = -1 to the point p."""
+    s = np.einsum("...i,...i->...", p, p)[..., None]
+    return np.concatenate([(1 - s) / (1 + s), 2 * p / (1 + s)], axis=-1)
+
+
+def test_hypersphere_points_project_back_to_q_and_minus_q(rng):
+    q = rng.normal(size=(200, 4))
+    q /= np.linalg.norm(q, axis=-1, keepdims=True)
+    drawn = plot.hypersphere(q, radius=3.0)
+    for artist, sign in ((drawn.q_points, 1.0), (drawn.minus_points, -1.0)):
+        p = np.stack(artist.get_data_3d(), axis=-1)
+        w = sign * q[:, 0]
+        # |p| = sqrt((1 - w) / (1 + w)): the points farther than the radius are left out
+        hidden = np.sqrt((1 - w) / (1 + w)) > 3.0
+        assert hidden.any() and not hidden.all()
+        np.testing.assert_array_equal(np.isnan(p).any(axis=-1), hidden)
+        np.testing.assert_allclose(inverse_stereographic(p[~hidden]), sign * q[~hidden], rtol=0, atol=64 * EPS64)
+    plus = np.stack(drawn.q_points.get_data_3d(), axis=-1)
+    minus = np.stack(drawn.minus_points.get_data_3d(), axis=-1)
+    # for w >= 0 the point is the rotation's MRP, and -q's is its shadow -p / |p|^2
+    front = (q[:, 0] >= 0) & ~np.isnan(minus).any(axis=-1)
+    mrp = Rotation.from_quat(q[front]).as_mrp()
+    np.testing.assert_allclose(plus[front], mrp, rtol=0, atol=8 * EPS64)
+    shadow = -mrp / np.einsum("ij,ij->i", mrp, mrp)[:, None]
+    np.testing.assert_allclose(minus[front], shadow, rtol=32 * EPS64)
+    hidden_count = int(np.isnan(plus).any(axis=-1).sum() + np.isnan(minus).any(axis=-1).sum())
+    assert f"({hidden_count} beyond |p| = 3)" in legend_texts(drawn.ax.figure)
+    # each pair is joined through the origin
+    joins = runs(np.stack(drawn.pairs.get_data_3d(), axis=-1))
+    assert len(joins) == 201 and all(len(j) == 2 for j in joins[:-1])
+    cross = np.cross(joins[0][0], joins[0][1])
+    assert np.linalg.norm(cross) <= 64 * EPS64 and np.dot(joins[0][0], joins[0][1]) <= 0
+
+
+def test_hypersphere_of_rotations_keeps_their_signs_and_layouts():
+    r = Rotation.from_quat([[-0.5, 0.5, 0.5, 0.5], [1.0, 0.0, 0.0, 0.0]])
+    drawn = plot.hypersphere(r)
+    np.testing.assert_allclose(np.stack(drawn.q_points.get_data_3d(), axis=-1), [[1, 1, 1], [0, 0, 0]], rtol=0, atol=0)
+    minus = np.stack(drawn.minus_points.get_data_3d(), axis=-1)
+    np.testing.assert_allclose(minus[0], [-1 / 3, -1 / 3, -1 / 3], rtol=0, atol=4 * EPS64)
+    assert np.isnan(minus[1]).all()  # -1 is the projection's pole, at infinity
+    xyzw = plot.hypersphere([0.5, 0.5, 0.5, -0.5], scalar_first=False, ax=drawn.ax, color="tab:orange", label="again")
+    np.testing.assert_allclose(np.stack(xyzw.q_points.get_data_3d(), axis=-1), [[1, 1, 1]], rtol=0, atol=0)
+    guides = [c for c in drawn.ax.get_children() if c.get_gid() == "orientation.plot.hypersphere guides"]
+    assert len(guides) == 2  # the unit sphere and the origin, once
+    assert "q: again" in legend_texts(drawn.ax.figure)
+
+
+def test_hypersphere_rejects_bad_input():
+    with pytest.raises(ValueError, match=r"\(\.\.\., 4\)"):
+        plot.hypersphere(np.zeros((3, 3)))
+    with pytest.raises(ValueError, match="view radius"):
+        plot.hypersphere([1.0, 0.0, 0.0, 0.0], radius=1.0)
+    with pytest.raises(TypeError, match="3D axes"):
+        plot.hypersphere([1.0, 0.0, 0.0, 0.0], ax=plt.figure().add_subplot())

@@ -6,6 +6,7 @@
 * :func:`euler`: Euler angles over time, the wrap drawn as it is, gimbal lock shaded;
 * :func:`compare_interpolations`: Euler interpolation in several sequences against slerp,
   on the sphere and by angular speed;
+* :func:`hypersphere`: unit quaternions projected stereographically, ``q`` with ``-q``.
 
 Every function draws on the axes it is given (``ax=``) or on a new figure, and returns
 what it drew (a named tuple of matplotlib artists, starting with the axes). The convention
@@ -18,10 +19,11 @@ rotation's body axes are the columns of its matrix; quaternions are ``(w, x, y, 
 from ._common import AXIS_COLORS
 from ._angles import EulerPlot, euler
 from ._frames import Arrow3D, FramePlot, frame
+from ._hypersphere import HyperspherePlot, hypersphere, stereographic
 from ._sphere import InterpolationPlot, TrajectoryPlot, compare_interpolations, trajectory
 
 __all__ = [
-    "frame", "trajectory", "euler", "compare_interpolations",
-    "FramePlot", "TrajectoryPlot", "EulerPlot", "InterpolationPlot", "Arrow3D",
+    "frame", "trajectory", "euler", "compare_interpolations", "hypersphere", "stereographic",
+    "FramePlot", "TrajectoryPlot", "EulerPlot", "InterpolationPlot", "HyperspherePlot", "Arrow3D",
     "AXIS_COLORS",
 ]  # fmt: skip
