@@ -8,10 +8,13 @@ wrap times, the gimbal-lock distance and the stereographic projection's inverse.
 from __future__ import annotations
 
 import math
+import runpy
 import subprocess
 import sys
+from pathlib import Path
 
 import matplotlib
+import matplotlib.image
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
@@ -24,6 +27,7 @@ from orientation import plot
 
 from .conftest import EPS64
 
+EXAMPLES = sorted((Path(__file__).parent.parent / "examples").glob("plot_*.py"))
 CONVENTION = "active rotation of column vectors: v\u2032 = R v"
 
 
@@ -92,6 +96,75 @@ def test_plot_without_matplotlib_says_how_to_install_it():
     )
     assert done.returncode == 0, done.stderr
     assert "pip install orientation[plot]" in done.stdout
+
+
+# -- the example scripts -------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def examples(tmp_path_factory, agg_backend):
+    """Each example script run as ``python examples/plot_x.py OUT.png``: its globals and image."""
+    out_dir = tmp_path_factory.mktemp("examples")
+    ran = {}
+    argv = sys.argv
+    try:
+        for script in EXAMPLES:
+            image = out_dir / f"{script.stem}.png"
+            sys.argv = [str(script), str(image)]
+            ran[script.stem] = (runpy.run_path(str(script), run_name="__main__"), image)
+    finally:
+        sys.argv = argv
+    return ran
+
+
+def test_there_is_an_example_for_every_function():
+    names = {p.stem for p in EXAMPLES}
+    assert names == {"plot_frame", "plot_trajectory", "plot_euler", "plot_interpolations", "plot_hypersphere"}
+
+
+@pytest.mark.parametrize("name", [p.stem for p in EXAMPLES])
+def test_example_writes_an_image_that_is_not_blank(examples, name):
+    _, image = examples[name]
+    pixels = matplotlib.image.imread(image)[..., :3]
+    assert pixels.shape[0] >= 400 and pixels.shape[1] >= 400
+    ink = (pixels < 0.9).any(axis=-1)  # anything but white and the lightest greys
+    assert 0.03 < ink.mean() < 0.6
+    colourful = np.ptp(pixels, axis=-1) > 0.3  # far from grey: the data, not the axes
+    assert colourful.mean() > 0.002
+    levels = (pixels * 15).round().astype(np.int64)
+    assert np.count_nonzero(np.bincount((levels @ [256, 16, 1]).ravel())) > 40  # colours in 16 levels
+
+
+@pytest.mark.parametrize("name", [p.stem for p in EXAMPLES])
+def test_example_legends_name_the_convention(examples, name):
+    env, _ = examples[name]
+    text = legend_texts(env["fig"])
+    assert CONVENTION in text or "p = (x, y, z) / (1 + w)" in text
+    expected = {
+        "plot_frame": ["body axes = columns of R", "x: R[:, 0]", "y: R[:, 1]", "z: R[:, 2]"],
+        "plot_trajectory": ["body axes = columns of R", "\u03b8 n: angle \u03b8 about axis n", "one rotation"],
+        "plot_euler": ["ZYX intrinsic: R = Rz(\u03c61) Ry(\u03c62) Rx(\u03c63)", "gimbal lock"],
+        "plot_interpolations": ["Euler ZYX (intrinsic)", "Euler ZXZ (intrinsic)", "slerp, the long way"],
+        "plot_hypersphere": ["q = (w, x, y, z)", "\u2212q, the same rotation", "w = 0, the half turns"],
+    }[name]
+    for words in expected:
+        assert words in text
+
+
+def test_frame_example_draws_red_green_and_blue_arrows(examples):
+    _, image = examples["plot_frame"]
+    pixels = matplotlib.image.imread(image)[..., :3]
+    for colour in plot.AXIS_COLORS:
+        near = np.abs(pixels - np.array(to_rgb(colour))).max(axis=-1) < 0.08
+        assert near.sum() > 200, colour
+
+
+def test_an_example_shows_a_window_without_an_output_file(monkeypatch):
+    shown = []
+    monkeypatch.setattr(plt, "show", lambda *a, **k: shown.append(True))
+    monkeypatch.setattr(sys, "argv", [str(EXAMPLES[0])])
+    runpy.run_path(str(EXAMPLES[0]), run_name="__main__")
+    assert shown == [True]
 
 
 # -- frame -----------------------------------------------------------------------------------------
