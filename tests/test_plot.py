@@ -16,6 +16,7 @@ from pathlib import Path
 import matplotlib
 import matplotlib.image
 import matplotlib.pyplot as plt
+import matplotlib.text
 import numpy as np
 import pytest
 from matplotlib.colors import to_rgb
@@ -572,3 +573,52 @@ def test_hypersphere_rejects_bad_input():
         plot.hypersphere([1.0, 0.0, 0.0, 0.0], radius=1.0)
     with pytest.raises(TypeError, match="3D axes"):
         plot.hypersphere([1.0, 0.0, 0.0, 0.0], ax=plt.figure().add_subplot())
+
+
+# -- stored images ---------------------------------------------------------------------------------
+# Regression guards, not oracles: Agg renders these byte for byte alike from run to run; text is
+# hidden so that fonts and their hinting do not count. After a deliberate change of the
+# pictures (or a matplotlib that draws differently), look at the new ones and store them:
+#     python -c "from tests.test_plot import store_reference_images as s; s()"
+
+IMAGES = Path(__file__).parent / "images"
+
+
+def _reference_euler():
+    t = np.linspace(0.0, 10.0, 200)
+    loop = Rotation.from_axis_angle([0, 1, 0], -np.radians(130.0) * np.sin(np.pi * t / 10.0))
+    return plot.euler(Rotation.from_axis_angle([0, 0, 1], np.radians(50.0) * t) * loop, "ZYX", t,
+                      degrees=True, legend=False).ax.figure  # fmt: skip
+
+
+def _reference_frame():
+    r = Rotation.from_euler("ZYX", [[0, 0, 0], [30, 20, 10], [-60, 45, 90]], degrees=True)
+    return plot.frame(r, [[0, 0, 0], [2, 0, 0], [0, 2, 1]], legend=False).ax.figure
+
+
+REFERENCES = {"euler": _reference_euler, "frame": _reference_frame}
+
+
+def _render(name: str, path: Path) -> None:
+    fig = REFERENCES[name]()
+    fig.set_size_inches(4, 3)
+    for text in fig.findobj(matplotlib.text.Text):
+        text.set_visible(False)
+    fig.savefig(path, dpi=60)
+    plt.close(fig)
+
+
+def store_reference_images() -> None:
+    plt.switch_backend("Agg")
+    IMAGES.mkdir(exist_ok=True)
+    for name in REFERENCES:
+        _render(name, IMAGES / f"{name}.png")
+
+
+@pytest.mark.parametrize("name", sorted(REFERENCES))
+def test_picture_matches_the_stored_image(name, tmp_path):
+    from matplotlib.testing.compare import compare_images
+
+    _render(name, tmp_path / f"{name}.png")
+    failed = compare_images(str(IMAGES / f"{name}.png"), str(tmp_path / f"{name}.png"), tol=2.0)
+    assert failed is None, failed
