@@ -1,8 +1,11 @@
-"""Input validation shared by the facade classes: what was expected, what arrived."""
+"""Input validation shared by the facade classes: what was expected, what arrived; and
+the one way the library warns."""
 
 from __future__ import annotations
 
 import operator
+import os
+import sys
 import warnings
 from typing import Any
 
@@ -74,5 +77,13 @@ def choice(value: str, name: str, options: tuple[str, ...]) -> str:
     return value
 
 
-def warn(message: str, stacklevel: int = 3) -> None:
-    warnings.warn(message, OrientationWarning, stacklevel=stacklevel)
+_PACKAGE = os.path.dirname(os.path.abspath(__file__)) + os.sep
+
+
+def warn(message: str) -> None:
+    """An OrientationWarning attributed to the caller's own line: the first frame outside
+    this package, however many of its layers the call went through."""
+    frame, level = sys._getframe(1), 2
+    while frame.f_back is not None and frame.f_code.co_filename.startswith(_PACKAGE):
+        frame, level = frame.f_back, level + 1
+    warnings.warn(message, OrientationWarning, stacklevel=level)

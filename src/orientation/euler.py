@@ -186,7 +186,7 @@ def _plan(seq: Any) -> tuple[EulerSequence, int, int, int, bool]:
     return plan
 
 
-def _report(n_locked: int, size: int, seq: Any, gimbal: str, stacklevel: int = 4) -> None:
+def _report(n_locked: int, size: int, seq: Any, gimbal: str) -> None:
     if n_locked and gimbal != "ignore":
         message = (
             f"{n_locked} of {size} rotations are at gimbal lock for {seq}: only the sum or difference of the "
@@ -195,7 +195,7 @@ def _report(n_locked: int, size: int, seq: Any, gimbal: str, stacklevel: int = 4
         )
         if gimbal == "raise":
             raise ValueError(message + "; gimbal='warn' or 'ignore' returns such angles")
-        warn(message + "; gimbal='ignore' silences this, gimbal='raise' makes it an error", stacklevel=stacklevel)
+        warn(message + "; gimbal='ignore' silences this, gimbal='raise' makes it an error")
 
 
 @_c_twin
@@ -253,7 +253,7 @@ def euler_from_quat(
     ``lock_tol`` (radians) is the distance to the singularity below which a rotation counts
     as locked; 4 eps of the dtype by default.
     """
-    return _euler_from_quat(q, seq, degrees, gimbal, lock_tol, 5)
+    return _euler_from_quat(q, seq, degrees, gimbal, lock_tol)
 
 
 @_c_twin
@@ -268,7 +268,7 @@ def euler_from_quat_one(
 
 
 def _euler_from_quat(
-    q: np.ndarray, seq: str | EulerSequence, degrees: bool, gimbal: str, lock_tol: float | None, stacklevel: int
+    q: np.ndarray, seq: str | EulerSequence, degrees: bool, gimbal: str, lock_tol: float | None
 ) -> np.ndarray:
     s, i, j, k, intrinsic = _plan(seq)
     if k < 0:
@@ -282,7 +282,7 @@ def _euler_from_quat(
     if q.ndim == 1:
         angles, locked = euler_from_quat_one(q, i, j, k, intrinsic, scale, tol)
         if locked:
-            _report(1, 1, s, gimbal, stacklevel)
+            _report(1, 1, s, gimbal)
         return angles
     box = [0]
 
@@ -295,7 +295,7 @@ def _euler_from_quat(
         box[0] = _ke.from_quat_rows(rows, out, i, j, k, intrinsic, scale, tol)
 
     angles = ops._map(one, loop, [(q, 1)], [(3,)])[0]
-    _report(box[0], q.size // 4, s, gimbal, stacklevel)
+    _report(box[0], q.size // 4, s, gimbal)
     return angles
 
 

@@ -274,8 +274,8 @@ class Rotation:
             return seq.from_rotation(self, gimbal=gimbal)
         degrees = bool(degrees)
         if hint is None:
-            return _euler_from_quat(self._q, seq, degrees, gimbal, lock_tol, 5)
-        angles = _euler_from_quat(self._q, seq, degrees, "ignore", lock_tol, 5)
+            return _euler_from_quat(self._q, seq, degrees, gimbal, lock_tol)
+        angles = _euler_from_quat(self._q, seq, degrees, "ignore", lock_tol)
         h = backend_for(hint).asarray(hint, (3,), "hint angles")
         if not np.isfinite(h).all():
             raise ValueError("expected finite hint angles, got NaN or infinity")
