@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._dispatch import backend_for
+from . import ops
 
 __all__ = ["Quaternion", "one", "i", "j", "k"]
 
@@ -37,7 +37,7 @@ def _real(x: Any) -> NDArray[np.floating] | None:
 
 def _nonzero(c: NDArray[np.floating], what: str) -> NDArray[np.floating]:
     """The norms of ``c``, after checking none is zero or non-finite."""
-    n = backend_for(c).quat_norm(c)
+    n = ops.quat_norm(c)
     bad = ~(np.isfinite(n) & (n > 0))
     if np.any(bad):
         idx = np.argwhere(np.atleast_1d(bad))[0]
@@ -65,7 +65,7 @@ class Quaternion:
     k: Quaternion
 
     def __init__(self, w: ArrayLike = 0.0, x: ArrayLike = 0.0, y: ArrayLike = 0.0, z: ArrayLike = 0.0) -> None:
-        parts = [backend_for(p).asarray(p, (), name) for p, name in zip((w, x, y, z), "wxyz")]
+        parts = [ops.asarray(p, (), name) for p, name in zip((w, x, y, z), "wxyz")]
         try:
             parts = np.broadcast_arrays(*parts)
         except ValueError:
@@ -75,15 +75,14 @@ class Quaternion:
     @classmethod
     def from_array(cls, components: ArrayLike) -> Quaternion:
         """From ``(..., 4)`` components ``(w, x, y, z)`` (copied)."""
-        c = backend_for(components).asarray(components, (4,), "quaternion components")
+        c = ops.asarray(components, (4,), "quaternion components")
         return _wrap(np.array(c))
 
     @classmethod
     def from_scalar_vector(cls, scalar: ArrayLike, vector: ArrayLike) -> Quaternion:
         """From a scalar part ``(...)`` and a vector part ``(..., 3)``."""
-        be = backend_for(vector)
-        v = be.asarray(vector, (3,), "vector parts")
-        s = be.asarray(scalar, (), "scalar parts")
+        v = ops.asarray(vector, (3,), "vector parts")
+        s = ops.asarray(scalar, (), "scalar parts")
         return cls(s, v[..., 0], v[..., 1], v[..., 2])
 
     # -- components -----------------------------------------------------------------
@@ -140,7 +139,7 @@ class Quaternion:
 
     def __mul__(self, other: Any) -> Quaternion:
         if isinstance(other, Quaternion):
-            return _wrap(backend_for(self._c).quat_multiply(self._c, other._c))
+            return _wrap(ops.quat_multiply(self._c, other._c))
         r = _real(other)
         return NotImplemented if r is None else _wrap(self._c * r[..., None])
 
@@ -167,10 +166,9 @@ class Quaternion:
         r = _real(t)
         if r is None:
             return NotImplemented
-        be = backend_for(self._c)
-        zero = ((be.quat_norm(self._c) == 0) & (r > 0))[..., None]
+        zero = ((ops.quat_norm(self._c) == 0) & (r > 0))[..., None]
         c = np.where(zero, np.array([1.0, 0.0, 0.0, 0.0], dtype=self._c.dtype), self._c) if zero.any() else self._c
-        return _wrap(np.where(zero, 0.0, be.quat_exp(be.quat_log(c) * r[..., None])).astype(self._c.dtype))
+        return _wrap(np.where(zero, 0.0, ops.quat_exp(ops.quat_log(c) * r[..., None])).astype(self._c.dtype))
 
     def __eq__(self, other: object) -> Any:
         o = self._other(other)
@@ -182,35 +180,35 @@ class Quaternion:
 
     def conjugate(self) -> Quaternion:
         """``w - x i - y j - z k``."""
-        return _wrap(backend_for(self._c).quat_conjugate(self._c))
+        return _wrap(ops.quat_conjugate(self._c))
 
     def norm(self) -> NDArray[np.floating]:
         """``|q|`` ``(...)``, safe against overflow and underflow."""
-        return backend_for(self._c).quat_norm(self._c)
+        return ops.quat_norm(self._c)
 
     __abs__ = norm
 
     def normalized(self) -> Quaternion:
         """``q / |q|``; ValueError for a zero or non-finite quaternion."""
         _nonzero(self._c, "normalise")
-        return _wrap(backend_for(self._c).quat_normalize(self._c))
+        return _wrap(ops.quat_normalize(self._c))
 
     def inverse(self) -> Quaternion:
         """``q* / |q|^2``; ValueError for a zero or non-finite quaternion."""
         n = _nonzero(self._c, "invert")[..., None]
         # two divisions by |q| rather than one by |q|^2, which could overflow
-        return _wrap(backend_for(self._c).quat_conjugate(self._c) / n / n)
+        return _wrap(ops.quat_conjugate(self._c) / n / n)
 
     def dot(self, other: Quaternion) -> NDArray[np.floating]:
         """Euclidean dot product of the components ``(...)``."""
-        return backend_for(self._c).quat_dot(self._c, other._c)
+        return ops.quat_dot(self._c, other._c)
 
     def exp(self) -> Quaternion:
-        return _wrap(backend_for(self._c).quat_exp(self._c))
+        return _wrap(ops.quat_exp(self._c))
 
     def log(self) -> Quaternion:
         """Principal logarithm; ValueError for zero. For negative reals it is ``log|q| + pi i``."""
-        return _wrap(backend_for(self._c).quat_log(self._c))
+        return _wrap(ops.quat_log(self._c))
 
     def polar(self) -> tuple[NDArray[np.floating], NDArray[np.floating], NDArray[np.floating]]:
         """``(|q|, angle, axis)`` with ``q = |q| (cos angle + axis sin angle)``.
@@ -219,7 +217,7 @@ class Quaternion:
         is zero the axis is x. ValueError for a zero or non-finite quaternion.
         """
         _nonzero(self._c, "take the polar form of")
-        return backend_for(self._c).quat_polar(self._c)
+        return ops.quat_polar(self._c)
 
     def to_rotation(self) -> Any:
         """The rotation of each quaternion (normalised; ValueError for zero)."""

@@ -19,8 +19,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import calculus, geometry, statistics
-from ._dispatch import backend_for
+from . import calculus, geometry, ops, statistics
 from .euler import _euler_from_quat, davenport_from_quat, nearest_euler, quat_from_davenport, quat_from_euler
 from .euler import gimbal_lock as _gimbal_lock
 from ._validate import as_shape, choice, warn
@@ -84,8 +83,7 @@ class Rotation:
         """
         if hasattr(quat, "_c"):  # a Quaternion
             quat = quat._c
-        be = backend_for(quat)
-        return _wrap(be.quat_normalize(be.asarray(quat, (4,), "quaternions"), scalar_first=scalar_first))
+        return _wrap(ops.quat_normalize(ops.asarray(quat, (4,), "quaternions"), scalar_first=scalar_first))
 
     @classmethod
     def from_matrix(
@@ -109,9 +107,8 @@ class Rotation:
         :func:`orthonormality_residual` and :func:`orthonormalize`.
         """
         choice(non_orthonormal, "non_orthonormal", ("project", "warn", "raise"))
-        be = backend_for(matrix)
-        m = be.asarray(matrix, (3, 3), "matrices")
-        q, res = be.quat_from_matrix(m)
+        m = ops.asarray(matrix, (3, 3), "matrices")
+        q, res = ops.quat_from_matrix(m)
         if non_orthonormal != "project":
             limit = _default_tol(m.dtype) if tol is None else float(tol)
             over = res > limit
@@ -129,25 +126,22 @@ class Rotation:
     @classmethod
     def from_rotvec(cls, rotvec: ArrayLike, *, degrees: bool = False) -> Rotation:
         """Rotations from rotation vectors ``(..., 3)``: axis times angle."""
-        be = backend_for(rotvec)
-        v = be.asarray(rotvec, (3,), "rotation vectors")
-        return _wrap(be.quat_from_rotvec(v * _DEG if degrees else v))
+        v = ops.asarray(rotvec, (3,), "rotation vectors")
+        return _wrap(ops.quat_from_rotvec(v * _DEG if degrees else v))
 
     @classmethod
     def from_axis_angle(cls, axis: ArrayLike, angle: ArrayLike, *, degrees: bool = False) -> Rotation:
         """Rotations by ``angle`` ``(...)`` about ``axis`` ``(..., 3)`` (normalised; nonzero)."""
-        be = backend_for(axis)
-        a = be.asarray(axis, (3,), "axes")
-        t = be.asarray(angle, (), "angles")
+        a = ops.asarray(axis, (3,), "axes")
+        t = ops.asarray(angle, (), "angles")
         if not (math.isfinite(t) if t.ndim == 0 else np.isfinite(t).all()):
             raise ValueError(f"expected finite angles, got {t.tolist() if t.size < 8 else 'NaN or infinity'}")
-        return _wrap(be.quat_from_axis_angle(a, t * _DEG if degrees else t))
+        return _wrap(ops.quat_from_axis_angle(a, t * _DEG if degrees else t))
 
     @classmethod
     def from_mrp(cls, mrp: ArrayLike) -> Rotation:
         """Rotations from modified Rodrigues parameters ``(..., 3)``: ``axis tan(angle/4)``."""
-        be = backend_for(mrp)
-        return _wrap(be.quat_from_mrp(be.asarray(mrp, (3,), "MRPs")))
+        return _wrap(ops.quat_from_mrp(ops.asarray(mrp, (3,), "MRPs")))
 
     @classmethod
     def identity(cls, shape: int | Sequence[int] = ()) -> Rotation:
@@ -164,7 +158,7 @@ class Rotation:
         """
         g = np.random.default_rng(rng)
         q = g.standard_normal(as_shape(shape) + (4,))
-        return _wrap(backend_for(q).quat_normalize(q))
+        return _wrap(ops.quat_normalize(q))
 
     @classmethod
     def concatenate(cls, rotations: Iterable[Rotation], axis: int = 0) -> Rotation:
@@ -188,27 +182,26 @@ class Rotation:
         """
         if scalar_first and not canonical:
             return self._q.copy()
-        be = backend_for(self._q)
-        q = be.quat_canonical(self._q) if canonical else self._q
-        return q if scalar_first else be.quat_to_xyzw(q)
+        q = ops.quat_canonical(self._q) if canonical else self._q
+        return q if scalar_first else ops.quat_to_xyzw(q)
 
     def as_matrix(self) -> NDArray[np.floating]:
         """Rotation matrices ``(..., 3, 3)``, acting on column vectors."""
-        return backend_for(self._q).matrix_from_quat(self._q)
+        return ops.matrix_from_quat(self._q)
 
     def as_rotvec(self, *, degrees: bool = False) -> NDArray[np.floating]:
         """Rotation vectors ``(..., 3)`` with angle (norm) in [0, pi]."""
-        v = backend_for(self._q).rotvec_from_quat(self._q)
+        v = ops.rotvec_from_quat(self._q)
         return v / _DEG if degrees else v
 
     def as_axis_angle(self, *, degrees: bool = False) -> tuple[NDArray[np.floating], NDArray[np.floating]]:
         """Unit axes ``(..., 3)`` and angles ``(...)`` in [0, pi]; the identity gets the x axis."""
-        axis, angle = backend_for(self._q).axis_angle_from_quat(self._q)
+        axis, angle = ops.axis_angle_from_quat(self._q)
         return axis, (angle / _DEG if degrees else angle)
 
     def as_mrp(self) -> NDArray[np.floating]:
         """Modified Rodrigues parameters ``(..., 3)``, the set with norm at most 1."""
-        return backend_for(self._q).mrp_from_quat(self._q)
+        return ops.mrp_from_quat(self._q)
 
     def as_quaternion(self) -> Any:
         """The unit quaternions as a :class:`Quaternion`."""
@@ -238,7 +231,7 @@ class Rotation:
         if hasattr(seq, "to_rotation"):
             _check_units(seq, degrees)
             return seq.to_rotation(angles)
-        a = backend_for(angles).asarray(angles, (), "Euler angles")
+        a = ops.asarray(angles, (), "Euler angles")
         return _wrap(quat_from_euler(seq, a, degrees=bool(degrees)))
 
     def as_euler(
@@ -276,7 +269,7 @@ class Rotation:
         if hint is None:
             return _euler_from_quat(self._q, seq, degrees, gimbal, lock_tol)
         angles = _euler_from_quat(self._q, seq, degrees, "ignore", lock_tol)
-        h = backend_for(hint).asarray(hint, (3,), "hint angles")
+        h = ops.asarray(hint, (3,), "hint angles")
         if not np.isfinite(h).all():
             raise ValueError("expected finite hint angles, got NaN or infinity")
         return nearest_euler(angles, h, seq, degrees=degrees)
@@ -294,7 +287,7 @@ class Rotation:
     def from_davenport(cls, axes: ArrayLike, kind: str, angles: ArrayLike, *, degrees: bool = False) -> Rotation:
         """Rotations by ``angles`` ``(..., 3)`` about three axes ``(3, 3)`` (one per row, the
         middle one orthogonal to the other two); ``kind`` is "intrinsic" or "extrinsic"."""
-        a = backend_for(angles).asarray(angles, (3,), "Davenport angles")
+        a = ops.asarray(angles, (3,), "Davenport angles")
         return _wrap(quat_from_davenport(np.asarray(axes), kind, a, degrees=degrees))
 
     def as_davenport(
@@ -309,13 +302,13 @@ class Rotation:
     def __mul__(self, other: Rotation) -> Rotation:
         if not isinstance(other, Rotation):
             return NotImplemented
-        return _wrap(backend_for(self._q).quat_compose(self._q, other._q))
+        return _wrap(ops.quat_compose(self._q, other._q))
 
     __matmul__ = __mul__
 
     def inv(self) -> Rotation:
         """The inverse rotations."""
-        return _wrap(backend_for(self._q).quat_conjugate(self._q))
+        return _wrap(ops.quat_conjugate(self._q))
 
     def power(self, t: ArrayLike) -> Rotation:
         """Fractional rotations ``r^t``: ``t`` ``(...)`` times the angle, about the same axis.
@@ -339,18 +332,16 @@ class Rotation:
 
         The batch shapes of the rotations and the vectors broadcast.
         """
-        be = backend_for(self._q)
-        v = be.asarray(vectors, (3,), "vectors")
-        return be.quat_rotate(be.quat_conjugate(self._q) if inverse else self._q, v)
+        v = ops.asarray(vectors, (3,), "vectors")
+        return ops.quat_rotate(ops.quat_conjugate(self._q) if inverse else self._q, v)
 
     def magnitude(self) -> NDArray[np.floating]:
         """Rotation angles in [0, pi]."""
-        return backend_for(self._q).quat_angle(self._q)
+        return ops.quat_angle(self._q)
 
     def angle_to(self, other: Rotation) -> NDArray[np.floating]:
         """Geodesic distance: the angle in [0, pi] of ``self.inv() * other``, broadcasting."""
-        be = backend_for(self._q)
-        return be.quat_angle(be.quat_multiply(be.quat_conjugate(self._q), other._q))
+        return ops.quat_angle(ops.quat_multiply(ops.quat_conjugate(self._q), other._q))
 
     def approx_equal(self, other: Rotation, atol: float | None = None, *, degrees: bool = False) -> Any:
         """Whether the rotations are within ``atol`` (an angle) of each other, elementwise.
@@ -510,8 +501,7 @@ class Rotation:
 
 def orthonormality_residual(matrix: ArrayLike) -> NDArray[np.floating]:
     """``|M^T M - I|_F`` for matrices ``(..., 3, 3)``: 0 for an exact rotation."""
-    be = backend_for(matrix)
-    return be.matrix_residual(be.asarray(matrix, (3, 3), "matrices"))
+    return ops.matrix_residual(ops.asarray(matrix, (3, 3), "matrices"))
 
 
 def orthonormalize(matrix: ArrayLike) -> NDArray[np.floating]:
