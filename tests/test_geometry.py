@@ -16,6 +16,7 @@ from mpmath import mp
 from scipy.spatial.transform import Rotation as SciRotation
 
 from orientation import OrientationWarning, Rotation, geometry
+from orientation.functional.geometry import _axis
 from tests.conftest import EPS64
 
 DPS = 40
@@ -112,8 +113,8 @@ def test_look_at_frames(jit):
     f, up = g.standard_normal((50, 3)), g.standard_normal((50, 3))
     for fa, ua in (("x", "z"), ("-z", "y"), ("z", "-y")):
         r = Rotation.look_at(f, up, forward_axis=fa, up_axis=ua)
-        ef = geometry._axis(fa, "")
-        eu = geometry._axis(ua, "")
+        ef = _axis(fa, "")
+        eu = _axis(ua, "")
         fn = f / np.linalg.norm(f, axis=1, keepdims=True)
         assert np.abs(r.apply(ef) - fn).max() <= 8 * EPS64
         mapped_up = r.apply(eu)

@@ -24,7 +24,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from orientation import Rotation, euler, ops
+from orientation import Rotation, ops
+from orientation.functional import euler
+from orientation.functional._plumbing import c_kind
 from tests import edge_cases
 
 try:
@@ -41,7 +43,7 @@ pytestmark = pytest.mark.skipif(
 )
 
 TWINS = [ops.matrix_from_quat, ops.rotvec_from_quat, ops.quat_angle, ops.quat_from_rotvec, ops.quat_rotate,
-         euler.euler_from_quat_one, euler.euler_to_quat_one]  # fmt: skip
+         euler.euler_from_quat_one, euler.quat_from_euler_one]  # fmt: skip
 QUAT_TWINS = [ops.matrix_from_quat, ops.rotvec_from_quat, ops.quat_angle]
 
 
@@ -57,11 +59,11 @@ def same(twin, *args) -> None:
 
 def test_the_extension_is_built_and_serves_ops():
     assert _single is not None, f"orientation._single was not built, though {_CC} is here: see the install's output"
-    assert sorted(_single.NAMES) == sorted(f.__name__ for f in TWINS)
+    assert sorted(_single.NAMES) == sorted(c_kind(f.__name__) for f in TWINS)
     for twin in TWINS:
         assert isinstance(twin, _single.Single)
         assert callable(twin.__wrapped__) and twin.__wrapped__.__name__ == twin.__name__
-        assert twin.__doc__ == twin.__wrapped__.__doc__ and twin.__module__ in ("orientation.ops", "orientation.euler")
+        assert twin.__doc__ == twin.__wrapped__.__doc__ and twin.__module__.startswith("orientation.functional.")
         assert repr(twin.__wrapped__) in repr(twin)
 
 
@@ -187,7 +189,7 @@ def test_euler_angles_match_the_python_path(seq):
     plan = euler._plan(seq)
     seen_locked = False
     for q in bank:
-        for scale in (1.0, euler._DEG):
+        for scale in (1.0, euler.DEG_PER_RAD):
             for tol in (euler._LOCK_TOL_64, 1e-6):
                 for item in (q, q.astype(np.float32)):
                     args = (item, *plan[1:], scale, tol)
@@ -223,7 +225,7 @@ def test_euler_to_quaternion_matches_the_python_path(seq):
         for angles in triples:
             for item in (angles, angles.astype(np.float32)) if np.all(np.abs(angles) < 1e38) else (angles,):
                 args = (item, i, j, k, intrinsic, degrees)
-                assert outcome(euler.euler_to_quat_one, *args) == outcome(euler.euler_to_quat_one.__wrapped__, *args), (
+                assert outcome(euler.quat_from_euler_one, *args) == outcome(euler.quat_from_euler_one.__wrapped__, *args), (
                     seq, angles.tolist(), degrees)  # fmt: skip
 
 
@@ -240,8 +242,8 @@ def test_degrees_round_half_to_even_in_any_rounding_mode():
         try:
             for angle in (100.0, -100.0, 180.0, 540.0, -900.0, 0.1, 359.9):
                 a = np.array([angle, 0.0, 0.0])
-                results.append((outcome(euler.euler_to_quat_one, a, i, j, k, intrinsic, True),
-                                outcome(euler.euler_to_quat_one.__wrapped__, a, i, j, k, intrinsic, True)))  # fmt: skip
+                results.append((outcome(euler.quat_from_euler_one, a, i, j, k, intrinsic, True),
+                                outcome(euler.quat_from_euler_one.__wrapped__, a, i, j, k, intrinsic, True)))  # fmt: skip
         finally:
             libm.fesetround(0)
         assert all(c == p for c, p in results), mode
@@ -253,7 +255,7 @@ def test_euler_to_quaternion_leaves_odd_arguments_to_python():
                  (a, np.int64(0), 1, 2, True, False), (a, 2**80, 1, 2, True, False), (a[:2], 0, 1, 2, True, False),
                  (np.array([np.nan, 0, 0]), 0, 1, 2, True, False), (np.array([0, np.inf, 0]), 0, 1, 2, True, True),
                  (a.astype(">f8"), 0, 1, 2, True, True), (a[None], 0, 1, 2, True, True)]:  # fmt: skip
-        assert outcome(euler.euler_to_quat_one, *args) == outcome(euler.euler_to_quat_one.__wrapped__, *args), args
+        assert outcome(euler.quat_from_euler_one, *args) == outcome(euler.quat_from_euler_one.__wrapped__, *args), args
 
 
 def test_the_facade_calls_the_euler_twin_with_the_types_it_serves():
@@ -261,7 +263,7 @@ def test_the_facade_calls_the_euler_twin_with_the_types_it_serves():
     for seq in SEQUENCES + ["zyx", euler.EulerSequence("ZYX", "extrinsic")]:
         _, i, j, k, intrinsic = euler._plan(seq)
         assert type(i) is type(j) is type(k) is int and type(intrinsic) is bool
-    assert type(euler._DEG) is float and type(euler._LOCK_TOL_64) is float
+    assert type(euler.DEG_PER_RAD) is float and type(euler._LOCK_TOL_64) is float
     assert all(type(t) is float for t in euler._LOCK_TOL.values())
 
 

@@ -6,15 +6,21 @@ angles are radians unless ``degrees=True``.
 
 Importing this package compiles nothing: single rotations are computed in plain
 Python, and batches compile (or load from numba's disk cache) on first use.
+
+Layers, each importing only those below it: ``_kernels`` (every formula) <-
+``functional`` (arrays in, arrays out) <- ``Quaternion`` <- ``Rotation`` <- the modules
+built on it (``interpolation``, ``geometry``, ``statistics``, ``calculus``,
+``conventions``, ``scipy``, ``cli``).
 """
 
+from . import functional
 from ._validate import OrientationWarning
-from .euler import EulerSequence, interpolate_euler, unwrap_euler
+from .functional.euler import EulerSequence, interpolate_euler, unwrap_euler
 from .quaternion import Quaternion
 from .rotation import Rotation, orthonormality_residual, orthonormalize
 
 # modules built on Rotation
-from . import calculus, conventions, geometry, statistics  # noqa: E402  isort: skip
+from . import calculus, conventions, euler, geometry, ops, statistics  # noqa: E402  isort: skip
 from .interpolation import RotationSpline, Slerp, Squad, lerp, nlerp, sign_continuous, slerp  # noqa: E402
 from .statistics import MeanInfo  # noqa: E402
 
@@ -22,6 +28,6 @@ __all__ = [
     "Quaternion", "Rotation", "OrientationWarning", "orthonormalize", "orthonormality_residual",
     "EulerSequence", "unwrap_euler", "interpolate_euler",
     "lerp", "nlerp", "slerp", "sign_continuous", "Slerp", "Squad", "RotationSpline",
-    "MeanInfo", "calculus", "conventions", "geometry", "statistics",
+    "MeanInfo", "functional", "calculus", "conventions", "geometry", "statistics",
 ]  # fmt: skip
 __version__ = "0.1.0"

@@ -1,5 +1,5 @@
-"""Input validation shared by the facade classes: what was expected, what arrived; and
-the one way the library warns."""
+"""Input validation shared by the facades and the functional layer: what was expected,
+what arrived; and the one way the library warns."""
 
 from __future__ import annotations
 
@@ -75,6 +75,18 @@ def choice(value: str, name: str, options: tuple[str, ...]) -> str:
     if value not in options:
         raise ValueError(f"expected {name} to be one of {', '.join(map(repr, options))}; got {value!r}")
     return value
+
+
+def finite(x: Any, name: str) -> np.ndarray:
+    """``x`` as a float array of any shape whose entries are all finite; the first NaN or
+    infinity is a ValueError naming its index."""
+    a = as_array(x, (), name)
+    bad = ~np.isfinite(a)
+    if np.any(bad):
+        idx = np.argwhere(np.atleast_1d(bad))[0]
+        where = f" at index {tuple(int(i) for i in idx)}" if a.ndim else ""
+        raise ValueError(f"expected finite {name}, got {np.atleast_1d(a)[tuple(idx)]}{where}")
+    return a
 
 
 _PACKAGE = os.path.dirname(os.path.abspath(__file__)) + os.sep

@@ -1,34 +1,27 @@
 """Calculus on SO(3): exponential and logarithm, hat and vee, adjoint, Jacobians, and
 angular velocity with its exact integration.
 
-Functions take and return plain arrays: rotation vectors ``(..., 3)`` (the Lie algebra,
-axis times angle in radians), unit quaternions ``(..., 4)`` scalar-first ``(w, x, y, z)``
-(a :class:`~orientation.Rotation` is accepted wherever quaternions are), matrices
-``(..., 3, 3)``. Batch shapes broadcast.
-
-Conventions (Solà, Deray & Atchuthan, "A micro Lie theory for state estimation in
-robotics", arXiv:1812.01537, 2018, whose equation numbers are cited):
-
-* ``exp(phi)`` is the rotation by ``|phi|`` about ``phi / |phi|`` (eq. 133 ff.), ``log``
-  its inverse with angle in [0, pi];
-* the right Jacobian relates a body-frame (right) perturbation, the left Jacobian a
-  world-frame (left) one: ``exp(phi + d) ~ exp(phi) exp(J_r(phi) d)`` and
-  ``exp(phi + d) ~ exp(J_l(phi) d) exp(phi)`` (eqs. 41, 44);
-* angular velocity in the **body frame** ``omega_b`` satisfies ``dR/dt = R [omega_b]x``,
-  in the **world frame** ``omega_w = R omega_b`` satisfies ``dR/dt = [omega_w]x R``, for
-  ``R`` taking body coordinates to world coordinates (active, column vectors).
+The functions of :mod:`orientation.functional.calculus`, where each is documented and its
+conventions stated, taking a :class:`~orientation.Rotation` or array_like quaternions
+``(..., 4)`` (normalised first) wherever they take quaternions; here also the exponential
+and logarithm maps and the adjoint, which are conversions of
+:mod:`orientation.functional.rotvec` and :mod:`orientation.functional.matrix`.
 """
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Any
 
-import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import ops as _ops
-from ._kernels import calculus as _kc
-from ._validate import as_array, choice, warn
+from ._validate import as_array
+from .functional import calculus as _fc
+from .functional.calculus import (
+    hat, left_jacobian, left_jacobian_inv, right_jacobian, right_jacobian_inv, vee,
+)  # fmt: skip
+from .functional.matrix import matrix_from_quat
+from .functional.rotvec import quat_from_rotvec, rotvec_from_quat
+from .rotation import as_unit_quats
 
 __all__ = [
     "exp", "log", "hat", "vee", "adjoint",
@@ -37,269 +30,49 @@ __all__ = [
     "euler_rates_to_angular_velocity", "angular_velocity_to_euler_rates",
 ]  # fmt: skip
 
-Frame = Literal["body", "world"]
+Frame = _fc.Frame
+euler_rates_to_angular_velocity = _fc.angular_velocity_from_euler_rates
+angular_velocity_to_euler_rates = _fc.euler_rates_from_angular_velocity
 
 
-def _quat(q: Any, name: str = "quaternions") -> np.ndarray:
-    """Unit quaternions from a Rotation or an array ``(..., 4)`` (normalised)."""
-    if hasattr(q, "_q") and hasattr(q, "as_quat"):
-        return q._q
-    return _ops.quat_normalize(as_array(q, (4,), name))
-
-
-def _vec(v: Any, name: str) -> np.ndarray:
-    a = as_array(v, (3,), name)
-    if not np.isfinite(a).all():
-        raise ValueError(f"expected finite {name}, got NaN or infinity")
-    return a
-
-
-def exp(rotvec: ArrayLike) -> NDArray[np.floating]:
+def exp(rotvec: ArrayLike) -> NDArray[Any]:
     """Exponential map: unit quaternions ``(..., 4)`` of rotation vectors ``(..., 3)``.
 
     Accurate to about 1 eps at every angle (``sin(t/2)/t`` has no cancellation).
     """
-    return _ops.quat_from_rotvec(as_array(rotvec, (3,), "rotation vectors"))
+    return quat_from_rotvec(as_array(rotvec, (3,), "rotation vectors"))
 
 
-def log(quat: Any) -> NDArray[np.floating]:
+def log(quat: Any) -> NDArray[Any]:
     """Logarithm map: rotation vectors ``(..., 3)`` with angle in [0, pi].
 
     ``2 atan2(|v|, w) / |v|`` is accurate near 0 and near pi alike; at exactly pi the
     sign of the axis is that of the quaternion's vector part (``w >= 0`` chosen first).
     """
-    return _ops.rotvec_from_quat(_quat(quat))
+    return rotvec_from_quat(as_unit_quats(quat))
 
 
-def hat(v: ArrayLike) -> NDArray[np.floating]:
-    """Skew matrices ``[v]x`` ``(..., 3, 3)`` with ``[v]x u = v x u`` (Solà et al. eq. 9)."""
-    a = as_array(v, (3,), "vectors")
-    x, y, z = a[..., 0], a[..., 1], a[..., 2]
-    zero = np.zeros_like(x)
-    return np.stack([zero, -z, y, z, zero, -x, -y, x, zero], axis=-1).reshape(a.shape[:-1] + (3, 3))
-
-
-def vee(m: ArrayLike) -> NDArray[np.floating]:
-    """Inverse of :func:`hat`: ``(m21 - m12, m02 - m20, m10 - m01) / 2`` for ``(..., 3, 3)``.
-
-    Exact for skew matrices; for any other matrix it is ``vee`` of its skew part.
-    """
-    a = as_array(m, (3, 3), "matrices")
-    x = a[..., 2, 1] - a[..., 1, 2]
-    y = a[..., 0, 2] - a[..., 2, 0]
-    z = a[..., 1, 0] - a[..., 0, 1]
-    return 0.5 * np.stack([x, y, z], axis=-1)
-
-
-def adjoint(quat: Any) -> NDArray[np.floating]:
+def adjoint(quat: Any) -> NDArray[Any]:
     """Adjoint matrices ``(..., 3, 3)``: ``Ad_R = R`` on SO(3) (Solà et al. eq. 139), so that
     ``R exp(phi) = exp(Ad_R phi) R``."""
-    return _ops.matrix_from_quat(_quat(quat))
+    return matrix_from_quat(as_unit_quats(quat))
 
 
-def _jacobian(fn: Any, loop: Any, rotvec: ArrayLike) -> NDArray[np.floating]:
-    v = _vec(rotvec, "rotation vectors")
-    return _ops._map(fn, loop, [(v, 1)], [(3, 3)])[0]
+def angular_velocity(q0: Any, q1: Any, dt: ArrayLike, frame: Frame = "body") -> NDArray[Any]:
+    """:func:`orientation.functional.calculus.angular_velocity` of Rotations or quaternions."""
+    return _fc.angular_velocity(as_unit_quats(q0), as_unit_quats(q1), dt, frame)
 
 
-def left_jacobian(rotvec: ArrayLike) -> NDArray[np.floating]:
-    """Left Jacobian ``J_l(phi)`` ``(..., 3, 3)`` of the exponential map (Solà et al. eq. 145).
-
-    ``J_l(phi) = I + (1 - cos t)/t^2 [phi]x + (t - sin t)/t^3 [phi]x^2``; a Taylor series
-    below ``t = 0.5`` (see ``orientation._kernels.calculus.THETA_SERIES``).
-    """
-    return _jacobian(_kc.left_jacobian, _kc.left_jacobian_rows, rotvec)
+def angular_velocity_series(quat: Any, dt: ArrayLike, frame: Frame = "body") -> NDArray[Any]:
+    """:func:`orientation.functional.calculus.angular_velocity_series` of a Rotation or quaternions."""
+    return _fc.angular_velocity_series(as_unit_quats(quat), dt, frame)
 
 
-def right_jacobian(rotvec: ArrayLike) -> NDArray[np.floating]:
-    """Right Jacobian ``J_r(phi) = J_l(-phi) = J_l(phi)^T`` (Solà et al. eq. 143)."""
-    return _jacobian(_kc.right_jacobian, _kc.right_jacobian_rows, rotvec)
+def integrate(quat: Any, omega: ArrayLike, dt: ArrayLike, frame: Frame = "body") -> NDArray[Any]:
+    """:func:`orientation.functional.calculus.integrate` from a Rotation or quaternions."""
+    return _fc.integrate(as_unit_quats(quat), omega, dt, frame)
 
 
-def left_jacobian_inv(rotvec: ArrayLike) -> NDArray[np.floating]:
-    """``J_l(phi)^-1 = I - [phi]x / 2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [phi]x^2``
-    (Solà et al. eq. 146); infinite at ``|phi| = 2 pi``."""
-    return _jacobian(_kc.left_jacobian_inv, _kc.left_jacobian_inv_rows, rotvec)
-
-
-def right_jacobian_inv(rotvec: ArrayLike) -> NDArray[np.floating]:
-    """``J_r(phi)^-1 = J_l(-phi)^-1`` (Solà et al. eq. 144)."""
-    return _jacobian(_kc.right_jacobian_inv, _kc.right_jacobian_inv_rows, rotvec)
-
-
-def _dt(dt: ArrayLike) -> np.ndarray:
-    d = as_array(dt, (), "time steps")
-    if not (np.isfinite(d).all() and (d > 0).all()):
-        raise ValueError(f"expected finite positive time steps, got {np.asarray(dt).tolist()}")
-    return d
-
-
-def angular_velocity(q0: Any, q1: Any, dt: ArrayLike, frame: Frame = "body") -> NDArray[np.floating]:
-    """Constant angular velocity ``(..., 3)`` (rad per unit of ``dt``) turning ``q0`` into
-    ``q1`` in time ``dt``, taking the shortest way (angle at most pi).
-
-    ``frame="body"``: ``log(q0* q1) / dt``, so that ``q1 = q0 exp(omega dt)``;
-    ``frame="world"``: ``log(q1 q0*) / dt``, so that ``q1 = exp(omega dt) q0``.
-    """
-    choice(frame, "frame", ("body", "world"))
-    p, q = _quat(q0), _quat(q1)
-    pc = _ops.quat_conjugate(p)
-    rel = _ops.quat_compose(pc, q) if frame == "body" else _ops.quat_compose(q, pc)
-    return _ops.rotvec_from_quat(rel) / _dt(dt)[..., None]
-
-
-def angular_velocity_series(quat: Any, dt: ArrayLike, frame: Frame = "body") -> NDArray[np.floating]:
-    """Angular velocities ``(n - 1, ..., 3)`` between consecutive samples ``(n, ..., 4)``.
-
-    Sample ``k`` is taken at the start of step ``k`` of length ``dt[k]`` (a scalar, or
-    ``(n - 1, ...)``); each velocity is the constant one of :func:`angular_velocity` over
-    its step, so :func:`integrate_series` reproduces the samples.
-    """
-    q = _quat(quat)
-    if q.ndim < 2 or q.shape[0] < 2:
-        raise ValueError(f"expected a series of at least 2 orientations along the first axis, got shape {q.shape[:-1]}")
-    d = _dt(dt)
-    if d.ndim:  # (n - 1,) or (n - 1, ...): align its first axis with the steps
-        d = d.reshape(d.shape + (1,) * (q.ndim - 1 - d.ndim))
-    return angular_velocity(q[:-1], q[1:], d, frame)
-
-
-def integrate(quat: Any, omega: ArrayLike, dt: ArrayLike, frame: Frame = "body") -> NDArray[np.floating]:
-    """Orientation ``(..., 4)`` after rotating at constant ``omega`` ``(..., 3)`` for ``dt``.
-
-    The exact solution of ``dq/dt = q (0, omega_b) / 2`` (body) or ``(0, omega_w) q / 2``
-    (world): ``q exp(omega dt)`` or ``exp(omega dt) q`` (Solà et al. eqs. 22-23), not an
-    Euler forward step.
-    """
-    choice(frame, "frame", ("body", "world"))
-    q = _quat(quat)
-    w = _vec(omega, "angular velocities")
-    step = _ops.quat_from_rotvec(w * _dt(dt)[..., None])
-    return _ops.quat_compose(q, step) if frame == "body" else _ops.quat_compose(step, q)
-
-
-def integrate_series(quat: Any, omega: ArrayLike, dt: ArrayLike, frame: Frame = "body") -> NDArray[np.floating]:
-    """Orientations ``(n + 1, ..., 4)`` from ``quat`` ``(..., 4)`` through ``n`` steps.
-
-    ``omega`` ``(n, ..., 3)`` is held constant over each step of length ``dt`` (a scalar
-    or ``(n, ...)``) and each step is the exact exponential of :func:`integrate`
-    (a zero-order hold; renormalised each step, so there is no drift in norm).
-    """
-    choice(frame, "frame", ("body", "world"))
-    q = _quat(quat)
-    w = _vec(omega, "angular velocities")
-    if w.ndim < 2:
-        raise ValueError(f"expected angular velocities of shape (n, ..., 3), got {w.shape}")
-    d = _dt(dt)
-    batch = np.broadcast_shapes(q.shape[:-1], w.shape[1:-1], d.shape[1:] if d.ndim else ())
-    n = w.shape[0]
-    q0 = np.ascontiguousarray(np.broadcast_to(q, batch + (4,)), dtype=np.float64).reshape(-1, 4)
-    om = np.ascontiguousarray(np.broadcast_to(w, (n,) + batch + (3,)), dtype=np.float64).reshape(-1, 3)
-    if d.ndim:  # (n,) or (n, ...): align its first axis with the steps
-        d = d.reshape(d.shape + (1,) * (len(batch) + 1 - d.ndim))
-    dd = np.ascontiguousarray(np.broadcast_to(d, (n,) + batch), dtype=np.float64).reshape(-1)
-    out = np.empty(((n + 1) * q0.shape[0], 4))
-    _kc.integrate_series_rows(q0, om, dd, frame == "world", out)
-    dtype = np.float32 if q.dtype == np.float32 and w.dtype == np.float32 else np.float64
-    return out.reshape((n + 1,) + batch + (4,)).astype(dtype, copy=False)
-
-
-# -- Euler angle kinematics -------------------------------------------------------------
-
-
-def _euler_rate_matrix(angles: np.ndarray, seq: Any, frame: str) -> tuple[np.ndarray, np.ndarray]:
-    """``E (..., 3, 3)`` with ``omega = E rates``, and the quaternion of the angles.
-
-    Intrinsic ``R = R1(a) R2(b) R3(c)``: ``omega_w = e1 a' + R1 e2 b' + R1 R2 e3 c'``;
-    extrinsic ``R = R3(c) R2(b) R1(a)``: ``omega_w = R3 R2 e1 a' + R3 e2 b' + e3 c'``;
-    ``omega_b = R^T omega_w``. Derived by differentiating the product term by term: a
-    rotation about the fixed unit axis ``e`` at rate ``a'`` has ``dR/dt = a' [e]x R``, and
-    ``A [e]x A^T = [A e]x`` moves each axis into the world frame.
-    """
-    from . import euler as _euler
-
-    s = _euler.EulerSequence.parse(seq)
-    i, j, k = _euler._three(s, "Euler angle kinematics")
-    eye = np.eye(3)
-    e = [eye[i], eye[j], eye[k]]
-    q = [_ops.quat_from_axis_angle(np.broadcast_to(e[n], angles.shape), angles[..., n]) for n in range(3)]
-    if s.intrinsic:
-        r1, r12 = q[0], _ops.quat_compose(q[0], q[1])
-        cols = [np.broadcast_to(e[0], angles.shape), _ops.quat_rotate(r1, e[1]), _ops.quat_rotate(r12, e[2])]
-        full = _ops.quat_compose(r12, q[2])
-    else:
-        r3, r32 = q[2], _ops.quat_compose(q[2], q[1])
-        cols = [_ops.quat_rotate(r32, e[0]), _ops.quat_rotate(r3, e[1]), np.broadcast_to(e[2], angles.shape)]
-        full = _ops.quat_compose(r32, q[0])
-    if frame == "body":
-        inv = _ops.quat_conjugate(full)
-        cols = [_ops.quat_rotate(inv, c) for c in cols]
-    return np.stack(cols, axis=-1), full
-
-
-def _euler_args(angles: ArrayLike, rates: ArrayLike, what: str, degrees: bool) -> tuple[np.ndarray, np.ndarray]:
-    a = _vec(angles, "Euler angles")
-    r = _vec(rates, what)
-    scale = np.pi / 180.0 if degrees else 1.0
-    a, r = np.broadcast_arrays(a * scale, r * (scale if what == "Euler angle rates" else 1.0))
-    return a, r
-
-
-def euler_rates_to_angular_velocity(
-    angles: ArrayLike, rates: ArrayLike, seq: Any, *, frame: Frame = "body", degrees: bool = False
-) -> NDArray[np.floating]:
-    """Angular velocity ``(..., 3)`` of a rotation whose Euler angles ``(..., 3)`` in the
-    sequence ``seq`` (any of the 12, intrinsic or extrinsic, as in :mod:`orientation.euler`)
-    change at ``rates`` ``(..., 3)``.
-
-    ``frame`` as in :func:`angular_velocity`. With ``degrees=True`` angles and rates are in
-    degrees (per unit time); the angular velocity is always in radians per unit time.
-    """
-    choice(frame, "frame", ("body", "world"))
-    a, r = _euler_args(angles, rates, "Euler angle rates", degrees)
-    e, _ = _euler_rate_matrix(a, seq, frame)
-    return np.einsum("...ij,...j->...i", e, r)
-
-
-def angular_velocity_to_euler_rates(
-    angles: ArrayLike,
-    omega: ArrayLike,
-    seq: Any,
-    *,
-    frame: Frame = "body",
-    degrees: bool = False,
-    gimbal: str = "warn",
-    lock_tol: float | None = None,
-) -> NDArray[np.floating]:
-    """Euler angle rates ``(..., 3)`` of a rotation with Euler angles ``(..., 3)`` turning at
-    ``omega`` ``(..., 3)``: the inverse of :func:`euler_rates_to_angular_velocity`.
-
-    At gimbal lock (the middle angle at +-pi/2 for Tait-Bryan sequences, 0 or pi for
-    proper ones) the kinematic matrix is singular, ``|det E| = |cos b|`` or ``|sin b|``:
-    the rates of the first and third angles are not determined. Rotations with
-    ``|det E| <= lock_tol`` (4 eps by default, as :func:`orientation.euler.euler_from_quat`)
-    get NaN rates and are counted: ``gimbal="warn"`` warns, ``"raise"`` raises
-    ValueError, ``"ignore"`` is silent. Near the lock the rates are finite and grow like
-    ``1 / |det E|``.
-    """
-    from . import euler as _euler
-
-    choice(frame, "frame", ("body", "world"))
-    choice(gimbal, "gimbal", ("warn", "raise", "ignore"))
-    a, w = _euler_args(angles, omega, "angular velocities", degrees)
-    e, _ = _euler_rate_matrix(a, seq, frame)
-    det = np.linalg.det(e)
-    locked = np.abs(det) <= _euler._lock_tol(np.dtype(np.float64), lock_tol)
-    safe = np.where(locked[..., None, None], np.eye(3), e)
-    rates = np.linalg.solve(safe, w[..., None])[..., 0]
-    rates = np.where(locked[..., None], np.nan, rates)
-    n = int(np.count_nonzero(locked))
-    if n and gimbal != "ignore":
-        message = (
-            f"{n} of {locked.size} rotations are at gimbal lock for {seq}: the Euler angle rates are not "
-            "determined there and were set to NaN"
-        )
-        if gimbal == "raise":
-            raise ValueError(message + "; gimbal='warn' or 'ignore' returns NaN instead")
-        warn(message + "; gimbal='ignore' silences this, gimbal='raise' makes it an error")
-    return rates / (np.pi / 180.0) if degrees else rates
+def integrate_series(quat: Any, omega: ArrayLike, dt: ArrayLike, frame: Frame = "body") -> NDArray[Any]:
+    """:func:`orientation.functional.calculus.integrate_series` from a Rotation or quaternions."""
+    return _fc.integrate_series(as_unit_quats(quat), omega, dt, frame)

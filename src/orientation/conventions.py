@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import ops
+from .functional.quaternion import quat_multiply
 from .rotation import Rotation
 
 __all__ = [
@@ -577,7 +577,7 @@ def jpl_multiply(p: ArrayLike, q: ArrayLike) -> NDArray[np.floating]:
     It is the Hamilton product with the operands swapped, ``q p`` (Sommer et al. 2018,
     "Why and How to Avoid the Flipped Quaternion Multiplication", Aerospace 5(3):72, Sec. 3).
     """
-    return ops.quat_multiply(_quats(q), _quats(p))
+    return quat_multiply(_quats(q), _quats(p))
 
 
 def hamilton_to_jpl(q: ArrayLike) -> NDArray[np.floating]:

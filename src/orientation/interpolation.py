@@ -15,72 +15,27 @@ interpolator uses for an end decides the path. ``path`` says which:
 :func:`slerp` is exact: within one eps (rounding the result) plus one eps times the
 angle travelled, from 1e-12 rad to pi, checked against mpmath on the same inputs.
 
-References: K. Shoemake, "Animating rotation with quaternion curves", SIGGRAPH 1985
-(slerp, and spherical Bezier control points); K. Shoemake, "Quaternion calculus and
-fast animation", SIGGRAPH 1987 course notes (Squad); the rotation spline follows
-scipy's ``RotationSpline`` and the note it cites, "Smooth attitude interpolation"
-(https://github.com/scipy/scipy/files/2932755/attitude_interpolation.pdf).
+The functions and classes here validate, take a Rotation or arrays, and call
+:mod:`orientation.functional.interpolation` (arrays only; its ``quat_slerp``,
+``quat_lerp``, ``quat_nlerp`` and ``quat_power`` are also here), which cites the sources.
 """
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._kernels import interpolation as _ki
-from ._validate import choice
-from .ops import _map, asarray
+from . import functional as F
+from ._validate import as_array, finite
+from .functional.interpolation import Path, quat_lerp, quat_nlerp, quat_power, quat_slerp
 from .rotation import Rotation, _wrap
 
 __all__ = [
     "lerp", "nlerp", "slerp", "sign_continuous", "Slerp", "Squad", "RotationSpline",
     "quat_lerp", "quat_nlerp", "quat_slerp", "quat_power",
 ]  # fmt: skip
-
-Path = Literal["short", "long", "given"]
-_PATHS = {"short": _ki.SHORT, "long": _ki.LONG, "given": _ki.GIVEN}
-
-
-def _path(path: str) -> int:
-    return _PATHS[choice(path, "path", tuple(_PATHS))]
-
-
-# -- functional layer: unit quaternion arrays in, arrays out ---------------------------
-
-
-def _pairwise(fn: Any, loop: Any, a: np.ndarray, b: np.ndarray, t: np.ndarray, code: int, what: str = "") -> np.ndarray:
-    return _map(
-        lambda *v: fn(*v, code),
-        lambda a_, b_, t_, out: loop(a_, b_, t_, out, code),
-        [(a, 1), (b, 1), (t, 0)],
-        [(4,)],
-        what,
-        status=bool(what),
-    )[0]
-
-
-def quat_slerp(a: np.ndarray, b: np.ndarray, t: np.ndarray, path: str = "short") -> np.ndarray:
-    """``a (a^-1 b)^t`` for unit quaternions ``a, b (..., 4)`` and ``t (...)``, broadcasting."""
-    return _pairwise(_ki.slerp, _ki.slerp_rows, a, b, t, _path(path))
-
-
-def quat_lerp(a: np.ndarray, b: np.ndarray, t: np.ndarray, path: str = "short") -> np.ndarray:
-    """``a + t (b - a)`` (not normalised), ``b``'s sign chosen by ``path``, broadcasting."""
-    return _pairwise(_ki.lerp, _ki.lerp_rows, a, b, t, _path(path))
-
-
-def quat_nlerp(a: np.ndarray, b: np.ndarray, t: np.ndarray, path: str = "short") -> np.ndarray:
-    """:func:`quat_lerp` normalised; ValueError where it passes through zero."""
-    return _pairwise(_ki.nlerp, _ki.nlerp_rows, a, b, t, _path(path), "nlerp between opposite quaternions")
-
-
-def quat_power(q: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """``q^t`` along the principal (at most pi) arc: slerp from the identity to ``q``."""
-    one = np.array([1.0, 0.0, 0.0, 0.0], dtype=q.dtype)
-    return _pairwise(_ki.slerp, _ki.slerp_rows, one, q, t, _ki.SHORT)
-
 
 # -- validation ------------------------------------------------------------------------------
 
@@ -89,17 +44,7 @@ def _quats(x: Any, name: str) -> tuple[np.ndarray, bool]:
     """Quaternions of ``x`` (a Rotation or unit quaternions ``(..., 4)``); whether a Rotation."""
     if isinstance(x, Rotation):
         return x._q, True
-    return asarray(x, (4,), name), False
-
-
-def _finite(t: Any, name: str) -> np.ndarray:
-    a = asarray(t, (), name)
-    bad = ~np.isfinite(a)
-    if np.any(bad):
-        idx = np.argwhere(np.atleast_1d(bad))[0]
-        where = f" at index {tuple(int(i) for i in idx)}" if a.ndim else ""
-        raise ValueError(f"expected finite {name}, got {np.atleast_1d(a)[tuple(idx)]}{where}")
-    return a
+    return as_array(x, (4,), name), False
 
 
 def _pair(a: Any, b: Any, t: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool]:
@@ -107,7 +52,7 @@ def _pair(a: Any, b: Any, t: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, b
     qb, rb = _quats(b, "end quaternions")
     if ra != rb:
         raise TypeError("expected both ends as Rotation or both as quaternion arrays, got one of each")
-    return qa, qb, _finite(t, "interpolation parameters t"), ra
+    return qa, qb, finite(t, "interpolation parameters t"), ra
 
 
 # -- pairwise interpolation -----------------------------------------------------------------
@@ -207,11 +152,7 @@ def sign_continuous(quat: Any, axis: int = 0) -> Any:
     q, rot = _quats(quat, "quaternions")
     if q.ndim < 2:
         return quat
-    ax = axis % (q.ndim - 1)
-    q = np.moveaxis(q, ax, 0)
-    flip = np.sum(q[1:] * q[:-1], axis=-1) < 0.0
-    odd = np.concatenate([np.zeros((1,) + flip.shape[1:], dtype=bool), np.cumsum(flip, axis=0) % 2 == 1])
-    out = np.moveaxis(np.where(odd[..., None], -q, q), 0, ax)
+    out = F.sign_continuous(q, axis)
     return _wrap(out) if rot else out
 
 
@@ -229,7 +170,7 @@ class _Keys:
             raise TypeError(f"expected rotations as a Rotation of shape (n,), got {type(rotations).__name__}")
         if rotations.ndim != 1:
             raise ValueError(f"expected rotations of shape (n,), got shape {rotations.shape}")
-        t = np.asarray(_finite(times, "key times"), dtype=np.float64)
+        t = np.asarray(finite(times, "key times"), dtype=np.float64)
         if t.ndim != 1:
             raise ValueError(f"expected key times of shape (n,), got {t.shape}")
         if len(t) < 2:
@@ -241,24 +182,17 @@ class _Keys:
             i = int(np.argmax(dt <= 0))
             raise ValueError(f"expected strictly increasing key times, got times[{i + 1}] = {t[i + 1]} after times[{i}] = {t[i]}")
         self.times = t
-        self.quats = np.ascontiguousarray(sign_continuous(rotations._q.astype(np.float64)))
+        self.quats = F.key_quats(rotations._q)
 
-    def queries(self, times: ArrayLike) -> tuple[NDArray[np.float64], tuple[int, ...]]:
-        """Query times as a contiguous float64 ``(m,)`` array, and their shape."""
-        t = np.asarray(_finite(times, "times"), dtype=np.float64)
+    def queries(self, times: ArrayLike) -> NDArray[np.float64]:
+        """Query times as a float64 array, checked to lie within the key times."""
+        t = np.asarray(finite(times, "times"), dtype=np.float64)
         lo, hi = self.times[0], self.times[-1]
         outside = (t < lo) | (t > hi)
         if np.any(outside):
             i = int(np.argmax(outside.ravel()))
             raise ValueError(f"expected times within the key times [{lo}, {hi}], got {t.ravel()[i]} at index {i}")
-        return np.ascontiguousarray(t.ravel()), t.shape
-
-    def evaluate(self, loop: Any, controls: np.ndarray, times: ArrayLike) -> Rotation:
-        """The rotations ``loop(quats, controls, key times, query times, out)`` fills."""
-        t, shape = self.queries(times)
-        out = np.empty((len(t), 4))
-        loop(self.quats, controls, self.times, t, out)
-        return _wrap(out.reshape(shape + (4,)))
+        return t
 
 
 class Slerp:
@@ -277,16 +211,15 @@ class Slerp:
 
     def __init__(self, times: ArrayLike, rotations: Rotation) -> None:
         self._keys = _Keys(times, rotations)
-        q = self._keys.quats
-        self._arcs = np.empty((len(q) - 1, 4))
-        _ki.arcs_rows(q, self._arcs)
+        self._arcs = F.slerp_arcs(self._keys.quats)
 
     @property
     def times(self) -> NDArray[np.float64]:
         return self._keys.times
 
     def __call__(self, times: ArrayLike) -> Rotation:
-        return self._keys.evaluate(_ki.slerp_keys_rows, self._arcs, times)
+        k = self._keys
+        return _wrap(F.slerp_keys(k.quats, self._arcs, k.times, k.queries(times)))
 
 
 class Squad:
@@ -310,15 +243,15 @@ class Squad:
 
     def __init__(self, times: ArrayLike, rotations: Rotation) -> None:
         self._keys = _Keys(times, rotations)
-        self._controls = np.empty_like(self._keys.quats)
-        _ki.squad_controls_rows(self._keys.quats, self._controls)
+        self._controls = F.squad_controls(self._keys.quats)
 
     @property
     def times(self) -> NDArray[np.float64]:
         return self._keys.times
 
     def __call__(self, times: ArrayLike) -> Rotation:
-        return self._keys.evaluate(_ki.squad_keys_rows, self._controls, times)
+        k = self._keys
+        return _wrap(F.squad_keys(k.quats, self._controls, k.times, k.queries(times)))
 
 
 class RotationSpline:
@@ -339,24 +272,9 @@ class RotationSpline:
         The key orientations.
     """
 
-    _TOL = 1e-14
-    _MAX_ITER = 100
-
     def __init__(self, times: ArrayLike, rotations: Rotation) -> None:
         self._keys = _Keys(times, rotations)
-        q, t = self._keys.quats, self._keys.times
-        arcs = np.empty((len(q) - 1, 4))
-        _ki.arcs_rows(q, arcs)
-        rv = 2.0 * arcs[:, :1] * arcs[:, 1:]
-        dt = np.diff(t)
-        m = len(dt)
-        rates, rdot = np.empty((m + 1, 3)), np.empty((m, 3))
-        _ki.spline_rates(rv, dt, np.empty((m, 3, 3)), np.empty((m, 3, 3)), rates, rdot, self._TOL, self._MAX_ITER)
-        d = dt[:, None]
-        w = rates[:-1]
-        self._coeff = np.ascontiguousarray(
-            np.hstack([(-2.0 * rv + d * w + d * rdot) / d**3, (3.0 * rv - 2.0 * d * w - d * rdot) / d**2, w])
-        )
+        self._coeff = F.spline_coefficients(self._keys.quats, self._keys.times)
 
     @property
     def times(self) -> NDArray[np.float64]:
@@ -378,9 +296,10 @@ class RotationSpline:
         """
         if order not in (0, 1, 2):
             raise ValueError(f"expected order 0 (rotations), 1 (angular velocity) or 2 (angular acceleration), got {order!r}")
-        t, shape = self._keys.queries(times)
-        out = np.empty((len(t), 4 if order == 0 else 3))
-        _ki.spline_keys_rows(self._keys.quats, self._coeff, self._keys.times, t, order, out)
-        if order == 0:
-            return _wrap(out.reshape(shape + (4,)))
-        return out.reshape(shape + (3,))
+        return self._at(self._keys.queries(times), order)
+
+    def _at(self, t: NDArray[np.float64], order: int) -> Any:
+        """:meth:`__call__` at float64 times ``t``, unchecked (outside the key times the end
+        segments extrapolate)."""
+        out = F.spline_keys(self._keys.quats, self._coeff, self._keys.times, t, order)
+        return _wrap(out) if order == 0 else out

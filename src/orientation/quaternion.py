@@ -4,6 +4,10 @@ Stored as ``(..., 4)`` scalar-first ``(w, x, y, z)``; ``*`` is the Hamilton prod
 ``(s, v)(s', v') = (s s' - v.v', s v' + s' v + v x v')``, so ``i j = k = -j i``.
 Real numbers (and real arrays of the batch shape) mix in as quaternions with zero
 vector part. Division is on the right: ``p / q = p q^-1``.
+
+The class validates and wraps; the algebra is :mod:`orientation.functional.quaternion`.
+It knows nothing of rotations: ``Rotation.from_quat(q)`` takes a Quaternion and
+``Rotation.as_quaternion()`` gives one.
 """
 
 from __future__ import annotations
@@ -15,7 +19,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import ops
+from . import functional as F
+from ._validate import as_array
 
 __all__ = ["Quaternion", "one", "i", "j", "k"]
 
@@ -35,16 +40,15 @@ def _real(x: Any) -> NDArray[np.floating] | None:
     return None
 
 
-def _nonzero(c: NDArray[np.floating], what: str) -> NDArray[np.floating]:
-    """The norms of ``c``, after checking none is zero or non-finite."""
-    n = ops.quat_norm(c)
+def _nonzero(c: NDArray[np.floating], what: str) -> None:
+    """ValueError, saying what could not be done, where a quaternion of ``c`` is zero or non-finite."""
+    n = F.quat_norm(c)
     bad = ~(np.isfinite(n) & (n > 0))
     if np.any(bad):
         idx = np.argwhere(np.atleast_1d(bad))[0]
         where = f" at index {tuple(idx.tolist())}" if c.ndim > 1 else ""
         kind = "zero" if np.atleast_1d(n)[tuple(idx)] == 0 else "not finite"
         raise ValueError(f"cannot {what} a quaternion that is {kind}{where}: got {c[tuple(idx)].tolist() if c.ndim > 1 else c.tolist()}")
-    return n
 
 
 class Quaternion:
@@ -65,7 +69,7 @@ class Quaternion:
     k: Quaternion
 
     def __init__(self, w: ArrayLike = 0.0, x: ArrayLike = 0.0, y: ArrayLike = 0.0, z: ArrayLike = 0.0) -> None:
-        parts = [ops.asarray(p, (), name) for p, name in zip((w, x, y, z), "wxyz")]
+        parts = [as_array(p, (), name) for p, name in zip((w, x, y, z), "wxyz")]
         try:
             parts = np.broadcast_arrays(*parts)
         except ValueError:
@@ -75,14 +79,14 @@ class Quaternion:
     @classmethod
     def from_array(cls, components: ArrayLike) -> Quaternion:
         """From ``(..., 4)`` components ``(w, x, y, z)`` (copied)."""
-        c = ops.asarray(components, (4,), "quaternion components")
+        c = as_array(components, (4,), "quaternion components")
         return _wrap(np.array(c))
 
     @classmethod
     def from_scalar_vector(cls, scalar: ArrayLike, vector: ArrayLike) -> Quaternion:
         """From a scalar part ``(...)`` and a vector part ``(..., 3)``."""
-        v = ops.asarray(vector, (3,), "vector parts")
-        s = ops.asarray(scalar, (), "scalar parts")
+        v = as_array(vector, (3,), "vector parts")
+        s = as_array(scalar, (), "scalar parts")
         return cls(s, v[..., 0], v[..., 1], v[..., 2])
 
     # -- components -----------------------------------------------------------------
@@ -139,7 +143,7 @@ class Quaternion:
 
     def __mul__(self, other: Any) -> Quaternion:
         if isinstance(other, Quaternion):
-            return _wrap(ops.quat_multiply(self._c, other._c))
+            return _wrap(F.quat_multiply(self._c, other._c))
         r = _real(other)
         return NotImplemented if r is None else _wrap(self._c * r[..., None])
 
@@ -166,9 +170,7 @@ class Quaternion:
         r = _real(t)
         if r is None:
             return NotImplemented
-        zero = ((ops.quat_norm(self._c) == 0) & (r > 0))[..., None]
-        c = np.where(zero, np.array([1.0, 0.0, 0.0, 0.0], dtype=self._c.dtype), self._c) if zero.any() else self._c
-        return _wrap(np.where(zero, 0.0, ops.quat_exp(ops.quat_log(c) * r[..., None])).astype(self._c.dtype))
+        return _wrap(F.quat_real_power(self._c, r))
 
     def __eq__(self, other: object) -> Any:
         o = self._other(other)
@@ -180,35 +182,34 @@ class Quaternion:
 
     def conjugate(self) -> Quaternion:
         """``w - x i - y j - z k``."""
-        return _wrap(ops.quat_conjugate(self._c))
+        return _wrap(F.quat_conjugate(self._c))
 
     def norm(self) -> NDArray[np.floating]:
         """``|q|`` ``(...)``, safe against overflow and underflow."""
-        return ops.quat_norm(self._c)
+        return F.quat_norm(self._c)
 
     __abs__ = norm
 
     def normalized(self) -> Quaternion:
         """``q / |q|``; ValueError for a zero or non-finite quaternion."""
         _nonzero(self._c, "normalise")
-        return _wrap(ops.quat_normalize(self._c))
+        return _wrap(F.quat_normalize(self._c))
 
     def inverse(self) -> Quaternion:
         """``q* / |q|^2``; ValueError for a zero or non-finite quaternion."""
-        n = _nonzero(self._c, "invert")[..., None]
-        # two divisions by |q| rather than one by |q|^2, which could overflow
-        return _wrap(ops.quat_conjugate(self._c) / n / n)
+        _nonzero(self._c, "invert")
+        return _wrap(F.quat_inverse(self._c))
 
     def dot(self, other: Quaternion) -> NDArray[np.floating]:
         """Euclidean dot product of the components ``(...)``."""
-        return ops.quat_dot(self._c, other._c)
+        return F.quat_dot(self._c, other._c)
 
     def exp(self) -> Quaternion:
-        return _wrap(ops.quat_exp(self._c))
+        return _wrap(F.quat_exp(self._c))
 
     def log(self) -> Quaternion:
         """Principal logarithm; ValueError for zero. For negative reals it is ``log|q| + pi i``."""
-        return _wrap(ops.quat_log(self._c))
+        return _wrap(F.quat_log(self._c))
 
     def polar(self) -> tuple[NDArray[np.floating], NDArray[np.floating], NDArray[np.floating]]:
         """``(|q|, angle, axis)`` with ``q = |q| (cos angle + axis sin angle)``.
@@ -217,13 +218,7 @@ class Quaternion:
         is zero the axis is x. ValueError for a zero or non-finite quaternion.
         """
         _nonzero(self._c, "take the polar form of")
-        return ops.quat_polar(self._c)
-
-    def to_rotation(self) -> Any:
-        """The rotation of each quaternion (normalised; ValueError for zero)."""
-        from .rotation import Rotation
-
-        return Rotation.from_quat(self._c)
+        return F.quat_polar(self._c)
 
     # -- batch behaviour ---------------------------------------------------------------
 

@@ -8,6 +8,10 @@ Conventions, stated once:
 * rotations are active and act on column vectors: ``v' = R v = q v q*``;
 * ``r1 * r2`` applies ``r2`` first, as the matrix product ``R1 @ R2`` does;
 * angles are radians unless ``degrees=True``.
+
+Every method validates its input, calls :mod:`orientation.functional` on the stored
+``(..., 4)`` array (one function, where the operation is one) and wraps the result; no
+formula is written here.
 """
 
 from __future__ import annotations
@@ -19,14 +23,16 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import calculus, geometry, ops, statistics
-from .euler import _euler_from_quat, davenport_from_quat, nearest_euler, quat_from_davenport, quat_from_euler
-from .euler import gimbal_lock as _gimbal_lock
-from ._validate import as_shape, choice, warn
+from . import functional as F
+from ._validate import as_array, as_shape, choice, finite, warn
+from .functional import RAD_PER_DEG
+from .functional.euler import euler_from_quat, quat_from_euler
+from .functional.matrix import matrix_from_quat
+from .functional.quaternion import quat_angle, quat_conjugate, quat_multiply, quat_normalize, quat_rotate
+from .functional.rotvec import quat_from_rotvec, rotvec_from_quat
+from .quaternion import Quaternion
 
-__all__ = ["Rotation", "orthonormalize", "orthonormality_residual"]
-
-_DEG = math.pi / 180.0
+__all__ = ["Rotation", "orthonormalize", "orthonormality_residual", "as_unit_quats"]
 
 
 def _wrap(q: Any) -> Rotation:
@@ -44,6 +50,15 @@ def _check_units(convention: Any, degrees: bool | None) -> None:
 
 def _default_tol(dtype: np.dtype) -> float:
     return float(np.sqrt(np.finfo(dtype).eps))
+
+
+def as_unit_quats(x: Any, name: str = "quaternions") -> NDArray[np.floating]:
+    """The unit quaternions ``(..., 4)`` of a :class:`Rotation` (as stored), or of
+    array_like quaternions (validated and normalised): how the facade modules
+    (``orientation.geometry``, ``.statistics``, ``.calculus``) read a rotation argument."""
+    if isinstance(x, Rotation):
+        return x._q
+    return quat_normalize(as_array(x, (4,), name))
 
 
 class Rotation:
@@ -81,9 +96,9 @@ class Rotation:
             finite length (1e-200 or 1e200 included) is normalised; a zero or non-finite
             quaternion is a ValueError naming its index. A :class:`Quaternion` is accepted.
         """
-        if hasattr(quat, "_c"):  # a Quaternion
-            quat = quat._c
-        return _wrap(ops.quat_normalize(ops.asarray(quat, (4,), "quaternions"), scalar_first=scalar_first))
+        if isinstance(quat, Quaternion):
+            quat = quat.components
+        return _wrap(quat_normalize(as_array(quat, (4,), "quaternions"), scalar_first=scalar_first))
 
     @classmethod
     def from_matrix(
@@ -107,8 +122,8 @@ class Rotation:
         :func:`orthonormality_residual` and :func:`orthonormalize`.
         """
         choice(non_orthonormal, "non_orthonormal", ("project", "warn", "raise"))
-        m = ops.asarray(matrix, (3, 3), "matrices")
-        q, res = ops.quat_from_matrix(m)
+        m = as_array(matrix, (3, 3), "matrices")
+        q, res = F.quat_from_matrix(m)
         if non_orthonormal != "project":
             limit = _default_tol(m.dtype) if tol is None else float(tol)
             over = res > limit
@@ -126,22 +141,22 @@ class Rotation:
     @classmethod
     def from_rotvec(cls, rotvec: ArrayLike, *, degrees: bool = False) -> Rotation:
         """Rotations from rotation vectors ``(..., 3)``: axis times angle."""
-        v = ops.asarray(rotvec, (3,), "rotation vectors")
-        return _wrap(ops.quat_from_rotvec(v * _DEG if degrees else v))
+        v = as_array(rotvec, (3,), "rotation vectors")
+        return _wrap(quat_from_rotvec(v * RAD_PER_DEG if degrees else v))
 
     @classmethod
     def from_axis_angle(cls, axis: ArrayLike, angle: ArrayLike, *, degrees: bool = False) -> Rotation:
         """Rotations by ``angle`` ``(...)`` about ``axis`` ``(..., 3)`` (normalised; nonzero)."""
-        a = ops.asarray(axis, (3,), "axes")
-        t = ops.asarray(angle, (), "angles")
+        a = as_array(axis, (3,), "axes")
+        t = as_array(angle, (), "angles")
         if not (math.isfinite(t) if t.ndim == 0 else np.isfinite(t).all()):
             raise ValueError(f"expected finite angles, got {t.tolist() if t.size < 8 else 'NaN or infinity'}")
-        return _wrap(ops.quat_from_axis_angle(a, t * _DEG if degrees else t))
+        return _wrap(F.quat_from_axis_angle(a, t * RAD_PER_DEG if degrees else t))
 
     @classmethod
     def from_mrp(cls, mrp: ArrayLike) -> Rotation:
         """Rotations from modified Rodrigues parameters ``(..., 3)``: ``axis tan(angle/4)``."""
-        return _wrap(ops.quat_from_mrp(ops.asarray(mrp, (3,), "MRPs")))
+        return _wrap(F.quat_from_mrp(as_array(mrp, (3,), "MRPs")))
 
     @classmethod
     def identity(cls, shape: int | Sequence[int] = ()) -> Rotation:
@@ -158,7 +173,7 @@ class Rotation:
         """
         g = np.random.default_rng(rng)
         q = g.standard_normal(as_shape(shape) + (4,))
-        return _wrap(ops.quat_normalize(q))
+        return _wrap(quat_normalize(q))
 
     @classmethod
     def concatenate(cls, rotations: Iterable[Rotation], axis: int = 0) -> Rotation:
@@ -182,31 +197,29 @@ class Rotation:
         """
         if scalar_first and not canonical:
             return self._q.copy()
-        q = ops.quat_canonical(self._q) if canonical else self._q
-        return q if scalar_first else ops.quat_to_xyzw(q)
+        q = F.quat_canonical(self._q) if canonical else self._q
+        return q if scalar_first else F.xyzw_from_quat(q)
 
     def as_matrix(self) -> NDArray[np.floating]:
         """Rotation matrices ``(..., 3, 3)``, acting on column vectors."""
-        return ops.matrix_from_quat(self._q)
+        return matrix_from_quat(self._q)
 
     def as_rotvec(self, *, degrees: bool = False) -> NDArray[np.floating]:
         """Rotation vectors ``(..., 3)`` with angle (norm) in [0, pi]."""
-        v = ops.rotvec_from_quat(self._q)
-        return v / _DEG if degrees else v
+        v = rotvec_from_quat(self._q)
+        return v / RAD_PER_DEG if degrees else v
 
     def as_axis_angle(self, *, degrees: bool = False) -> tuple[NDArray[np.floating], NDArray[np.floating]]:
         """Unit axes ``(..., 3)`` and angles ``(...)`` in [0, pi]; the identity gets the x axis."""
-        axis, angle = ops.axis_angle_from_quat(self._q)
-        return axis, (angle / _DEG if degrees else angle)
+        axis, angle = F.axis_angle_from_quat(self._q)
+        return axis, (angle / RAD_PER_DEG if degrees else angle)
 
     def as_mrp(self) -> NDArray[np.floating]:
         """Modified Rodrigues parameters ``(..., 3)``, the set with norm at most 1."""
-        return ops.mrp_from_quat(self._q)
+        return F.mrp_from_quat(self._q)
 
-    def as_quaternion(self) -> Any:
+    def as_quaternion(self) -> Quaternion:
         """The unit quaternions as a :class:`Quaternion`."""
-        from .quaternion import Quaternion
-
         return Quaternion.from_array(self._q)
 
     # -- Euler and Davenport angles (conventions, ranges, gimbal lock: orientation.euler) --
@@ -231,8 +244,7 @@ class Rotation:
         if hasattr(seq, "to_rotation"):
             _check_units(seq, degrees)
             return seq.to_rotation(angles)
-        a = ops.asarray(angles, (), "Euler angles")
-        return _wrap(quat_from_euler(seq, a, degrees=bool(degrees)))
+        return _wrap(quat_from_euler(seq, as_array(angles, (), "Euler angles"), degrees=bool(degrees)))
 
     def as_euler(
         self,
@@ -267,12 +279,12 @@ class Rotation:
             return seq.from_rotation(self, gimbal=gimbal)
         degrees = bool(degrees)
         if hint is None:
-            return _euler_from_quat(self._q, seq, degrees, gimbal, lock_tol)
-        angles = _euler_from_quat(self._q, seq, degrees, "ignore", lock_tol)
-        h = ops.asarray(hint, (3,), "hint angles")
+            return euler_from_quat(self._q, seq, degrees, gimbal, lock_tol)
+        angles = euler_from_quat(self._q, seq, degrees=degrees, gimbal="ignore", lock_tol=lock_tol)
+        h = as_array(hint, (3,), "hint angles")
         if not np.isfinite(h).all():
             raise ValueError("expected finite hint angles, got NaN or infinity")
-        return nearest_euler(angles, h, seq, degrees=degrees)
+        return F.nearest_euler(angles, h, seq, degrees=degrees)
 
     def gimbal_lock(
         self, seq: Any, *, tol: float | None = None, degrees: bool = False
@@ -281,34 +293,34 @@ class Rotation:
         for ``seq`` and each one's distance ``(...)`` to it, the angle in [0, pi/2] from the
         middle Euler angle to its nearest singular value (``tol`` defaults to the one
         :meth:`as_euler` uses)."""
-        return _gimbal_lock(self._q, seq, tol=tol, degrees=degrees)
+        return F.gimbal_lock(self._q, seq, tol=tol, degrees=degrees)
 
     @classmethod
     def from_davenport(cls, axes: ArrayLike, kind: str, angles: ArrayLike, *, degrees: bool = False) -> Rotation:
         """Rotations by ``angles`` ``(..., 3)`` about three axes ``(3, 3)`` (one per row, the
         middle one orthogonal to the other two); ``kind`` is "intrinsic" or "extrinsic"."""
-        a = ops.asarray(angles, (3,), "Davenport angles")
-        return _wrap(quat_from_davenport(np.asarray(axes), kind, a, degrees=degrees))
+        a = as_array(angles, (3,), "Davenport angles")
+        return _wrap(F.quat_from_davenport(np.asarray(axes), kind, a, degrees=degrees))
 
     def as_davenport(
         self, axes: ArrayLike, kind: str, *, degrees: bool = False, gimbal: str = "warn"
     ) -> NDArray[np.floating]:
         """Davenport angles ``(..., 3)`` about ``axes``; the middle one in
         ``[-|lam|, pi - |lam|]``, ``lam`` the angle from the first axis to the third."""
-        return davenport_from_quat(self._q, np.asarray(axes), kind, degrees=degrees, gimbal=gimbal)
+        return F.davenport_from_quat(self._q, np.asarray(axes), kind, degrees=degrees, gimbal=gimbal)
 
     # -- group operations --------------------------------------------------------------
 
     def __mul__(self, other: Rotation) -> Rotation:
         if not isinstance(other, Rotation):
             return NotImplemented
-        return _wrap(ops.quat_compose(self._q, other._q))
+        return _wrap(quat_multiply(self._q, other._q))
 
     __matmul__ = __mul__
 
     def inv(self) -> Rotation:
         """The inverse rotations."""
-        return _wrap(ops.quat_conjugate(self._q))
+        return _wrap(quat_conjugate(self._q))
 
     def power(self, t: ArrayLike) -> Rotation:
         """Fractional rotations ``r^t``: ``t`` ``(...)`` times the angle, about the same axis.
@@ -318,9 +330,7 @@ class Rotation:
         ``r.power(-1)`` is ``r.inv()``. ``t`` broadcasts with the batch; ``r ** t`` is the
         same. It is :func:`orientation.interpolation.slerp` from the identity, exact to eps.
         """
-        from .interpolation import quat_power, _finite
-
-        return _wrap(quat_power(self._q, _finite(t, "exponents")))
+        return _wrap(F.quat_power(self._q, finite(t, "exponents")))
 
     def __pow__(self, t: ArrayLike, modulus: None = None) -> Rotation:
         if modulus is not None:
@@ -332,16 +342,16 @@ class Rotation:
 
         The batch shapes of the rotations and the vectors broadcast.
         """
-        v = ops.asarray(vectors, (3,), "vectors")
-        return ops.quat_rotate(ops.quat_conjugate(self._q) if inverse else self._q, v)
+        v = as_array(vectors, (3,), "vectors")
+        return quat_rotate(quat_conjugate(self._q) if inverse else self._q, v)
 
     def magnitude(self) -> NDArray[np.floating]:
         """Rotation angles in [0, pi]."""
-        return ops.quat_angle(self._q)
+        return quat_angle(self._q)
 
     def angle_to(self, other: Rotation) -> NDArray[np.floating]:
         """Geodesic distance: the angle in [0, pi] of ``self.inv() * other``, broadcasting."""
-        return ops.quat_angle(ops.quat_multiply(ops.quat_conjugate(self._q), other._q))
+        return quat_angle(quat_multiply(quat_conjugate(self._q), other._q))
 
     def approx_equal(self, other: Rotation, atol: float | None = None, *, degrees: bool = False) -> Any:
         """Whether the rotations are within ``atol`` (an angle) of each other, elementwise.
@@ -349,7 +359,7 @@ class Rotation:
         ``q`` and ``-q`` are the same rotation. ``atol`` defaults to the square root of
         the dtype's eps (1.5e-8 rad for float64).
         """
-        limit = _default_tol(self._q.dtype) if atol is None else float(atol) * (_DEG if degrees else 1.0)
+        limit = _default_tol(self._q.dtype) if atol is None else float(atol) * (RAD_PER_DEG if degrees else 1.0)
         return self.angle_to(other) <= limit
 
     def __eq__(self, other: object) -> Any:
@@ -362,33 +372,33 @@ class Rotation:
         eq = self.__eq__(other)
         return eq if eq is NotImplemented else ~eq
 
-    # -- geometry, statistics and calculus (orientation.geometry, .statistics, .calculus) --
+    # -- geometry, statistics and calculus (orientation.functional.geometry, .statistics, .calculus) --
 
     @classmethod
     def exp(cls, rotvec: ArrayLike) -> Rotation:
         """Exponential map of rotation vectors ``(..., 3)`` (same as :meth:`from_rotvec`)."""
-        return _wrap(calculus.exp(rotvec))
+        return _wrap(quat_from_rotvec(as_array(rotvec, (3,), "rotation vectors")))
 
     def log(self) -> NDArray[np.floating]:
         """Logarithm map: rotation vectors ``(..., 3)`` with angle in [0, pi]."""
-        return calculus.log(self)
+        return rotvec_from_quat(self._q)
 
     @classmethod
     def between(cls, u: ArrayLike, v: ArrayLike) -> Rotation:
         """Shortest-arc rotations taking directions ``u`` to ``v`` ``(..., 3)``; see
         :func:`orientation.geometry.between` for the antiparallel case."""
-        return _wrap(geometry.between(u, v))
+        return _wrap(F.between(u, v))
 
     @classmethod
     def look_at(cls, forward: ArrayLike, up: ArrayLike, *, forward_axis: Any = "x", up_axis: Any = "z") -> Rotation:
         """Rotations pointing ``forward_axis`` along ``forward``, ``up_axis`` toward ``up``;
         see :func:`orientation.geometry.look_at`."""
-        return _wrap(geometry.look_at(forward, up, forward_axis=forward_axis, up_axis=up_axis))
+        return _wrap(F.look_at(forward, up, forward_axis=forward_axis, up_axis=up_axis))
 
     @classmethod
     def from_basis(cls, x: ArrayLike | None = None, y: ArrayLike | None = None, z: ArrayLike | None = None) -> Rotation:
         """Rotations from two of the images of the body axes; see :func:`orientation.geometry.from_basis`."""
-        return _wrap(geometry.from_basis(x, y, z))
+        return _wrap(F.quat_from_basis(x, y, z))
 
     @classmethod
     def align_vectors(
@@ -396,7 +406,7 @@ class Rotation:
     ) -> tuple[Any, ...]:
         """Rotations ``R`` minimising ``sum w |a - R b|^2`` over ``(..., n, 3)`` pairs, with the
         weighted RMS residual (and sensitivity); see :func:`orientation.geometry.align_vectors`."""
-        q, *rest = geometry.align_vectors(a, b, weights, return_sensitivity=return_sensitivity)
+        q, *rest = F.align_vectors(a, b, weights, return_sensitivity=return_sensitivity)
         return (_wrap(q), *rest)
 
     def mean(
@@ -411,34 +421,34 @@ class Rotation:
     ) -> Any:
         """Mean rotation (chordal, geodesic or median) over batch axes; see
         :func:`orientation.statistics.mean`."""
-        result = statistics.mean(
-            self, weights, axis=axis, method=method, max_iterations=max_iterations, tol=tol, return_info=return_info
+        result = F.mean(
+            self._q, weights, axis=axis, method=method, max_iterations=max_iterations, tol=tol, return_info=return_info
         )
         return (_wrap(result[0]), result[1]) if return_info else _wrap(result)
 
     def sample(self, spread: ArrayLike, shape: int | Sequence[int] = (), rng: Any = None) -> Rotation:
         """Random rotations ``self * exp(spread e)``, ``e`` standard normal; see
         :func:`orientation.statistics.sample`."""
-        return _wrap(statistics.sample(self, spread, as_shape(shape), rng))
+        return _wrap(F.sample(self._q, spread, as_shape(shape), rng))
 
     def swing_twist(self, axis: ArrayLike) -> tuple[Rotation, Rotation]:
         """``(swing, twist)`` with ``self = swing * twist`` and ``twist`` about ``axis``."""
-        swing, twist = geometry.swing_twist(self, axis)
+        swing, twist = F.swing_twist(self._q, axis)
         return _wrap(swing), _wrap(twist)
 
     def distance(self, other: Rotation, metric: str = "geodesic") -> NDArray[np.floating]:
         """Distance to ``other``: ``"geodesic"``, ``"chordal_quaternion"`` or ``"chordal_matrix"``."""
-        return geometry.distance(self, other, metric)  # type: ignore[arg-type]
+        return F.distance(self._q, as_unit_quats(other), metric)
 
     def angular_velocity(self, other: Rotation, dt: ArrayLike, frame: str = "body") -> NDArray[np.floating]:
         """Constant angular velocity ``(..., 3)`` taking ``self`` to ``other`` in ``dt``; see
         :func:`orientation.calculus.angular_velocity`."""
-        return calculus.angular_velocity(self, other, dt, frame)  # type: ignore[arg-type]
+        return F.angular_velocity(self._q, as_unit_quats(other), dt, frame)
 
     def integrate(self, omega: ArrayLike, dt: ArrayLike, frame: str = "body") -> Rotation:
         """Rotations after turning at constant ``omega`` for ``dt`` (exact exponential); see
         :func:`orientation.calculus.integrate`."""
-        return _wrap(calculus.integrate(self, omega, dt, frame))  # type: ignore[arg-type]
+        return _wrap(F.integrate(self._q, omega, dt, frame))
 
     # -- batch behaviour --------------------------------------------------------------
 
@@ -501,7 +511,7 @@ class Rotation:
 
 def orthonormality_residual(matrix: ArrayLike) -> NDArray[np.floating]:
     """``|M^T M - I|_F`` for matrices ``(..., 3, 3)``: 0 for an exact rotation."""
-    return ops.matrix_residual(ops.asarray(matrix, (3, 3), "matrices"))
+    return F.matrix_residual(as_array(matrix, (3, 3), "matrices"))
 
 
 def orthonormalize(matrix: ArrayLike) -> NDArray[np.floating]:

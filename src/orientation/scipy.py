@@ -9,7 +9,8 @@ intrinsic, lower case extrinsic), angles are radians unless ``degrees=True``, an
 gimbal lock warns (a ``UserWarning``) unless ``suppress_warnings=True``.
 
 Each class stores an :class:`orientation.Rotation` (scalar-first inside) and hands every
-call to orientation's functional layer after adapting the arguments. The deliberate
+call to orientation's functional layer (:mod:`orientation.functional`) after adapting the
+arguments. The deliberate
 differences from scipy (non-finite input raises ValueError, quaternions are always
 normalised, degenerate means and alignments raise, ...) are listed in ``docs/scipy.md``.
 """
@@ -26,13 +27,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import geometry as _geometry
+from . import functional as _F
 from . import interpolation as _interp
-from . import ops as _ops
 from . import statistics as _statistics
-from ._kernels import interpolation as _ki
-from .euler import quat_from_davenport as _quat_from_davenport
-from .euler import quat_from_euler as _quat_from_euler
+from .functional import RAD_PER_DEG
 from .rotation import Rotation as _Rotation
 from .rotation import _wrap
 
@@ -41,7 +39,6 @@ __all__ = ["Rotation", "Slerp", "RotationSpline"]
 _F64 = np.dtype(np.float64)
 _XYZW = np.array([1, 2, 3, 0])
 _WXYZ = np.array([3, 0, 1, 2])
-_DEG = math.pi / 180.0
 _KIND = {"e": "extrinsic", "extrinsic": "extrinsic", "i": "intrinsic", "intrinsic": "intrinsic"}
 
 
@@ -80,7 +77,7 @@ def _new(q: np.ndarray) -> Rotation:
 
 
 def _from_xyzw(q: np.ndarray) -> np.ndarray:
-    return _ops.quat_normalize(q, scalar_first=False)
+    return _F.quat_normalize(q, scalar_first=False)
 
 
 def _scipy_angles(angles: Any, n: int, what: str) -> np.ndarray:
@@ -130,7 +127,7 @@ class Rotation:
 
     def __init__(self, quat: ArrayLike, normalize: bool = True, copy: bool = True, scalar_first: bool = False):
         q = _f64(quat, "quat", 4)
-        self._r = _wrap(_ops.quat_normalize(q) if scalar_first else _from_xyzw(q))
+        self._r = _wrap(_F.quat_normalize(q) if scalar_first else _from_xyzw(q))
 
     # -- construction ---------------------------------------------------------------------
 
@@ -138,7 +135,7 @@ class Rotation:
     def from_quat(quat: ArrayLike, *, scalar_first: bool = False) -> Rotation:
         """Rotations from quaternions ``(..., 4)``, normalised; zero or non-finite ones raise ValueError."""
         q = _f64(quat, "quat", 4)
-        return _new(_ops.quat_normalize(q) if scalar_first else _from_xyzw(q))
+        return _new(_F.quat_normalize(q) if scalar_first else _from_xyzw(q))
 
     @staticmethod
     def from_matrix(matrix: ArrayLike, *, assume_valid: bool = False) -> Rotation:
@@ -149,18 +146,18 @@ class Rotation:
         m = _f64(matrix, "matrix", 3)
         if m.ndim < 2 or m.shape[-2] != 3:
             raise ValueError(f"Expected `matrix` to have shape (..., 3, 3), got {m.shape}")
-        return _new(_ops.quat_from_matrix(m)[0])
+        return _new(_F.quat_from_matrix(m)[0])
 
     @staticmethod
     def from_rotvec(rotvec: ArrayLike, degrees: bool = False) -> Rotation:
         """Rotations from rotation vectors ``(..., 3)`` (axis times angle)."""
         v = _f64(rotvec, "rotvec", 3)
-        return _new(_ops.quat_from_rotvec(v * _DEG if degrees else v))
+        return _new(_F.quat_from_rotvec(v * RAD_PER_DEG if degrees else v))
 
     @staticmethod
     def from_mrp(mrp: ArrayLike) -> Rotation:
         """Rotations from modified Rodrigues parameters ``(..., 3)``."""
-        return _new(_ops.quat_from_mrp(_f64(mrp, "mrp", 3)))
+        return _new(_F.quat_from_mrp(_f64(mrp, "mrp", 3)))
 
     @staticmethod
     def from_euler(seq: str, angles: ArrayLike, degrees: bool = False) -> Rotation:
@@ -175,7 +172,7 @@ class Rotation:
         if not 1 <= n <= 3:
             raise ValueError(f"Expected axis specification to be a non-empty string of upto 3 characters, got {seq}")
         a = _scipy_angles(angles, n, "sequence axes")
-        return _new(_quat_from_euler(seq, a[..., 0] if n == 1 else a, degrees=degrees))
+        return _new(_F.quat_from_euler(seq, a[..., 0] if n == 1 else a, degrees=degrees))
 
     @staticmethod
     def from_davenport(axes: ArrayLike, order: str, angles: ArrayLike | float, degrees: bool = False) -> Rotation:
@@ -192,12 +189,12 @@ class Rotation:
         n = ax.shape[0]
         a = _scipy_angles(angles, n, "axes")
         if n == 1:
-            return _new(_ops.quat_from_axis_angle(unit[0], a[..., 0] * _DEG if degrees else a[..., 0]))
+            return _new(_F.quat_from_axis_angle(unit[0], a[..., 0] * RAD_PER_DEG if degrees else a[..., 0]))
         if n == 2:
             # a third rotation about the first axis by 0 makes it a three-axis sequence
             unit = np.vstack([unit, unit[:1]])
             a = np.concatenate([a, np.zeros(a.shape[:-1] + (1,))], axis=-1)
-        return _new(_quat_from_davenport(unit, kind, a, degrees=degrees))
+        return _new(_F.quat_from_davenport(unit, kind, a, degrees=degrees))
 
     @staticmethod
     def identity(num: int | None = None, *, shape: int | tuple[int, ...] | None = None) -> Rotation:
@@ -258,25 +255,25 @@ class Rotation:
         picks ``w > 0`` (ties broken by the first nonzero of x, y, z)."""
         q = self._r._q
         if canonical:
-            q = _ops.quat_canonical(q)
+            q = _F.quat_canonical(q)
         elif scalar_first:
             return q.copy()
         if scalar_first:
             return q
-        return _ops.quat_to_xyzw(q)
+        return _F.xyzw_from_quat(q)
 
     def as_matrix(self) -> NDArray[np.float64]:
         """Rotation matrices ``(..., 3, 3)``."""
-        return _ops.matrix_from_quat(self._r._q)
+        return _F.matrix_from_quat(self._r._q)
 
     def as_rotvec(self, degrees: bool = False) -> NDArray[np.float64]:
         """Rotation vectors ``(..., 3)`` with norm in [0, pi]."""
-        v = _ops.rotvec_from_quat(self._r._q)
-        return v / _DEG if degrees else v
+        v = _F.rotvec_from_quat(self._r._q)
+        return v / RAD_PER_DEG if degrees else v
 
     def as_mrp(self) -> NDArray[np.float64]:
         """Modified Rodrigues parameters ``(..., 3)`` with norm at most 1."""
-        return _ops.mrp_from_quat(self._r._q)
+        return _F.mrp_from_quat(self._r._q)
 
     def as_euler(self, seq: str, degrees: bool = False, *, suppress_warnings: bool = False) -> NDArray[np.float64]:
         """Euler angles ``(..., 3)`` for a three-axis ``seq``; at gimbal lock the third angle is 0
@@ -300,7 +297,7 @@ class Rotation:
     def __mul__(self, other: Rotation) -> Rotation:
         if not isinstance(other, Rotation):
             return NotImplemented
-        return _new(_ops.quat_compose(self._r._q, other._r._q))
+        return _new(_F.quat_multiply(self._r._q, other._r._q))
 
     def __pow__(self, n: float | ArrayLike, modulus: None = None) -> Rotation:
         if modulus is not None:
@@ -314,22 +311,22 @@ class Rotation:
         if t == 0:
             return _new(np.broadcast_to(np.array([1.0, 0.0, 0.0, 0.0]), q.shape).copy())
         if t == 1 or t == -1:
-            return _new(q.copy() if t == 1 else _ops.quat_conjugate(q))
+            return _new(q.copy() if t == 1 else _F.quat_conjugate(q))
         return _new(self._r.power(t)._q)
 
     def inv(self) -> Rotation:
         """The inverse rotations."""
-        return _new(_ops.quat_conjugate(self._r._q))
+        return _new(_F.quat_conjugate(self._r._q))
 
     def apply(self, vectors: ArrayLike, inverse: bool = False) -> NDArray[np.float64]:
         """Rotate vectors ``(..., 3)`` (by the inverses with ``inverse``); batch shapes broadcast."""
         v = _f64(vectors, "vectors", 3)
         q = self._r._q
-        return _ops.quat_rotate(_ops.quat_conjugate(q) if inverse else q, v)
+        return _F.quat_rotate(_F.quat_conjugate(q) if inverse else q, v)
 
     def magnitude(self) -> NDArray[np.float64]:
         """Rotation angles in [0, pi]."""
-        return _ops.quat_angle(self._r._q)
+        return _F.quat_angle(self._r._q)
 
     def approx_equal(self, other: Rotation, atol: float | None = None, degrees: bool = False) -> NDArray[np.bool_]:
         """Whether the angle between the rotations is below ``atol`` (1e-8 rad by default), broadcasting."""
@@ -338,7 +335,7 @@ class Rotation:
                 warnings.warn("atol must be set to use the degrees flag, defaulting to 1e-8 radians.", stacklevel=2)
             atol = 1e-8
         elif degrees:
-            atol = atol * _DEG
+            atol = atol * RAD_PER_DEG
         return np.atleast_1d(self._r.angle_to(other._r) < atol)
 
     def mean(self, weights: ArrayLike | None = None, axis: None | int | tuple[int, ...] = None) -> Rotation:
@@ -377,7 +374,7 @@ class Rotation:
         ql = np.array([[1.0, 0, 0, 0]]) if left is None else left._r._q.reshape(-1, 4)
         qr = np.array([[1.0, 0, 0, 0]]) if right is None else right._r._q.reshape(-1, 4)
         # |w| of l p r for every l, p, r; the largest is the smallest angle (scipy's order of ties)
-        lpr = _ops.quat_multiply(_ops.quat_multiply(ql[:, None, None], p[None, :, None]), qr[None, None, :])
+        lpr = _F.quat_multiply(_F.quat_multiply(ql[:, None, None], p[None, :, None]), qr[None, None, :])
         best = np.argmax(np.abs(np.moveaxis(lpr[..., 0], 1, 0)).reshape(p.shape[0], -1), axis=1)
         li, ri = best // qr.shape[0], best % qr.shape[0]
         rot = _new(lpr[li, np.arange(p.shape[0]), ri].reshape(self._r._q.shape))
@@ -409,7 +406,7 @@ class Rotation:
         if n_inf and return_sensitivity:
             raise ValueError("Cannot return sensitivity matrix with an infinite weight or one vector pair")
         w = np.broadcast_to(w, (n,))
-        q, rms, *sens = _geometry.align_vectors(va, vb, w, return_sensitivity=return_sensitivity)
+        q, rms, *sens = _F.align_vectors(va, vb, w, return_sensitivity=return_sensitivity)
         finite = float(np.sum(w[np.isfinite(w)]))
         rssd = np.float64(float(rms) * math.sqrt(finite) if finite > 0 else 0.0)
         return (_new(q), rssd, *sens)
@@ -514,7 +511,7 @@ def _tetrahedral() -> np.ndarray:
 def _cyclic(n: int, axis: int) -> np.ndarray:
     rv = np.zeros((n, 3))
     rv[:, axis] = np.linspace(0, 2 * np.pi, n, endpoint=False)
-    return _ops.quat_from_rotvec(rv)
+    return _F.quat_from_rotvec(rv)
 
 
 def _create_group(group: Any, axis: str) -> Rotation:
@@ -544,7 +541,7 @@ def _create_group(group: Any, axis: str) -> Rotation:
     # Dn: Cn, then half turns about n axes perpendicular to the principal one
     thetas = np.linspace(0, np.pi, order, endpoint=False)
     rv = np.roll(np.pi * np.stack([np.zeros(order), np.cos(thetas), np.sin(thetas)], axis=-1), k, axis=1)
-    return _new(np.concatenate([_cyclic(order, k), _ops.quat_from_rotvec(rv)]))
+    return _new(np.concatenate([_cyclic(order, k), _F.quat_from_rotvec(rv)]))
 
 
 # -- interpolation ------------------------------------------------------------------------
@@ -631,11 +628,5 @@ class RotationSpline:
         t = _query(times)
         if not np.isfinite(t).all():
             raise ValueError("expected finite times, got NaN or infinity")
-        flat = np.ascontiguousarray(t.reshape(-1))
-        out = np.empty((flat.shape[0], 4 if order == 0 else 3))
-        sp = self._spline
-        if flat.shape[0]:
-            _ki.spline_keys_rows(sp._keys.quats, sp._coeff, sp._keys.times, flat, order, out)
-        if order == 0:
-            return _new(out.reshape(t.shape + (4,)))
-        return out.reshape(t.shape + (3,))
+        out = self._spline._at(t, order)
+        return _new(out._q) if order == 0 else out

@@ -1,0 +1,272 @@
+"""Calculus on SO(3): hat and vee, Jacobians, angular velocity with its exact integration,
+and the kinematics of Euler angles. (The exponential and logarithm maps are
+:func:`.rotvec.quat_from_rotvec` and :func:`.rotvec.rotvec_from_quat`; the adjoint of a
+rotation is its matrix, :func:`.matrix.matrix_from_quat`.)
+
+Functions take and return plain arrays: rotation vectors ``(..., 3)`` (the Lie algebra,
+axis times angle in radians; array_like, checked here), unit quaternions ``(..., 4)``
+scalar-first ``(w, x, y, z)`` (float arrays), matrices ``(..., 3, 3)``. Batch shapes
+broadcast. Formulas: ``orientation._kernels.calculus`` (Jacobians, integration steps).
+
+Conventions (Solà, Deray & Atchuthan, "A micro Lie theory for state estimation in
+robotics", arXiv:1812.01537, 2018, whose equation numbers are cited):
+
+* ``exp(phi)`` is the rotation by ``|phi|`` about ``phi / |phi|`` (eq. 133 ff.), ``log``
+  its inverse with angle in [0, pi];
+* the right Jacobian relates a body-frame (right) perturbation, the left Jacobian a
+  world-frame (left) one: ``exp(phi + d) ~ exp(phi) exp(J_r(phi) d)`` and
+  ``exp(phi + d) ~ exp(J_l(phi) d) exp(phi)`` (eqs. 41, 44);
+* angular velocity in the **body frame** ``omega_b`` satisfies ``dR/dt = R [omega_b]x``,
+  in the **world frame** ``omega_w = R omega_b`` satisfies ``dR/dt = [omega_w]x R``, for
+  ``R`` taking body coordinates to world coordinates (active, column vectors).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._kernels import calculus as _kc
+from .._validate import as_array, choice, warn
+from ._plumbing import RAD_PER_DEG, map_rows
+from .euler import EulerSequence, lock_tolerance
+from .quaternion import quat_conjugate, quat_multiply, quat_rotate
+from .rotvec import quat_from_axis_angle, quat_from_rotvec, rotvec_from_quat
+
+__all__ = [
+    "hat", "vee", "left_jacobian", "right_jacobian", "left_jacobian_inv", "right_jacobian_inv",
+    "angular_velocity", "angular_velocity_series", "integrate", "integrate_series",
+    "angular_velocity_from_euler_rates", "euler_rates_from_angular_velocity",
+]  # fmt: skip
+
+Frame = Literal["body", "world"]
+
+
+def _vec(v: Any, name: str) -> np.ndarray:
+    a = as_array(v, (3,), name)
+    if not np.isfinite(a).all():
+        raise ValueError(f"expected finite {name}, got NaN or infinity")
+    return a
+
+
+def hat(v: ArrayLike) -> NDArray[np.floating]:
+    """Skew matrices ``[v]x`` ``(..., 3, 3)`` with ``[v]x u = v x u`` (Solà et al. eq. 9)."""
+    a = as_array(v, (3,), "vectors")
+    x, y, z = a[..., 0], a[..., 1], a[..., 2]
+    zero = np.zeros_like(x)
+    return np.stack([zero, -z, y, z, zero, -x, -y, x, zero], axis=-1).reshape(a.shape[:-1] + (3, 3))
+
+
+def vee(m: ArrayLike) -> NDArray[np.floating]:
+    """Inverse of :func:`hat`: ``(m21 - m12, m02 - m20, m10 - m01) / 2`` for ``(..., 3, 3)``.
+
+    Exact for skew matrices; for any other matrix it is ``vee`` of its skew part.
+    """
+    a = as_array(m, (3, 3), "matrices")
+    x = a[..., 2, 1] - a[..., 1, 2]
+    y = a[..., 0, 2] - a[..., 2, 0]
+    z = a[..., 1, 0] - a[..., 0, 1]
+    return 0.5 * np.stack([x, y, z], axis=-1)
+
+
+def _jacobian(fn: Any, loop: Any, rotvec: ArrayLike) -> NDArray[np.floating]:
+    v = _vec(rotvec, "rotation vectors")
+    return map_rows(fn, loop, [(v, 1)], [(3, 3)])[0]
+
+
+def left_jacobian(rotvec: ArrayLike) -> NDArray[np.floating]:
+    """Left Jacobian ``J_l(phi)`` ``(..., 3, 3)`` of the exponential map (Solà et al. eq. 145).
+
+    ``J_l(phi) = I + (1 - cos t)/t^2 [phi]x + (t - sin t)/t^3 [phi]x^2``; a Taylor series
+    below ``t = 0.5`` (see ``orientation._kernels.calculus.THETA_SERIES``).
+    """
+    return _jacobian(_kc.left_jacobian, _kc.left_jacobian_rows, rotvec)
+
+
+def right_jacobian(rotvec: ArrayLike) -> NDArray[np.floating]:
+    """Right Jacobian ``J_r(phi) = J_l(-phi) = J_l(phi)^T`` (Solà et al. eq. 143)."""
+    return _jacobian(_kc.right_jacobian, _kc.right_jacobian_rows, rotvec)
+
+
+def left_jacobian_inv(rotvec: ArrayLike) -> NDArray[np.floating]:
+    """``J_l(phi)^-1 = I - [phi]x / 2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [phi]x^2``
+    (Solà et al. eq. 146); infinite at ``|phi| = 2 pi``."""
+    return _jacobian(_kc.left_jacobian_inv, _kc.left_jacobian_inv_rows, rotvec)
+
+
+def right_jacobian_inv(rotvec: ArrayLike) -> NDArray[np.floating]:
+    """``J_r(phi)^-1 = J_l(-phi)^-1`` (Solà et al. eq. 144)."""
+    return _jacobian(_kc.right_jacobian_inv, _kc.right_jacobian_inv_rows, rotvec)
+
+
+def _dt(dt: ArrayLike) -> np.ndarray:
+    d = as_array(dt, (), "time steps")
+    if not (np.isfinite(d).all() and (d > 0).all()):
+        raise ValueError(f"expected finite positive time steps, got {np.asarray(dt).tolist()}")
+    return d
+
+
+def angular_velocity(q0: np.ndarray, q1: np.ndarray, dt: ArrayLike, frame: Frame = "body") -> NDArray[np.floating]:
+    """Constant angular velocity ``(..., 3)`` (rad per unit of ``dt``) turning unit
+    quaternions ``q0`` into ``q1`` in time ``dt``, taking the shortest way (angle at most pi).
+
+    ``frame="body"``: ``log(q0* q1) / dt``, so that ``q1 = q0 exp(omega dt)``;
+    ``frame="world"``: ``log(q1 q0*) / dt``, so that ``q1 = exp(omega dt) q0``.
+    """
+    choice(frame, "frame", ("body", "world"))
+    pc = quat_conjugate(q0)
+    rel = quat_multiply(pc, q1) if frame == "body" else quat_multiply(q1, pc)
+    return rotvec_from_quat(rel) / _dt(dt)[..., None]
+
+
+def angular_velocity_series(q: np.ndarray, dt: ArrayLike, frame: Frame = "body") -> NDArray[np.floating]:
+    """Angular velocities ``(n - 1, ..., 3)`` between consecutive unit quaternions ``(n, ..., 4)``.
+
+    Sample ``k`` is taken at the start of step ``k`` of length ``dt[k]`` (a scalar, or
+    ``(n - 1, ...)``); each velocity is the constant one of :func:`angular_velocity` over
+    its step, so :func:`integrate_series` reproduces the samples.
+    """
+    if q.ndim < 2 or q.shape[0] < 2:
+        raise ValueError(f"expected a series of at least 2 orientations along the first axis, got shape {q.shape[:-1]}")
+    d = _dt(dt)
+    if d.ndim:  # (n - 1,) or (n - 1, ...): align its first axis with the steps
+        d = d.reshape(d.shape + (1,) * (q.ndim - 1 - d.ndim))
+    return angular_velocity(q[:-1], q[1:], d, frame)
+
+
+def integrate(q: np.ndarray, omega: ArrayLike, dt: ArrayLike, frame: Frame = "body") -> NDArray[np.floating]:
+    """Orientation ``(..., 4)`` after rotating unit quaternions ``q`` at constant ``omega``
+    ``(..., 3)`` for ``dt``.
+
+    The exact solution of ``dq/dt = q (0, omega_b) / 2`` (body) or ``(0, omega_w) q / 2``
+    (world): ``q exp(omega dt)`` or ``exp(omega dt) q`` (Solà et al. eqs. 22-23), not an
+    Euler forward step.
+    """
+    choice(frame, "frame", ("body", "world"))
+    w = _vec(omega, "angular velocities")
+    step = quat_from_rotvec(w * _dt(dt)[..., None])
+    return quat_multiply(q, step) if frame == "body" else quat_multiply(step, q)
+
+
+def integrate_series(q: np.ndarray, omega: ArrayLike, dt: ArrayLike, frame: Frame = "body") -> NDArray[np.floating]:
+    """Orientations ``(n + 1, ..., 4)`` from unit quaternions ``q`` ``(..., 4)`` through ``n`` steps.
+
+    ``omega`` ``(n, ..., 3)`` is held constant over each step of length ``dt`` (a scalar
+    or ``(n, ...)``) and each step is the exact exponential of :func:`integrate`
+    (a zero-order hold; renormalised each step, so there is no drift in norm).
+    """
+    choice(frame, "frame", ("body", "world"))
+    w = _vec(omega, "angular velocities")
+    if w.ndim < 2:
+        raise ValueError(f"expected angular velocities of shape (n, ..., 3), got {w.shape}")
+    d = _dt(dt)
+    batch = np.broadcast_shapes(q.shape[:-1], w.shape[1:-1], d.shape[1:] if d.ndim else ())
+    n = w.shape[0]
+    q0 = np.ascontiguousarray(np.broadcast_to(q, batch + (4,)), dtype=np.float64).reshape(-1, 4)
+    om = np.ascontiguousarray(np.broadcast_to(w, (n,) + batch + (3,)), dtype=np.float64).reshape(-1, 3)
+    if d.ndim:  # (n,) or (n, ...): align its first axis with the steps
+        d = d.reshape(d.shape + (1,) * (len(batch) + 1 - d.ndim))
+    dd = np.ascontiguousarray(np.broadcast_to(d, (n,) + batch), dtype=np.float64).reshape(-1)
+    out = np.empty(((n + 1) * q0.shape[0], 4))
+    _kc.integrate_series_rows(q0, om, dd, frame == "world", out)
+    dtype = np.float32 if q.dtype == np.float32 and w.dtype == np.float32 else np.float64
+    return out.reshape((n + 1,) + batch + (4,)).astype(dtype, copy=False)
+
+
+# -- Euler angle kinematics -------------------------------------------------------------
+
+
+def _euler_rate_matrix(angles: np.ndarray, seq: Any, frame: str) -> tuple[np.ndarray, np.ndarray]:
+    """``E (..., 3, 3)`` with ``omega = E rates``, and the quaternion of the angles.
+
+    Intrinsic ``R = R1(a) R2(b) R3(c)``: ``omega_w = e1 a' + R1 e2 b' + R1 R2 e3 c'``;
+    extrinsic ``R = R3(c) R2(b) R1(a)``: ``omega_w = R3 R2 e1 a' + R3 e2 b' + e3 c'``;
+    ``omega_b = R^T omega_w``. Derived by differentiating the product term by term: a
+    rotation about the fixed unit axis ``e`` at rate ``a'`` has ``dR/dt = a' [e]x R``, and
+    ``A [e]x A^T = [A e]x`` moves each axis into the world frame.
+    """
+    s = EulerSequence.parse(seq)
+    i, j, k = s.three_axes("Euler angle kinematics")
+    eye = np.eye(3)
+    e = [eye[i], eye[j], eye[k]]
+    q = [quat_from_axis_angle(np.broadcast_to(e[n], angles.shape), angles[..., n]) for n in range(3)]
+    if s.intrinsic:
+        r1, r12 = q[0], quat_multiply(q[0], q[1])
+        cols = [np.broadcast_to(e[0], angles.shape), quat_rotate(r1, e[1]), quat_rotate(r12, e[2])]
+        full = quat_multiply(r12, q[2])
+    else:
+        r3, r32 = q[2], quat_multiply(q[2], q[1])
+        cols = [quat_rotate(r32, e[0]), quat_rotate(r3, e[1]), np.broadcast_to(e[2], angles.shape)]
+        full = quat_multiply(r32, q[0])
+    if frame == "body":
+        inv = quat_conjugate(full)
+        cols = [quat_rotate(inv, c) for c in cols]
+    return np.stack(cols, axis=-1), full
+
+
+def _euler_args(angles: ArrayLike, rates: ArrayLike, what: str, degrees: bool) -> tuple[np.ndarray, np.ndarray]:
+    a = _vec(angles, "Euler angles")
+    r = _vec(rates, what)
+    scale = RAD_PER_DEG if degrees else 1.0
+    a, r = np.broadcast_arrays(a * scale, r * (scale if what == "Euler angle rates" else 1.0))
+    return a, r
+
+
+def angular_velocity_from_euler_rates(
+    angles: ArrayLike, rates: ArrayLike, seq: Any, *, frame: Frame = "body", degrees: bool = False
+) -> NDArray[np.floating]:
+    """Angular velocity ``(..., 3)`` of a rotation whose Euler angles ``(..., 3)`` in the
+    sequence ``seq`` (any of the 12, intrinsic or extrinsic, as in :mod:`.euler`)
+    change at ``rates`` ``(..., 3)``.
+
+    ``frame`` as in :func:`angular_velocity`. With ``degrees=True`` angles and rates are in
+    degrees (per unit time); the angular velocity is always in radians per unit time.
+    """
+    choice(frame, "frame", ("body", "world"))
+    a, r = _euler_args(angles, rates, "Euler angle rates", degrees)
+    e, _ = _euler_rate_matrix(a, seq, frame)
+    return np.einsum("...ij,...j->...i", e, r)
+
+
+def euler_rates_from_angular_velocity(
+    angles: ArrayLike,
+    omega: ArrayLike,
+    seq: Any,
+    *,
+    frame: Frame = "body",
+    degrees: bool = False,
+    gimbal: str = "warn",
+    lock_tol: float | None = None,
+) -> NDArray[np.floating]:
+    """Euler angle rates ``(..., 3)`` of a rotation with Euler angles ``(..., 3)`` turning at
+    ``omega`` ``(..., 3)``: the inverse of :func:`angular_velocity_from_euler_rates`.
+
+    At gimbal lock (the middle angle at +-pi/2 for Tait-Bryan sequences, 0 or pi for
+    proper ones) the kinematic matrix is singular, ``|det E| = |cos b|`` or ``|sin b|``:
+    the rates of the first and third angles are not determined. Rotations with
+    ``|det E| <= lock_tol`` (4 eps by default, as :func:`.euler.euler_from_quat`)
+    get NaN rates and are counted: ``gimbal="warn"`` warns, ``"raise"`` raises
+    ValueError, ``"ignore"`` is silent. Near the lock the rates are finite and grow like
+    ``1 / |det E|``.
+    """
+    choice(frame, "frame", ("body", "world"))
+    choice(gimbal, "gimbal", ("warn", "raise", "ignore"))
+    a, w = _euler_args(angles, omega, "angular velocities", degrees)
+    e, _ = _euler_rate_matrix(a, seq, frame)
+    det = np.linalg.det(e)
+    locked = np.abs(det) <= lock_tolerance(np.dtype(np.float64), lock_tol)
+    safe = np.where(locked[..., None, None], np.eye(3), e)
+    rates = np.linalg.solve(safe, w[..., None])[..., 0]
+    rates = np.where(locked[..., None], np.nan, rates)
+    n = int(np.count_nonzero(locked))
+    if n and gimbal != "ignore":
+        message = (
+            f"{n} of {locked.size} rotations are at gimbal lock for {seq}: the Euler angle rates are not "
+            "determined there and were set to NaN"
+        )
+        if gimbal == "raise":
+            raise ValueError(message + "; gimbal='warn' or 'ignore' returns NaN instead")
+        warn(message + "; gimbal='ignore' silences this, gimbal='raise' makes it an error")
+    return rates / RAD_PER_DEG if degrees else rates
