@@ -370,14 +370,10 @@ class Rotation:
         if left is None and right is None:
             rot = _new(self._r._q.copy())
             return (rot, None, None) if return_indices else rot
-        p = self._r._q.reshape(-1, 4)
-        ql = np.array([[1.0, 0, 0, 0]]) if left is None else left._r._q.reshape(-1, 4)
-        qr = np.array([[1.0, 0, 0, 0]]) if right is None else right._r._q.reshape(-1, 4)
-        # |w| of l p r for every l, p, r; the largest is the smallest angle (scipy's order of ties)
-        lpr = _F.quat_multiply(_F.quat_multiply(ql[:, None, None], p[None, :, None]), qr[None, None, :])
-        best = np.argmax(np.abs(np.moveaxis(lpr[..., 0], 1, 0)).reshape(p.shape[0], -1), axis=1)
-        li, ri = best // qr.shape[0], best % qr.shape[0]
-        rot = _new(lpr[li, np.arange(p.shape[0]), ri].reshape(self._r._q.shape))
+        ql = None if left is None else left._r._q.reshape(-1, 4)
+        qr = None if right is None else right._r._q.reshape(-1, 4)
+        q, li, ri = _F.group_reduce(self._r._q, ql, qr)
+        rot = _new(q)
         if not return_indices:
             return rot
         batch = self._r._q.shape[:-1] or (1,)

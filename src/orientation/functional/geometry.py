@@ -19,8 +19,11 @@ from .._kernels import geometry as _kg
 from .._validate import as_array, choice, warn
 from ._plumbing import map_rows
 from .matrix import matrix_from_quat
+from .quaternion import quat_multiply
 
-__all__ = ["between", "look_at", "quat_from_basis", "align_vectors", "swing_twist", "distance", "DEGENERATE_GAP"]
+__all__ = [
+    "between", "look_at", "quat_from_basis", "align_vectors", "swing_twist", "distance", "group_reduce", "DEGENERATE_GAP",
+]
 
 _EPS = float(np.finfo(np.float64).eps)
 #: A top-eigenvalue gap below this multiple of eps times the problem's scale cannot be
@@ -403,3 +406,20 @@ def distance(p: np.ndarray, q: np.ndarray, metric: Metric = "geodesic") -> NDArr
     t, cq, cm = map_rows(_kg.distances, _kg.distances_rows, [(p, 1), (q, 1)], [(), (), ()])
     return {"geodesic": t, "chordal_quaternion": cq, "chordal_matrix": cm}[metric]
 
+
+def group_reduce(
+    q: np.ndarray, left: np.ndarray | None = None, right: np.ndarray | None = None
+) -> tuple[NDArray[np.floating], NDArray[np.intp], NDArray[np.intp]]:
+    """``l q r`` with ``l`` from the unit quaternions ``left`` ``(m, 4)`` and ``r`` from
+    ``right`` ``(k, 4)`` (the identity alone where None) chosen to give the smallest angle,
+    for each of ``q`` ``(..., 4)``; and the chosen indices into ``left`` and ``right``,
+    ``(n,)`` over ``q`` flattened. Ties go to the first ``l``, then the first ``r`` (as
+    scipy's ``Rotation.reduce``)."""
+    p = q.reshape(-1, 4)
+    ql = np.array([[1.0, 0, 0, 0]]) if left is None else left
+    qr = np.array([[1.0, 0, 0, 0]]) if right is None else right
+    # |w| of l p r for every l, p, r; the largest is the smallest angle
+    lpr = quat_multiply(quat_multiply(ql[:, None, None], p[None, :, None]), qr[None, None, :])
+    best = np.argmax(np.abs(np.moveaxis(lpr[..., 0], 1, 0)).reshape(p.shape[0], -1), axis=1)
+    li, ri = best // qr.shape[0], best % qr.shape[0]
+    return lpr[li, np.arange(p.shape[0]), ri].reshape(q.shape), li, ri
