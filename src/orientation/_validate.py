@@ -1,8 +1,11 @@
-"""Input validation shared by the facade classes: what was expected, what arrived."""
+"""Input validation shared by the facades and the functional layer: what was expected,
+what arrived; and the one way the library warns."""
 
 from __future__ import annotations
 
 import operator
+import os
+import sys
 import warnings
 from typing import Any
 
@@ -74,5 +77,25 @@ def choice(value: str, name: str, options: tuple[str, ...]) -> str:
     return value
 
 
-def warn(message: str, stacklevel: int = 3) -> None:
-    warnings.warn(message, OrientationWarning, stacklevel=stacklevel)
+def finite(x: Any, name: str) -> np.ndarray:
+    """``x`` as a float array of any shape whose entries are all finite; the first NaN or
+    infinity is a ValueError naming its index."""
+    a = as_array(x, (), name)
+    bad = ~np.isfinite(a)
+    if np.any(bad):
+        idx = np.argwhere(np.atleast_1d(bad))[0]
+        where = f" at index {tuple(int(i) for i in idx)}" if a.ndim else ""
+        raise ValueError(f"expected finite {name}, got {np.atleast_1d(a)[tuple(idx)]}{where}")
+    return a
+
+
+_PACKAGE = os.path.dirname(os.path.abspath(__file__)) + os.sep
+
+
+def warn(message: str) -> None:
+    """An OrientationWarning attributed to the caller's own line: the first frame outside
+    this package, however many of its layers the call went through."""
+    frame, level = sys._getframe(1), 2
+    while frame.f_back is not None and frame.f_code.co_filename.startswith(_PACKAGE):
+        frame, level = frame.f_back, level + 1
+    warnings.warn(message, OrientationWarning, stacklevel=level)
