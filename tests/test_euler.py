@@ -12,7 +12,7 @@ from scipy.spatial.transform import Rotation as SciRotation
 
 from orientation import EulerSequence, OrientationWarning, Rotation, interpolate_euler, unwrap_euler
 from orientation._kernels import kernel
-from orientation._kernels.euler import from_quat, from_quat_rows
+from orientation._kernels.euler import euler_from_quat, euler_from_quat_rows
 from orientation.euler import SEQUENCES
 
 from .conftest import EPS64
@@ -75,7 +75,7 @@ def _row_by_row(q, out, i, j, k, intrinsic, scale, lock_tol):
     """The plain loop over the scalar function that the two-pass batch kernel replaces."""
     locked = 0
     for r in range(q.shape[0]):
-        t1, t2, t3, lk = from_quat(q[r, 0], q[r, 1], q[r, 2], q[r, 3], i, j, k, intrinsic, scale, lock_tol)
+        t1, t2, t3, lk = euler_from_quat(q[r, 0], q[r, 1], q[r, 2], q[r, 3], i, j, k, intrinsic, scale, lock_tol)
         out[r, 0] = t1
         out[r, 1] = t2
         out[r, 2] = t3
@@ -97,10 +97,10 @@ def test_batch_passes_match_the_scalar_function(jit, seq, rng):
         ref = np.empty((len(q), 3))
         n_locked = _row_by_row(q, ref, i, j, k, intrinsic, scale, tol)
         out = np.empty((len(q), 3))
-        assert from_quat_rows(q, out, i, j, k, intrinsic, scale, tol) == n_locked > 0
+        assert euler_from_quat_rows(q, out, i, j, k, intrinsic, scale, tol) == n_locked > 0
         assert np.array_equal(out, ref)
         strided = np.empty((len(q), 3))
-        from_quat_rows(np.repeat(q, 2, axis=0)[::2], strided, i, j, k, intrinsic, scale, tol)
+        euler_from_quat_rows(np.repeat(q, 2, axis=0)[::2], strided, i, j, k, intrinsic, scale, tol)
         assert np.array_equal(strided, ref)
 
 

@@ -26,7 +26,6 @@ from hypothesis import strategies as st
 
 from orientation import Rotation, ops
 from orientation.functional import euler
-from orientation.functional._plumbing import c_kind
 from tests import edge_cases
 
 try:
@@ -59,7 +58,7 @@ def same(twin, *args) -> None:
 
 def test_the_extension_is_built_and_serves_ops():
     assert _single is not None, f"orientation._single was not built, though {_CC} is here: see the install's output"
-    assert sorted(_single.NAMES) == sorted(c_kind(f.__name__) for f in TWINS)
+    assert sorted(_single.NAMES) == sorted(f.__name__ for f in TWINS)
     for twin in TWINS:
         assert isinstance(twin, _single.Single)
         assert callable(twin.__wrapped__) and twin.__wrapped__.__name__ == twin.__name__

@@ -1,4 +1,4 @@
-/* The single-item paths of orientation.ops (and of orientation.euler) in C.
+/* The single-item paths of orientation.functional (and of orientation.euler) in C.
  *
  * A call on one rotation costs a microsecond in the interpreter before any arithmetic
  * (unpacking the array, building the result); here it costs about 0.1 us. Each function
@@ -11,7 +11,7 @@
  * loops and of the interpreted kernels; tests/test_single.py and
  * tests/test_single_batch.py check that on the edge-case bank and on random input.
  *
- * `Single(f)` wraps the Python function `f` of orientation.ops (or orientation.euler).
+ * `Single(f)` wraps the Python function `f` of orientation.functional.
  * Called with exactly the arrays it accelerates (plain native-order float64 or float32
  * ndarrays of one item with finite components), it computes here; with anything else
  * (batches, other types, NaN or infinity, items on which the Python path raises or
@@ -32,12 +32,12 @@
 
 enum kind {
     MATRIX_FROM_QUAT, ROTVEC_FROM_QUAT, QUAT_ANGLE, QUAT_FROM_ROTVEC, QUAT_ROTATE, EULER_FROM_QUAT_ONE,
-    EULER_TO_QUAT_ONE, N_KINDS
+    QUAT_FROM_EULER_ONE, N_KINDS
 };
 
 static const char *const kind_names[N_KINDS] = {
     "matrix_from_quat", "rotvec_from_quat", "quat_angle", "quat_from_rotvec", "quat_rotate", "euler_from_quat_one",
-    "euler_to_quat_one",
+    "quat_from_euler_one",
 };
 
 /* Python's max(a, b) and min(a, b) of two floats: b only if b > a (b < a). */
@@ -218,7 +218,7 @@ static int poly_sincos(double x, double *sin_out, double *cos_out) {
  * (a non-finite vector, a norm beyond the float range, a division by zero that only a
  * quaternion that is no rotation reaches). */
 
-/* _kernels.matrix.from_quat */
+/* _kernels.matrix.matrix_from_quat */
 static int matrix_from_quat(const double *q, double *o) {
     double w = q[0], x = q[1], y = q[2], z = q[3];
     double xx = x * x, yy = y * y, zz = z * z;
@@ -239,7 +239,7 @@ static int matrix_from_quat(const double *q, double *o) {
     return 1;
 }
 
-/* _kernels.rotvec.quat_to_rotvec */
+/* _kernels.rotvec.rotvec_from_quat */
 static int rotvec_from_quat(const double *q, double *o) {
     double w = q[0], x = q[1], y = q[2], z = q[3];
     if (w < 0.0) {
@@ -280,7 +280,7 @@ static void rotvec_combine(double x, double y, double z, double t, double t_lo, 
     o[3] = s * z;
 }
 
-/* _kernels.rotvec.rotvec_to_quat and rotvec_to_quat_common */
+/* _kernels.rotvec.quat_from_rotvec and quat_from_rotvec_common */
 static int quat_from_rotvec(const double *v, double *o) {
     double x = v[0], y = v[1], z = v[2]; /* finite: read_item */
     double t, t_lo, s2, rel, sn, c;
@@ -322,7 +322,7 @@ static int quat_rotate(const double *q, const double *v, double *o) {
     return 1;
 }
 
-/* _kernels.euler.from_quat for basis axes i, j, k (0, 1, 2 for x, y, z): euler_abcd,
+/* _kernels.euler.euler_from_quat for basis axes i, j, k (0, 1, 2 for x, y, z): euler_abcd,
  * middle_angle, first_angle, third_angle and in_caller_order. 0 at gimbal lock, whose
  * rule (and report) the Python path applies. */
 static int euler_from_quat(const double *q, long i, long j, long k, int intrinsic, double scale, double lock_tol,
@@ -418,8 +418,8 @@ static int half_sincos(double angle, int degrees, double *c, double *s) {
     return 1;
 }
 
-/* _kernels.euler.to_quat (axis_quat, chain) for three basis axes i, j, k. */
-static int euler_to_quat(const double *angles, const long *axes, int intrinsic, int degrees, double *o) {
+/* _kernels.euler.quat_from_euler (axis_quat, chain) for three basis axes i, j, k. */
+static int quat_from_euler(const double *angles, const long *axes, int intrinsic, int degrees, double *o) {
     double q[3][4], m[4];
     for (int n = 0; n < 3; n++) {
         double c, s;
@@ -549,12 +549,12 @@ static PyObject *compute(int kind, PyObject *const *args, Py_ssize_t nargs) {
         PyTuple_SET_ITEM(pair, 1, Py_False);
         return pair;
     }
-    case EULER_TO_QUAT_ONE: {
+    case QUAT_FROM_EULER_ONE: {
         /* (angles, i, j, k, intrinsic, degrees) -> quaternion */
         long axes[3];
         if (nargs != 6 || !read_item(args[0], 3, in, &type) || !read_axes(args + 1, axes)) return NULL;
         if (!PyBool_Check(args[4]) || !PyBool_Check(args[5])) return NULL;
-        if (!euler_to_quat(in, axes, args[4] == Py_True, args[5] == Py_True, out)) return NULL;
+        if (!quat_from_euler(in, axes, args[4] == Py_True, args[5] == Py_True, out)) return NULL;
         dims[0] = 4;
         return new_array(1, dims, type, out, 4);
     }
@@ -677,7 +677,7 @@ static PyObject *Single_repr(PyObject *op) {
 static PyTypeObject SingleType = {
     PyVarObject_HEAD_INIT(NULL, 0)
     .tp_name = "orientation._single.Single",
-    .tp_doc = "Single(f): f of orientation.ops, computed in C for single float items.",
+    .tp_doc = "Single(f): f of orientation.functional, computed in C for single float items.",
     .tp_basicsize = sizeof(Single),
     .tp_flags = Py_TPFLAGS_DEFAULT | Py_TPFLAGS_HAVE_GC | Py_TPFLAGS_HAVE_VECTORCALL,
     .tp_vectorcall_offset = offsetof(Single, vectorcall),
@@ -715,7 +715,7 @@ static PyMethodDef module_methods[] = {
 
 static struct PyModuleDef module = {
     PyModuleDef_HEAD_INIT, "orientation._single",
-    "C twins of the single-item paths of orientation.ops (bit for bit the same results).", -1, module_methods,
+    "C twins of the single-item paths of orientation.functional (bit for bit the same results).", -1, module_methods,
 };
 
 PyMODINIT_FUNC PyInit__single(void) {

@@ -10,12 +10,8 @@ shape; :func:`asarray` validates anything else into such an array. Conventions:
 quaternions ``(w, x, y, z)``, Hamilton product, active rotations of column vectors
 (``v' = R v``), angles in radians.
 
-The loops behind them, each beside its scalar function in ``orientation._kernels``:
-``quaternion``: normalize_rows, normalize_fast_rows, normalize_fast_xyzw_rows, to_xyzw_rows,
-multiply_rows, conjugate_rows, rotate_rows, rotation_angle_rows, canonical_rows, norm_rows,
-exp_rows, log_rows, polar_rows; ``matrix``: from_quat_rows, to_quat_rows, residual_rows;
-``rotvec``: rotvec_to_quat_rows, quat_to_rotvec_rows, axis_angle_to_quat_rows,
-quat_to_axis_angle_rows, mrp_to_quat_rows, quat_to_mrp_rows.
+The formulas and their loops are in ``orientation._kernels`` (the README's Design section
+says which module holds which).
 """
 
 from __future__ import annotations

@@ -19,7 +19,7 @@ import math
 
 from . import kernel, scalar
 from .quaternion import multiply, norm3, unit_fast
-from .rotvec import rotvec_to_quat
+from .rotvec import quat_from_rotvec
 
 # Below THETA_SERIES the coefficients b and c come from their Taylor series. Direct
 # evaluation of b = (t - sin t)/t^3 loses about 6 eps / t^2 (relative) to the cancellation
@@ -115,7 +115,7 @@ def integrate_step(w, x, y, z, ox, oy, oz, dt, world):
     Exact for an angular velocity constant over the step: the solution of
     ``dq/dt = q (0, omega) / 2`` is ``q(t) exp(omega t)``.
     """
-    ew, ex, ey, ez, status = rotvec_to_quat(ox * dt, oy * dt, oz * dt)
+    ew, ex, ey, ez, status = quat_from_rotvec(ox * dt, oy * dt, oz * dt)
     if world:
         a, b, c, d = multiply(ew, ex, ey, ez, w, x, y, z)
     else:

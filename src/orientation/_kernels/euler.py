@@ -20,11 +20,11 @@ import math
 import numpy as np
 
 from . import kernel, scalar
-from .quaternion import NONFINITE, OK, multiply
-from .trig import atan2, atan2_nonneg
+from .quaternion import multiply
+from .status import NONFINITE, OK
+from .trig import RAD_PER_DEG, atan2, atan2_nonneg
 
 _SQRT_HALF = math.sqrt(0.5)
-_RAD = math.pi / 180.0
 _HALF_PI = 0.5 * math.pi
 
 
@@ -63,9 +63,9 @@ def half_sincos(angle, degrees):
     if a == 45.0:
         return _SQRT_HALF, math.copysign(_SQRT_HALF, h)
     if a > 45.0:
-        t = (90.0 - a) * _RAD
+        t = (90.0 - a) * RAD_PER_DEG
         return math.sin(t), math.copysign(math.cos(t), h)
-    t = h * _RAD
+    t = h * RAD_PER_DEG
     return math.cos(t), math.sin(t)
 
 
@@ -82,7 +82,7 @@ def axis_quat(axis, c, s):
 
 
 @scalar
-def to_quat(a1, a2, a3, i, j, k, intrinsic, degrees):
+def quat_from_euler(a1, a2, a3, i, j, k, intrinsic, degrees):
     """Quaternion of Euler angles about basis axes ``(i, j, k)`` (``k = -1``, ``j = -1``
     for shorter sequences), and a status.
 
@@ -122,7 +122,7 @@ def axis_angle_quat(nx, ny, nz, angle, degrees):
 
 
 @scalar
-def davenport_to_quat(a1, a2, a3, n1x, n1y, n1z, n2x, n2y, n2z, n3x, n3y, n3z, intrinsic, degrees):
+def quat_from_davenport(a1, a2, a3, n1x, n1y, n1z, n2x, n2y, n2z, n3x, n3y, n3z, intrinsic, degrees):
     """Quaternion of Davenport angles about unit axes ``n1, n2, n3``, and a status."""
     if not (math.isfinite(a1) and math.isfinite(a2) and math.isfinite(a3)):
         return 0.0, 0.0, 0.0, 0.0, NONFINITE
@@ -220,7 +220,7 @@ def angles_from_abcd(a, b, c, d, lam, sign3, flip_middle, intrinsic, scale, lock
 
     Each step is its own small function holding one ``atan2``, inlined into the loops
     (``inline=True``: LLVM's own inliner leaves them as calls, and a loop left with a
-    call does not vectorise; see :func:`from_quat_rows`).
+    call does not vectorise; see :func:`euler_from_quat_rows`).
     """
     middle, locked = middle_angle(a, b, c, d, lam, flip_middle, lock_tol)
     if locked:
@@ -260,7 +260,7 @@ def euler_abcd(w, x, y, z, i, j, k):
 
 
 @scalar
-def from_quat(w, x, y, z, i, j, k, intrinsic, scale, lock_tol):
+def euler_from_quat(w, x, y, z, i, j, k, intrinsic, scale, lock_tol):
     """Euler angles about basis axes ``(i, j, k)`` in the caller's order, and the lock flag."""
     if intrinsic:
         i, k = k, i
@@ -356,10 +356,10 @@ def nearest_equivalent(t1, t2, t3, h1, h2, h3, proper, sign3, half, lock_tol):
 
 
 @kernel
-def to_quat_rows(angles, out, i, j, k, intrinsic, degrees):
+def quat_from_euler_rows(angles, out, i, j, k, intrinsic, degrees):
     """Index of the first non-finite row, or -1."""
     for r in range(angles.shape[0]):
-        w, x, y, z, status = to_quat(angles[r, 0], angles[r, 1], angles[r, 2], i, j, k, intrinsic, degrees)
+        w, x, y, z, status = quat_from_euler(angles[r, 0], angles[r, 1], angles[r, 2], i, j, k, intrinsic, degrees)
         if status != OK:
             return r
         out[r, 0] = w
@@ -370,10 +370,10 @@ def to_quat_rows(angles, out, i, j, k, intrinsic, degrees):
 
 
 @kernel
-def davenport_to_quat_rows(angles, out, n, intrinsic, degrees):
+def quat_from_davenport_rows(angles, out, n, intrinsic, degrees):
     """Index of the first non-finite row, or -1; ``n`` holds the unit axes as rows."""
     for r in range(angles.shape[0]):
-        w, x, y, z, status = davenport_to_quat(
+        w, x, y, z, status = quat_from_davenport(
             angles[r, 0], angles[r, 1], angles[r, 2],
             n[0, 0], n[0, 1], n[0, 2], n[1, 0], n[1, 1], n[1, 2], n[2, 0], n[2, 1], n[2, 2],
             intrinsic, degrees,
@@ -388,12 +388,12 @@ def davenport_to_quat_rows(angles, out, n, intrinsic, degrees):
 
 
 @kernel
-def from_quat_rows(q, out, i, j, k, intrinsic, scale, lock_tol):
+def euler_from_quat_rows(q, out, i, j, k, intrinsic, scale, lock_tol):
     """Angles of each row into ``out`` (C-contiguous); the number of rows at gimbal lock.
 
     The first pass takes every row as unlocked and only flags the locked ones: its body
     is then free of branches (the axes are loop-invariant selects), so it vectorises.
-    The second pass redoes the flagged rows with :func:`from_quat`, lock rule included.
+    The second pass redoes the flagged rows with :func:`euler_from_quat`, lock rule included.
     The flat views give the loads and stores constant strides, which vectorising needs.
     """
     n = q.shape[0]
@@ -415,7 +415,7 @@ def from_quat_rows(q, out, i, j, k, intrinsic, scale, lock_tol):
     if locked:
         for r in range(n):
             if flags[r]:
-                t1, t2, t3, lk = from_quat(q[r, 0], q[r, 1], q[r, 2], q[r, 3], i, j, k, intrinsic, scale, lock_tol)
+                t1, t2, t3, lk = euler_from_quat(q[r, 0], q[r, 1], q[r, 2], q[r, 3], i, j, k, intrinsic, scale, lock_tol)
                 out[r, 0] = t1
                 out[r, 1] = t2
                 out[r, 2] = t3

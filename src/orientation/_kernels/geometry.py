@@ -14,12 +14,12 @@ import math
 import numpy as np
 
 from . import kernel, scalar
-from .matrix import from_quat as matrix_of
+from .matrix import matrix_from_quat as matrix_of
 from .matrix import shepperd
-from .quaternion import NONFINITE, OK, ZERO, hypot, multiply, norm3, norm4, rotate, unit3
+from .quaternion import hypot, multiply, norm3, norm4, rotate, unit3
+from .status import NONFINITE, OK, PARALLEL, ZERO
 from .trig import atan2
 
-PARALLEL = 32  # distinct from the status codes of the other kernel modules
 
 _JACOBI_SWEEPS = 32
 # stop once the off-diagonal mass is below (1e-18 |A|_F)^2: far below rounding

@@ -21,9 +21,10 @@ from __future__ import annotations
 import math
 
 from . import kernel, scalar
-from .quaternion import OK, multiply, norm3, normalize
+from .quaternion import multiply, norm3, normalize
+from .status import OK
 from .trig import atan2
-from .rotvec import rotvec_to_quat
+from .rotvec import quat_from_rotvec
 
 SHORT, LONG, GIVEN = 0, 1, 2
 
@@ -188,7 +189,7 @@ def squad_controls_rows(q, out):
         h1, ax, ay, az = arc(w, x, y, z, q[i + 1, 0], q[i + 1, 1], q[i + 1, 2], q[i + 1, 3], GIVEN)
         h0, bx, by, bz = arc(w, x, y, z, q[i - 1, 0], q[i - 1, 1], q[i - 1, 2], q[i - 1, 3], GIVEN)
         # exp(u) for a pure quaternion u is the rotation by the rotation vector 2u.
-        ew, ex, ey, ez, _ = rotvec_to_quat(
+        ew, ex, ey, ez, _ = quat_from_rotvec(
             -0.5 * (h1 * ax + h0 * bx), -0.5 * (h1 * ay + h0 * by), -0.5 * (h1 * az + h0 * bz)
         )
         w, x, y, z = multiply(w, x, y, z, ew, ex, ey, ez)
@@ -441,7 +442,7 @@ def spline_keys_rows(q, coeff, times, t, order, out):
         ry = ((c[1] * tau + c[4]) * tau + c[7]) * tau
         rz = ((c[2] * tau + c[5]) * tau + c[8]) * tau
         if order == 0:
-            ew, ex, ey, ez, _ = rotvec_to_quat(rx, ry, rz)
+            ew, ex, ey, ez, _ = quat_from_rotvec(rx, ry, rz)
             w, x, y, z = multiply(q[k, 0], q[k, 1], q[k, 2], q[k, 3], ew, ex, ey, ez)
             out[i, 0] = w
             out[i, 1] = x

@@ -5,9 +5,8 @@ from __future__ import annotations
 import math
 
 from . import kernel, scalar
-from .quaternion import NONFINITE, OK
+from .status import NONFINITE, OK, REFLECTION, SINGULAR
 
-REFLECTION, SINGULAR = 3, 4
 
 # Below this orthonormality residual a matrix is a rotation up to rounding, and the
 # Shepperd-Markley formula applies directly; above it, the matrix is first projected.
@@ -19,7 +18,7 @@ _POLAR_STEP_TOL = 4.0 * 2.220446049250313e-16
 
 
 @scalar
-def from_quat(w, x, y, z):
+def matrix_from_quat(w, x, y, z):
     """Matrix of a quaternion, ``R = I + s (w[v]x + [v]x^2)`` with ``s = 2 / |q|^2``.
 
     Dividing by the computed ``|q|^2`` rather than assuming 1 makes the rounding of a
@@ -142,7 +141,7 @@ def polar(m00, m01, m02, m10, m11, m12, m20, m21, m22):
 
 
 @scalar
-def to_quat(m00, m01, m02, m10, m11, m12, m20, m21, m22):
+def quat_from_matrix(m00, m01, m02, m10, m11, m12, m20, m21, m22):
     """Quaternion of the rotation nearest to a matrix; also its residual and a status.
 
     Status: OK, NONFINITE, REFLECTION (det < 0) or SINGULAR (det = 0).
@@ -177,12 +176,12 @@ def to_quat(m00, m01, m02, m10, m11, m12, m20, m21, m22):
 
 
 @kernel
-def from_quat_rows(q, out):
+def matrix_from_quat_rows(q, out):
     # with the row widths known, LLVM vectorises the loop across rows
     if q.shape[1] != 4 or out.shape[1] != 9:
         raise ValueError("expected rows of 4 quaternion components and 9 matrix entries")
     for i in range(q.shape[0]):
-        a, b, c, d, e, f, g, h, k = from_quat(q[i, 0], q[i, 1], q[i, 2], q[i, 3])
+        a, b, c, d, e, f, g, h, k = matrix_from_quat(q[i, 0], q[i, 1], q[i, 2], q[i, 3])
         out[i, 0] = a
         out[i, 1] = b
         out[i, 2] = c
@@ -195,10 +194,10 @@ def from_quat_rows(q, out):
 
 
 @kernel
-def to_quat_rows(m, out, res):
+def quat_from_matrix_rows(m, out, res):
     """Index of the first invalid row, or -1."""
     for i in range(m.shape[0]):
-        w, x, y, z, r, status = to_quat(m[i, 0], m[i, 1], m[i, 2], m[i, 3], m[i, 4], m[i, 5], m[i, 6], m[i, 7], m[i, 8])
+        w, x, y, z, r, status = quat_from_matrix(m[i, 0], m[i, 1], m[i, 2], m[i, 3], m[i, 4], m[i, 5], m[i, 6], m[i, 7], m[i, 8])
         if status != OK:
             return i
         out[i, 0] = w

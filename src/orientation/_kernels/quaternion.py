@@ -10,6 +10,7 @@ import math
 
 from . import kernel, scalar
 from .exact import fma, square, two_sum
+from .status import NONFINITE, OK, OVERFLOW, ZERO
 from .trig import atan2, atan2_nonneg
 
 # Squared norms inside [_N2_MIN, _N2_MAX] are computed without overflow or harmful
@@ -17,8 +18,6 @@ from .trig import atan2, atan2_nonneg
 _N2_MIN = 1e-300
 _N2_MAX = 1e300
 
-OK, ZERO, NONFINITE = 0, 1, 2
-OVERFLOW = 6  # finite components whose norm is beyond the float range
 
 
 @scalar(inline=True)
@@ -286,7 +285,7 @@ def normalize_fast_xyzw_rows(q, out):
 
 
 @kernel
-def to_xyzw_rows(q, out):
+def xyzw_from_quat_rows(q, out):
     """``(w, x, y, z)`` rows as ``(x, y, z, w)``: one pass, where a gather takes several."""
     if q.shape[1] != 4 or out.shape[1] != 4:
         raise ValueError(_WIDTH_ERROR)

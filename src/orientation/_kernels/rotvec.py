@@ -11,12 +11,13 @@ import math
 import numpy as np
 
 from . import kernel, scalar
-from .quaternion import _N2_MAX, _N2_MIN, _WIDTH_ERROR, NONFINITE, OK, OVERFLOW, ZERO, norm3, norm3_exact, norm3_split, unit3
+from .quaternion import _N2_MAX, _N2_MIN, _WIDTH_ERROR, norm3, norm3_exact, norm3_split, unit3
+from .status import NONFINITE, OK, OVERFLOW, ZERO
 from .trig import atan2_nonneg, sincos
 
 
 @scalar
-def axis_angle_to_quat(ax, ay, az, angle):
+def quat_from_axis_angle(ax, ay, az, angle):
     """Quaternion of a rotation by ``angle`` about ``axis`` (normalised here); a status."""
     if not (math.isfinite(ax) and math.isfinite(ay) and math.isfinite(az) and math.isfinite(angle)):
         return 0.0, 0.0, 0.0, 0.0, NONFINITE
@@ -29,7 +30,7 @@ def axis_angle_to_quat(ax, ay, az, angle):
 
 
 @scalar(inline=True)
-def rotvec_to_quat(x, y, z):
+def quat_from_rotvec(x, y, z):
     """Quaternion of the rotation vector ``theta n``: ``(cos(theta/2), sin(theta/2) n)``.
 
     ``sin(theta/2) / theta`` is evaluated directly: it has no cancellation, and the only
@@ -41,7 +42,7 @@ def rotvec_to_quat(x, y, z):
     """
     if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
         return 0.0, 0.0, 0.0, 0.0, NONFINITE
-    w, a, b, c, common = rotvec_to_quat_common(x, y, z)
+    w, a, b, c, common = quat_from_rotvec_common(x, y, z)
     if common:
         return w, a, b, c, OK
     # squares beyond the float range, or a half angle beyond SINCOS_MAX: libm's sin and cos
@@ -65,11 +66,11 @@ def _rotvec_combine(x, y, z, t, t_lo, rel, sn, c):
 
 
 @scalar(inline=True)
-def rotvec_to_quat_common(x, y, z):
-    """:func:`rotvec_to_quat` for the common rows, without a branch, and whether the row
+def quat_from_rotvec_common(x, y, z):
+    """:func:`quat_from_rotvec` for the common rows, without a branch, and whether the row
     was one: a norm whose squares neither overflow nor underflow (so also finite and
     nonzero) and a half angle within :data:`trig.SINCOS_MAX`. Other rows need
-    :func:`rotvec_to_quat` itself."""
+    :func:`quat_from_rotvec` itself."""
     t, t_lo, s, rel = norm3_exact(x, y, z)
     common = (s >= _N2_MIN) & (s <= _N2_MAX)
     t = t if common else 1.0  # other rows are redone by the caller; no division by 0 here
@@ -79,7 +80,7 @@ def rotvec_to_quat_common(x, y, z):
 
 
 @scalar(inline=True)
-def quat_to_axis_angle(w, x, y, z):
+def axis_angle_from_quat(w, x, y, z):
     """Unit axis and angle in [0, pi]; the identity gets the x axis."""
     if w < 0.0:
         w, x, y, z = -w, -x, -y, -z
@@ -90,7 +91,7 @@ def quat_to_axis_angle(w, x, y, z):
 
 
 @scalar(inline=True)
-def quat_to_rotvec(w, x, y, z):
+def rotvec_from_quat(w, x, y, z):
     """Rotation vector ``theta n`` with theta in [0, pi].
 
     ``theta / sin(theta/2) = 2 atan2(s, w) / s`` with ``s = |v|``: no cancellation for
@@ -102,7 +103,7 @@ def quat_to_rotvec(w, x, y, z):
     if not s > 0.0:
         return 2.0 * x, 2.0 * y, 2.0 * z
     # The norm's rounding error s_lo changes the angle by s_lo w / (s^2 + w^2) and the
-    # divisor by s_lo / s (first-order Taylor terms, see rotvec_to_quat): near pi the
+    # divisor by s_lo / s (first-order Taylor terms, see quat_from_rotvec): near pi the
     # angle barely moves while the division by s would carry s_lo / s into every component.
     a = atan2_nonneg(s, w)
     k = 2.0 * (a + s_lo * (w / (s * s + w * w) - a / s)) / s
@@ -110,7 +111,7 @@ def quat_to_rotvec(w, x, y, z):
 
 
 @scalar
-def mrp_to_quat(x, y, z):
+def quat_from_mrp(x, y, z):
     """Quaternion of modified Rodrigues parameters ``p = n tan(theta/4)``.
 
     ``q = ((1 - |p|^2), 2p) / (1 + |p|^2)`` (Shuster, "A survey of attitude
@@ -129,7 +130,7 @@ def mrp_to_quat(x, y, z):
 
 
 @scalar
-def quat_to_mrp(w, x, y, z):
+def mrp_from_quat(w, x, y, z):
     """Modified Rodrigues parameters ``v / (1 + w)`` with ``w >= 0`` (norm at most 1)."""
     if w < 0.0:
         w, x, y, z = -w, -x, -y, -z
@@ -138,10 +139,10 @@ def quat_to_mrp(w, x, y, z):
 
 
 @kernel
-def axis_angle_to_quat_rows(axis, angle, out):
+def quat_from_axis_angle_rows(axis, angle, out):
     """Index of the first zero-axis or non-finite row, or -1."""
     for i in range(out.shape[0]):
-        w, x, y, z, status = axis_angle_to_quat(axis[i, 0], axis[i, 1], axis[i, 2], angle[i])
+        w, x, y, z, status = quat_from_axis_angle(axis[i, 0], axis[i, 1], axis[i, 2], angle[i])
         if status != OK:
             return i
         out[i, 0] = w
@@ -152,13 +153,13 @@ def axis_angle_to_quat_rows(axis, angle, out):
 
 
 @kernel
-def rotvec_to_quat_rows(v, out):
+def quat_from_rotvec_rows(v, out):
     """Index of the first invalid row, or -1.
 
     A first pass, free of branches and early exits and with constant strides (flat views),
-    so that it vectorises, converts the common rows (:func:`rotvec_to_quat_common`) and
+    so that it vectorises, converts the common rows (:func:`quat_from_rotvec_common`) and
     flags the others; a second pass converts the flagged ones with
-    :func:`rotvec_to_quat`, which also reports invalid rows (skipped when the first
+    :func:`quat_from_rotvec`, which also reports invalid rows (skipped when the first
     pass counted none).
     """
     if v.shape[1] != 3 or out.shape[1] != 4:
@@ -168,7 +169,7 @@ def rotvec_to_quat_rows(v, out):
     common = np.empty(n, np.bool_)
     others = 0
     for r in range(n):
-        w, x, y, z, ok = rotvec_to_quat_common(flat[3 * r], flat[3 * r + 1], flat[3 * r + 2])
+        w, x, y, z, ok = quat_from_rotvec_common(flat[3 * r], flat[3 * r + 1], flat[3 * r + 2])
         q[4 * r] = w
         q[4 * r + 1] = x
         q[4 * r + 2] = y
@@ -179,7 +180,7 @@ def rotvec_to_quat_rows(v, out):
         return -1
     for r in range(n):
         if not common[r]:
-            w, x, y, z, status = rotvec_to_quat(v[r, 0], v[r, 1], v[r, 2])
+            w, x, y, z, status = quat_from_rotvec(v[r, 0], v[r, 1], v[r, 2])
             if status != OK:
                 return r
             out[r, 0] = w
@@ -190,10 +191,10 @@ def rotvec_to_quat_rows(v, out):
 
 
 @kernel
-def mrp_to_quat_rows(p, out):
+def quat_from_mrp_rows(p, out):
     """Index of the first non-finite row, or -1."""
     for i in range(p.shape[0]):
-        w, x, y, z, status = mrp_to_quat(p[i, 0], p[i, 1], p[i, 2])
+        w, x, y, z, status = quat_from_mrp(p[i, 0], p[i, 1], p[i, 2])
         if status != OK:
             return i
         out[i, 0] = w
@@ -204,11 +205,11 @@ def mrp_to_quat_rows(p, out):
 
 
 @kernel
-def quat_to_axis_angle_rows(q, axis, angle):
+def axis_angle_from_quat_rows(q, axis, angle):
     if q.shape[1] != 4 or axis.shape[1] != 3:
         raise ValueError(_WIDTH_ERROR)
     for i in range(q.shape[0]):
-        x, y, z, a = quat_to_axis_angle(q[i, 0], q[i, 1], q[i, 2], q[i, 3])
+        x, y, z, a = axis_angle_from_quat(q[i, 0], q[i, 1], q[i, 2], q[i, 3])
         axis[i, 0] = x
         axis[i, 1] = y
         axis[i, 2] = z
@@ -216,22 +217,22 @@ def quat_to_axis_angle_rows(q, axis, angle):
 
 
 @kernel
-def quat_to_rotvec_rows(q, out):
+def rotvec_from_quat_rows(q, out):
     if q.shape[1] != 4 or out.shape[1] != 3:
         raise ValueError(_WIDTH_ERROR)
     for i in range(q.shape[0]):
-        x, y, z = quat_to_rotvec(q[i, 0], q[i, 1], q[i, 2], q[i, 3])
+        x, y, z = rotvec_from_quat(q[i, 0], q[i, 1], q[i, 2], q[i, 3])
         out[i, 0] = x
         out[i, 1] = y
         out[i, 2] = z
 
 
 @kernel
-def quat_to_mrp_rows(q, out):
+def mrp_from_quat_rows(q, out):
     if q.shape[1] != 4 or out.shape[1] != 3:
         raise ValueError(_WIDTH_ERROR)
     for i in range(q.shape[0]):
-        x, y, z = quat_to_mrp(q[i, 0], q[i, 1], q[i, 2], q[i, 3])
+        x, y, z = mrp_from_quat(q[i, 0], q[i, 1], q[i, 2], q[i, 3])
         out[i, 0] = x
         out[i, 1] = y
         out[i, 2] = z

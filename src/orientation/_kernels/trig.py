@@ -18,7 +18,12 @@ import math
 from . import scalar
 from .exact import fast_two_sum, fma
 
-__all__ = ["atan2", "atan2_nonneg", "sincos", "SINCOS_MAX"]
+__all__ = ["atan2", "atan2_nonneg", "sincos", "SINCOS_MAX", "RAD_PER_DEG", "DEG_PER_RAD"]
+
+RAD_PER_DEG = math.pi / 180.0
+"""Radians in a degree: ``angle * RAD_PER_DEG`` is in radians, ``angle / RAD_PER_DEG`` in degrees."""
+DEG_PER_RAD = 180.0 / math.pi
+"""Degrees in a radian (not exactly ``1 / RAD_PER_DEG``: each is its own correctly rounded value)."""
 
 _HALF_PI = 0.5 * math.pi
 

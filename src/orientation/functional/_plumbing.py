@@ -19,9 +19,8 @@ from typing import Any
 
 import numpy as np
 
-from .._kernels import geometry as _kg
-from .._kernels import matrix as _km
-from .._kernels import quaternion as _kq
+from .._kernels import status as _status
+from .._kernels.trig import DEG_PER_RAD, RAD_PER_DEG
 from .._validate import as_array as asarray
 
 try:
@@ -32,22 +31,11 @@ except ImportError:  # built without a C compiler: single items take the Python 
 
 __all__: list[str] = []  # shared by the functional modules only
 
-RAD_PER_DEG = math.pi / 180.0
-"""Radians in a degree: ``angle * RAD_PER_DEG`` is in radians, ``angle / RAD_PER_DEG`` in degrees."""
-DEG_PER_RAD = 180.0 / math.pi
-"""Degrees in a radian (not exactly ``1 / RAD_PER_DEG``: each is its own correctly rounded value)."""
 
 F64 = np.dtype(np.float64)
 F32 = np.dtype(np.float32)
-OK = _kq.OK
-STATUS_TEXT = {
-    _kq.ZERO: "is zero",
-    _kq.NONFINITE: "is not finite (contains NaN or infinity)",
-    _kq.OVERFLOW: "has a norm beyond the float64 range",
-    _km.REFLECTION: "is a reflection (determinant < 0), not a rotation",
-    _km.SINGULAR: "is singular (determinant 0), not a rotation",
-    _kg.PARALLEL: "has parallel primary and secondary directions",
-}
+OK = _status.OK
+STATUS_TEXT = _status.TEXT
 
 
 def out_dtype(*arrays: np.ndarray) -> np.dtype:
@@ -68,33 +56,12 @@ def shaped(out: np.ndarray, batch: tuple[int, ...], tail: tuple[int, ...], dtype
     return out if dtype == F64 else out.astype(dtype)
 
 
-# Twins that orientation._single still serves under their function's former name (until
-# it is rebuilt with the new one): new name -> former name.
-_C_FORMER_NAMES = {"quat_from_euler_one": "euler_to_quat_one"}
-
-
-def c_kind(name: str) -> str | None:
-    """The name under which ``orientation._single`` serves the function ``name``, or None."""
-    if name in _C_NAMES:
-        return name
-    former = _C_FORMER_NAMES.get(name)
-    return former if former in _C_NAMES else None
-
-
 def c_twin(f: Callable[..., Any]) -> Any:
     """``f``, served for single float items by its C twin in ``orientation._single``
     (the same bits, a tenth of the time) when that module was built (and is not older
     than ``f``: tests/test_single.py checks every twin is there); every other input, and
-    every error, goes to ``f`` itself (``__wrapped__``)."""
-    kind = c_kind(f.__name__)
-    if kind is None:
-        return f
-    name = f.__name__
-    f.__name__ = kind  # the twin finds its C code by the function's name, then keeps the function
-    try:
-        return _Single(f)
-    finally:
-        f.__name__ = name
+    every error, goes to ``f`` itself (``__wrapped__``). The twin is found by name."""
+    return _Single(f) if f.__name__ in _C_NAMES else f
 
 
 def fail(what: str, batch: tuple[int, ...], i: int, row: Any, status: int) -> ValueError:

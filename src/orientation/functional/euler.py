@@ -207,7 +207,7 @@ def quat_from_euler_one(
     """The unit quaternion ``(4,)`` of three Euler angles ``(3,)`` about basis axes
     ``(i, j, k)``, in their dtype; None where an angle is not finite."""
     a, b, c = angles.tolist()
-    w, x, y, z, status = _ke.to_quat(a, b, c, i, j, k, intrinsic, degrees)
+    w, x, y, z, status = _ke.quat_from_euler(a, b, c, i, j, k, intrinsic, degrees)
     return np.array((w, x, y, z), angles.dtype) if status == _ke.OK else None
 
 
@@ -236,8 +236,8 @@ def quat_from_euler(seq: str | EulerSequence, angles: np.ndarray, *, degrees: bo
     if n < 3:
         angles = np.concatenate([angles, np.zeros(angles.shape[:-1] + (3 - n,), angles.dtype)], axis=-1)
     return map_rows(
-        lambda a, b, c: _ke.to_quat(a, b, c, i, j, k, intrinsic, deg),
-        lambda rows, out: _ke.to_quat_rows(rows, out, i, j, k, intrinsic, deg),
+        lambda a, b, c: _ke.quat_from_euler(a, b, c, i, j, k, intrinsic, deg),
+        lambda rows, out: _ke.quat_from_euler_rows(rows, out, i, j, k, intrinsic, deg),
         [(angles, 1)], [(4,)], "Euler angles", status=True,
     )[0]  # fmt: skip
 
@@ -249,7 +249,7 @@ def euler_from_quat_one(
     """Euler angles ``(3,)`` of one unit quaternion ``(4,)``, in its dtype, about basis
     axes ``(i, j, k)``, and whether it is within ``lock_tol`` of gimbal lock."""
     w, x, y, z = q.tolist()
-    t1, t2, t3, locked = _ke.from_quat(w, x, y, z, i, j, k, intrinsic, scale, lock_tol)
+    t1, t2, t3, locked = _ke.euler_from_quat(w, x, y, z, i, j, k, intrinsic, scale, lock_tol)
     return np.array((t1, t2, t3), q.dtype), locked
 
 
@@ -285,12 +285,12 @@ def euler_from_quat(
     box = [0]
 
     def one(w: float, x: float, y: float, z: float) -> tuple[float, ...]:
-        r = _ke.from_quat(w, x, y, z, i, j, k, intrinsic, scale, tol)
+        r = _ke.euler_from_quat(w, x, y, z, i, j, k, intrinsic, scale, tol)
         box[0] = int(r[3])
         return r
 
     def loop(rows: np.ndarray, out: np.ndarray) -> None:
-        box[0] = _ke.from_quat_rows(rows, out, i, j, k, intrinsic, scale, tol)
+        box[0] = _ke.euler_from_quat_rows(rows, out, i, j, k, intrinsic, scale, tol)
 
     angles = map_rows(one, loop, [(q, 1)], [(3,)])[0]
     _report(box[0], q.size // 4, s, gimbal)
@@ -357,8 +357,8 @@ def quat_from_davenport(axes: np.ndarray, kind: str, angles: np.ndarray, *, degr
         raise ValueError(f"expected angles of shape (..., 3), got {angles.shape}")
     flat = n.ravel().tolist()
     return map_rows(
-        lambda a, b, c: _ke.davenport_to_quat(a, b, c, *flat, intrinsic, deg),
-        lambda rows, out: _ke.davenport_to_quat_rows(rows, out, n, intrinsic, deg),
+        lambda a, b, c: _ke.quat_from_davenport(a, b, c, *flat, intrinsic, deg),
+        lambda rows, out: _ke.quat_from_davenport_rows(rows, out, n, intrinsic, deg),
         [(angles, 1)], [(4,)], "Davenport angles", status=True,
     )[0]  # fmt: skip
 

@@ -16,7 +16,7 @@ __all__ = ["matrix_from_quat", "quat_from_matrix", "matrix_residual"]
 @c_twin
 def matrix_from_quat(q: np.ndarray) -> np.ndarray:
     """Rotation matrices ``(..., 3, 3)`` of unit quaternions ``(..., 4)``."""
-    return map1(_km.from_quat, _km.from_quat_rows, q, 1, (3, 3))
+    return map1(_km.matrix_from_quat, _km.matrix_from_quat_rows, q, 1, (3, 3))
 
 
 def quat_from_matrix(m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -25,7 +25,7 @@ def quat_from_matrix(m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
     ValueError for a non-finite, singular or reflecting (det < 0) matrix.
     """
-    q, res = map_rows(_km.to_quat, _km.to_quat_rows, [(m, 2)], [(4,), ()], "matrix", status=True)
+    q, res = map_rows(_km.quat_from_matrix, _km.quat_from_matrix_rows, [(m, 2)], [(4,), ()], "matrix", status=True)
     return q, res
 
 

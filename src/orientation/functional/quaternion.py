@@ -52,7 +52,7 @@ def xyzw_from_quat(q: np.ndarray) -> np.ndarray:
         return q[_XYZW]
     rows = as_rows(q, 1)
     out = np.empty_like(rows)
-    _kq.to_xyzw_rows(rows, out)
+    _kq.xyzw_from_quat_rows(rows, out)
     return shaped(out, q.shape[:-1], (4,), out_dtype(q))
 
 

@@ -21,36 +21,36 @@ __all__ = ["quat_from_rotvec", "rotvec_from_quat", "quat_from_axis_angle", "axis
 def quat_from_rotvec(v: np.ndarray) -> np.ndarray:
     """Unit quaternions ``(..., 4)`` of rotation vectors ``(..., 3)`` (the exponential map);
     ValueError for a non-finite vector or a norm beyond the float range."""
-    return map1(_kr.rotvec_to_quat, _kr.rotvec_to_quat_rows, v, 1, (4,), "rotation vector")
+    return map1(_kr.quat_from_rotvec, _kr.quat_from_rotvec_rows, v, 1, (4,), "rotation vector")
 
 
 @c_twin
 def rotvec_from_quat(q: np.ndarray) -> np.ndarray:
     """Rotation vectors ``(..., 3)``, angle in [0, pi], of unit quaternions (the logarithm map)."""
-    return map1(_kr.quat_to_rotvec, _kr.quat_to_rotvec_rows, q, 1, (3,))
+    return map1(_kr.rotvec_from_quat, _kr.rotvec_from_quat_rows, q, 1, (3,))
 
 
 def quat_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     """Unit quaternions ``(..., 4)`` of rotations by ``angle`` ``(...)`` about ``axis``
     ``(..., 3)`` (normalised here), broadcasting; ValueError for a zero or non-finite axis."""
     return map_rows(
-        _kr.axis_angle_to_quat, _kr.axis_angle_to_quat_rows, [(axis, 1), (angle, 0)], [(4,)], "axis", status=True
+        _kr.quat_from_axis_angle, _kr.quat_from_axis_angle_rows, [(axis, 1), (angle, 0)], [(4,)], "axis", status=True
     )[0]
 
 
 def axis_angle_from_quat(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Unit axes ``(..., 3)`` and angles ``(...)`` in [0, pi] of unit quaternions; the
     identity gets the x axis."""
-    axis, angle = map_rows(_kr.quat_to_axis_angle, _kr.quat_to_axis_angle_rows, [(q, 1)], [(3,), ()])
+    axis, angle = map_rows(_kr.axis_angle_from_quat, _kr.axis_angle_from_quat_rows, [(q, 1)], [(3,), ()])
     return axis, angle
 
 
 def quat_from_mrp(p: np.ndarray) -> np.ndarray:
     """Unit quaternions ``(..., 4)`` of modified Rodrigues parameters ``(..., 3)``;
     ValueError for non-finite ones."""
-    return map1(_kr.mrp_to_quat, _kr.mrp_to_quat_rows, p, 1, (4,), "MRP")
+    return map1(_kr.quat_from_mrp, _kr.quat_from_mrp_rows, p, 1, (4,), "MRP")
 
 
 def mrp_from_quat(q: np.ndarray) -> np.ndarray:
     """Modified Rodrigues parameters ``(..., 3)`` of unit quaternions, norm at most 1."""
-    return map1(_kr.quat_to_mrp, _kr.quat_to_mrp_rows, q, 1, (3,))
+    return map1(_kr.mrp_from_quat, _kr.mrp_from_quat_rows, q, 1, (3,))
