@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 
-from . import kernel, scalar
+from . import kernel, rows, scalar
 from .quaternion import multiply, norm3, unit_fast
 from .rotvec import quat_from_rotvec
 
@@ -124,36 +124,16 @@ def integrate_step(w, x, y, z, ox, oy, oz, dt, world):
     return a, b, c, d, status
 
 
-@kernel
-def left_jacobian_rows(v, out):
-    for i in range(v.shape[0]):
-        m = left_jacobian(v[i, 0], v[i, 1], v[i, 2])
-        for j in range(9):
-            out[i, j] = m[j]
+left_jacobian_rows = rows(left_jacobian, (3,), (9,))
 
 
-@kernel
-def left_jacobian_inv_rows(v, out):
-    for i in range(v.shape[0]):
-        m = left_jacobian_inv(v[i, 0], v[i, 1], v[i, 2])
-        for j in range(9):
-            out[i, j] = m[j]
+left_jacobian_inv_rows = rows(left_jacobian_inv, (3,), (9,))
 
 
-@kernel
-def right_jacobian_rows(v, out):
-    for i in range(v.shape[0]):
-        m = right_jacobian(v[i, 0], v[i, 1], v[i, 2])
-        for j in range(9):
-            out[i, j] = m[j]
+right_jacobian_rows = rows(right_jacobian, (3,), (9,))
 
 
-@kernel
-def right_jacobian_inv_rows(v, out):
-    for i in range(v.shape[0]):
-        m = right_jacobian_inv(v[i, 0], v[i, 1], v[i, 2])
-        for j in range(9):
-            out[i, j] = m[j]
+right_jacobian_inv_rows = rows(right_jacobian_inv, (3,), (9,))
 
 
 @kernel

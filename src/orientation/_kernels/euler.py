@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from . import kernel, scalar
+from . import kernel, rows, scalar
 from .quaternion import multiply
 from .status import NONFINITE, OK
 from .trig import RAD_PER_DEG, atan2, atan2_nonneg
@@ -355,18 +355,7 @@ def nearest_equivalent(t1, t2, t3, h1, h2, h3, proper, sign3, half, lock_tol):
     return best1, best2, best3
 
 
-@kernel
-def quat_from_euler_rows(angles, out, i, j, k, intrinsic, degrees):
-    """Index of the first non-finite row, or -1."""
-    for r in range(angles.shape[0]):
-        w, x, y, z, status = quat_from_euler(angles[r, 0], angles[r, 1], angles[r, 2], i, j, k, intrinsic, degrees)
-        if status != OK:
-            return r
-        out[r, 0] = w
-        out[r, 1] = x
-        out[r, 2] = y
-        out[r, 3] = z
-    return -1
+quat_from_euler_rows = rows(quat_from_euler, (3,), (4,), status=True, params=('i', 'j', 'k', 'intrinsic', 'degrees'))
 
 
 @kernel
@@ -438,21 +427,10 @@ def davenport_from_quat_rows(q, out, n1, n2, lam, flip, intrinsic, scale, lock_t
     return locked
 
 
-@kernel
-def euler_lock_distance_rows(q, out, i, j, k, intrinsic):
-    for r in range(q.shape[0]):
-        out[r] = euler_lock_distance(q[r, 0], q[r, 1], q[r, 2], q[r, 3], i, j, k, intrinsic)
+euler_lock_distance_rows = rows(euler_lock_distance, (4,), (0,), params=('i', 'j', 'k', 'intrinsic'))
 
 
-@kernel
-def nearest_rows(t, h, out, proper, sign3, half, lock_tol):
-    for r in range(t.shape[0]):
-        a, b, c = nearest_equivalent(
-            t[r, 0], t[r, 1], t[r, 2], h[r, 0], h[r, 1], h[r, 2], proper, sign3, half, lock_tol
-        )
-        out[r, 0] = a
-        out[r, 1] = b
-        out[r, 2] = c
+nearest_rows = rows(nearest_equivalent, (3, 3), (3,), params=('proper', 'sign3', 'half', 'lock_tol'))
 
 
 @kernel

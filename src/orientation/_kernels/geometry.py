@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from . import kernel, scalar
+from . import kernel, rows, scalar
 from .matrix import matrix_from_quat as matrix_of
 from .matrix import shepperd
 from .quaternion import hypot, multiply, norm3, norm4, rotate, unit3
@@ -233,53 +233,16 @@ def sym4_top(a00, a01, a02, a03, a11, a12, a13, a22, a23, a33):
     return a[top, top], second, x0 / n, x1 / n, x2 / n, x3 / n
 
 
-@kernel
-def shortest_arc_rows(u, v, out):
-    """Index of the first zero or non-finite row, or -1."""
-    for i in range(out.shape[0]):
-        w, x, y, z, status = shortest_arc(u[i, 0], u[i, 1], u[i, 2], v[i, 0], v[i, 1], v[i, 2])
-        if status != OK:
-            return i
-        out[i, 0] = w
-        out[i, 1] = x
-        out[i, 2] = y
-        out[i, 3] = z
-    return -1
+shortest_arc_rows = rows(shortest_arc, (3, 3), (4,), status=True)
 
 
-@kernel
-def frame_quat_rows(p, s, bp, bs, out):
-    """Index of the first zero, parallel or non-finite row, or -1."""
-    for i in range(out.shape[0]):
-        w, x, y, z, status = frame_quat(
-            p[i, 0], p[i, 1], p[i, 2], s[i, 0], s[i, 1], s[i, 2],
-            bp[i, 0], bp[i, 1], bp[i, 2], bs[i, 0], bs[i, 1], bs[i, 2],
-        )  # fmt: skip
-        if status != OK:
-            return i
-        out[i, 0] = w
-        out[i, 1] = x
-        out[i, 2] = y
-        out[i, 3] = z
-    return -1
+frame_quat_rows = rows(frame_quat, (3, 3, 3, 3), (4,), status=True)
 
 
-@kernel
-def swing_twist_rows(q, n, swing, twist):
-    for i in range(q.shape[0]):
-        r = swing_twist(q[i, 0], q[i, 1], q[i, 2], q[i, 3], n[i, 0], n[i, 1], n[i, 2])
-        for j in range(4):
-            swing[i, j] = r[j]
-            twist[i, j] = r[4 + j]
+swing_twist_rows = rows(swing_twist, (4, 3), (4, 4))
 
 
-@kernel
-def distances_rows(p, q, angle, chordal_quat, chordal_matrix):
-    for i in range(angle.shape[0]):
-        t, cq, cm = distances(p[i, 0], p[i, 1], p[i, 2], p[i, 3], q[i, 0], q[i, 1], q[i, 2], q[i, 3])
-        angle[i] = t
-        chordal_quat[i] = cq
-        chordal_matrix[i] = cm
+distances_rows = rows(distances, (4, 4), (0, 0, 0))
 
 
 @scalar

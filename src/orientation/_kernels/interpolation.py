@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 
-from . import kernel, scalar
+from . import kernel, rows, scalar
 from .quaternion import multiply, norm3, normalize
 from .status import OK
 from .trig import atan2
@@ -111,38 +111,11 @@ def locate(times, x, k):
     return lo
 
 
-@kernel
-def slerp_rows(a, b, t, out, path):
-    for i in range(out.shape[0]):
-        w, x, y, z = slerp(a[i, 0], a[i, 1], a[i, 2], a[i, 3], b[i, 0], b[i, 1], b[i, 2], b[i, 3], t[i], path)
-        out[i, 0] = w
-        out[i, 1] = x
-        out[i, 2] = y
-        out[i, 3] = z
+slerp_rows = rows(slerp, (4, 4, 0), (4,), params=('path',))
 
 
-@kernel
-def lerp_rows(a, b, t, out, path):
-    for i in range(out.shape[0]):
-        w, x, y, z = lerp(a[i, 0], a[i, 1], a[i, 2], a[i, 3], b[i, 0], b[i, 1], b[i, 2], b[i, 3], t[i], path)
-        out[i, 0] = w
-        out[i, 1] = x
-        out[i, 2] = y
-        out[i, 3] = z
-
-
-@kernel
-def nlerp_rows(a, b, t, out, path):
-    """Index of the first row whose lerp is zero, or -1."""
-    for i in range(out.shape[0]):
-        w, x, y, z, status = nlerp(a[i, 0], a[i, 1], a[i, 2], a[i, 3], b[i, 0], b[i, 1], b[i, 2], b[i, 3], t[i], path)
-        if status != OK:
-            return i
-        out[i, 0] = w
-        out[i, 1] = x
-        out[i, 2] = y
-        out[i, 3] = z
-    return -1
+lerp_rows = rows(lerp, (4, 4, 0), (4,), params=('path',))
+nlerp_rows = rows(nlerp, (4, 4, 0), (4,), status=True, params=('path',))
 
 
 @kernel

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from . import kernel, scalar
+from . import kernel, rows, scalar
 from .status import NONFINITE, OK, REFLECTION, SINGULAR
 
 
@@ -175,40 +175,10 @@ def quat_from_matrix(m00, m01, m02, m10, m11, m12, m20, m21, m22):
     return w, x, y, z, res, OK
 
 
-@kernel
-def matrix_from_quat_rows(q, out):
-    # with the row widths known, LLVM vectorises the loop across rows
-    if q.shape[1] != 4 or out.shape[1] != 9:
-        raise ValueError("expected rows of 4 quaternion components and 9 matrix entries")
-    for i in range(q.shape[0]):
-        a, b, c, d, e, f, g, h, k = matrix_from_quat(q[i, 0], q[i, 1], q[i, 2], q[i, 3])
-        out[i, 0] = a
-        out[i, 1] = b
-        out[i, 2] = c
-        out[i, 3] = d
-        out[i, 4] = e
-        out[i, 5] = f
-        out[i, 6] = g
-        out[i, 7] = h
-        out[i, 8] = k
+matrix_from_quat_rows = rows(matrix_from_quat, (4,), (9,))
 
 
-@kernel
-def quat_from_matrix_rows(m, out, res):
-    """Index of the first invalid row, or -1."""
-    for i in range(m.shape[0]):
-        w, x, y, z, r, status = quat_from_matrix(m[i, 0], m[i, 1], m[i, 2], m[i, 3], m[i, 4], m[i, 5], m[i, 6], m[i, 7], m[i, 8])
-        if status != OK:
-            return i
-        out[i, 0] = w
-        out[i, 1] = x
-        out[i, 2] = y
-        out[i, 3] = z
-        res[i] = r
-    return -1
+quat_from_matrix_rows = rows(quat_from_matrix, (9,), (4, 0), status=True)
 
 
-@kernel
-def residual_rows(m, out):
-    for i in range(m.shape[0]):
-        out[i] = residual(m[i, 0], m[i, 1], m[i, 2], m[i, 3], m[i, 4], m[i, 5], m[i, 6], m[i, 7], m[i, 8])
+residual_rows = rows(residual, (9,), (0,))

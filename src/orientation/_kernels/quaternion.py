@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-from . import kernel, scalar
+from . import kernel, rows, scalar
 from .exact import fma, square, two_sum
 from .status import NONFINITE, OK, OVERFLOW, ZERO
 from .trig import atan2, atan2_nonneg
@@ -241,15 +241,7 @@ def polar(w, x, y, z):
 _WIDTH_ERROR = "expected rows of 4 quaternion components (and 3 vector components)"
 
 
-@kernel
-def polar_rows(q, norm, angle, axis):
-    for i in range(q.shape[0]):
-        n, a, x, y, z = polar(q[i, 0], q[i, 1], q[i, 2], q[i, 3])
-        norm[i] = n
-        angle[i] = a
-        axis[i, 0] = x
-        axis[i, 1] = y
-        axis[i, 2] = z
+polar_rows = rows(polar, (4,), (0, 0, 3))
 
 
 @kernel
@@ -296,53 +288,16 @@ def xyzw_from_quat_rows(q, out):
         out[i, 3] = q[i, 0]
 
 
-@kernel
-def normalize_rows(q, out):
-    """Normalise rows with the careful path; index of the first invalid row, or -1."""
-    for i in range(q.shape[0]):
-        a, b, c, d, status = normalize(q[i, 0], q[i, 1], q[i, 2], q[i, 3])
-        if status != OK:
-            return i
-        out[i, 0] = a
-        out[i, 1] = b
-        out[i, 2] = c
-        out[i, 3] = d
-    return -1
+normalize_rows = rows(normalize, (4,), (4,), status=True)
 
 
-@kernel
-def multiply_rows(p, q, out):
-    if p.shape[1] != 4 or q.shape[1] != 4 or out.shape[1] != 4:
-        raise ValueError(_WIDTH_ERROR)
-    for i in range(out.shape[0]):
-        a, b, c, d = multiply(p[i, 0], p[i, 1], p[i, 2], p[i, 3], q[i, 0], q[i, 1], q[i, 2], q[i, 3])
-        out[i, 0] = a
-        out[i, 1] = b
-        out[i, 2] = c
-        out[i, 3] = d
+multiply_rows = rows(multiply, (4, 4), (4,))
 
 
-@kernel
-def conjugate_rows(q, out):
-    if q.shape[1] != 4 or out.shape[1] != 4:
-        raise ValueError(_WIDTH_ERROR)
-    for i in range(q.shape[0]):
-        a, b, c, d = conjugate(q[i, 0], q[i, 1], q[i, 2], q[i, 3])
-        out[i, 0] = a
-        out[i, 1] = b
-        out[i, 2] = c
-        out[i, 3] = d
+conjugate_rows = rows(conjugate, (4,), (4,))
 
 
-@kernel
-def rotate_rows(q, v, out):
-    if q.shape[1] != 4 or v.shape[1] != 3 or out.shape[1] != 3:
-        raise ValueError(_WIDTH_ERROR)
-    for i in range(out.shape[0]):
-        a, b, c = rotate(q[i, 0], q[i, 1], q[i, 2], q[i, 3], v[i, 0], v[i, 1], v[i, 2])
-        out[i, 0] = a
-        out[i, 1] = b
-        out[i, 2] = c
+rotate_rows = rows(rotate, (4, 3), (3,))
 
 
 @kernel
@@ -368,47 +323,13 @@ def rotation_angle_rows(q, out):
                 out[r] = rotation_angle(q[r, 0], q[r, 1], q[r, 2], q[r, 3])
 
 
-@kernel
-def canonical_rows(q, out):
-    if q.shape[1] != 4 or out.shape[1] != 4:
-        raise ValueError(_WIDTH_ERROR)
-    for i in range(q.shape[0]):
-        a, b, c, d = canonical(q[i, 0], q[i, 1], q[i, 2], q[i, 3])
-        out[i, 0] = a
-        out[i, 1] = b
-        out[i, 2] = c
-        out[i, 3] = d
+canonical_rows = rows(canonical, (4,), (4,))
 
 
-@kernel
-def exp_rows(q, out):
-    if q.shape[1] != 4 or out.shape[1] != 4:
-        raise ValueError(_WIDTH_ERROR)
-    for i in range(q.shape[0]):
-        a, b, c, d = exp(q[i, 0], q[i, 1], q[i, 2], q[i, 3])
-        out[i, 0] = a
-        out[i, 1] = b
-        out[i, 2] = c
-        out[i, 3] = d
+exp_rows = rows(exp, (4,), (4,))
 
 
-@kernel
-def log_rows(q, out):
-    """Index of the first zero or non-finite row, or -1."""
-    for i in range(q.shape[0]):
-        a, b, c, d, status = log(q[i, 0], q[i, 1], q[i, 2], q[i, 3])
-        if status != OK:
-            return i
-        out[i, 0] = a
-        out[i, 1] = b
-        out[i, 2] = c
-        out[i, 3] = d
-    return -1
+log_rows = rows(log, (4,), (4,), status=True)
 
 
-@kernel
-def norm_rows(q, out):
-    if q.shape[1] != 4:
-        raise ValueError(_WIDTH_ERROR)
-    for i in range(q.shape[0]):
-        out[i] = norm4(q[i, 0], q[i, 1], q[i, 2], q[i, 3])
+norm_rows = rows(norm4, (4,), (0,))

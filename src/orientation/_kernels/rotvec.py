@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from . import kernel, scalar
+from . import kernel, rows, scalar
 from .quaternion import _N2_MAX, _N2_MIN, _WIDTH_ERROR, norm3, norm3_exact, norm3_split, unit3
 from .status import NONFINITE, OK, OVERFLOW, ZERO
 from .trig import atan2_nonneg, sincos
@@ -138,18 +138,7 @@ def mrp_from_quat(w, x, y, z):
     return x * d, y * d, z * d
 
 
-@kernel
-def quat_from_axis_angle_rows(axis, angle, out):
-    """Index of the first zero-axis or non-finite row, or -1."""
-    for i in range(out.shape[0]):
-        w, x, y, z, status = quat_from_axis_angle(axis[i, 0], axis[i, 1], axis[i, 2], angle[i])
-        if status != OK:
-            return i
-        out[i, 0] = w
-        out[i, 1] = x
-        out[i, 2] = y
-        out[i, 3] = z
-    return -1
+quat_from_axis_angle_rows = rows(quat_from_axis_angle, (3, 0), (4,), status=True)
 
 
 @kernel
@@ -190,49 +179,13 @@ def quat_from_rotvec_rows(v, out):
     return -1
 
 
-@kernel
-def quat_from_mrp_rows(p, out):
-    """Index of the first non-finite row, or -1."""
-    for i in range(p.shape[0]):
-        w, x, y, z, status = quat_from_mrp(p[i, 0], p[i, 1], p[i, 2])
-        if status != OK:
-            return i
-        out[i, 0] = w
-        out[i, 1] = x
-        out[i, 2] = y
-        out[i, 3] = z
-    return -1
+quat_from_mrp_rows = rows(quat_from_mrp, (3,), (4,), status=True)
 
 
-@kernel
-def axis_angle_from_quat_rows(q, axis, angle):
-    if q.shape[1] != 4 or axis.shape[1] != 3:
-        raise ValueError(_WIDTH_ERROR)
-    for i in range(q.shape[0]):
-        x, y, z, a = axis_angle_from_quat(q[i, 0], q[i, 1], q[i, 2], q[i, 3])
-        axis[i, 0] = x
-        axis[i, 1] = y
-        axis[i, 2] = z
-        angle[i] = a
+axis_angle_from_quat_rows = rows(axis_angle_from_quat, (4,), (3, 0))
 
 
-@kernel
-def rotvec_from_quat_rows(q, out):
-    if q.shape[1] != 4 or out.shape[1] != 3:
-        raise ValueError(_WIDTH_ERROR)
-    for i in range(q.shape[0]):
-        x, y, z = rotvec_from_quat(q[i, 0], q[i, 1], q[i, 2], q[i, 3])
-        out[i, 0] = x
-        out[i, 1] = y
-        out[i, 2] = z
+rotvec_from_quat_rows = rows(rotvec_from_quat, (4,), (3,))
 
 
-@kernel
-def mrp_from_quat_rows(q, out):
-    if q.shape[1] != 4 or out.shape[1] != 3:
-        raise ValueError(_WIDTH_ERROR)
-    for i in range(q.shape[0]):
-        x, y, z = mrp_from_quat(q[i, 0], q[i, 1], q[i, 2], q[i, 3])
-        out[i, 0] = x
-        out[i, 1] = y
-        out[i, 2] = z
+mrp_from_quat_rows = rows(mrp_from_quat, (4,), (3,))
