@@ -1,14 +1,21 @@
-"""orientation explore: the JSON API against the library, and the server's handling of bad requests."""
+"""orientation explore: the JSON API against the library, the server's handling of bad requests,
+and the page in a real browser (headless Debian Chromium driven by Playwright).
+
+The HTTP tests always run. The browser tests need Debian's chromium at /usr/bin/chromium and
+the playwright package, and skip naming them when either is missing.
+"""
 
 from __future__ import annotations
 
 import fnmatch
 import http.client
+import io
 import json
 import math
 import os
 import re
 import socket
+import tempfile
 import threading
 import urllib.error
 import urllib.request
@@ -500,3 +507,309 @@ def test_the_server_keeps_serving_after_bad_requests(server):
         post(server, "/api/convert", b"{bad")
         raw_request(server, b"GARBAGE\r\n\r\n")
     assert post(server, "/api/convert", _GOOD)[0] == 200
+
+
+# -- the page in a real browser --------------------------------------------------------------
+
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_FLAGS = [
+    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+]  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def browser(server):
+    if not os.path.exists(CHROMIUM):
+        pytest.skip(f"the browser tests need Debian's chromium at {CHROMIUM}: apt-get install chromium")
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        pytest.skip("the browser tests need Playwright for Python: pip install playwright (in the [test] extra)")
+    api.warm()  # the first interpolation loads the compiled kernels
+    with tempfile.TemporaryDirectory() as profile, sync_playwright() as p:
+        context = p.chromium.launch_persistent_context(
+            profile, executable_path=CHROMIUM, args=CHROMIUM_FLAGS, headless=True,
+            viewport={"width": 1400, "height": 1500}, bypass_csp=True,  # for Playwright's own page scripts
+        )  # fmt: skip
+        context.set_default_timeout(30000)
+        yield context
+        context.close()
+
+
+class Page:
+    """One fresh page of the explorer, with helpers to type, wait and read back."""
+
+    def __init__(self, context, url):
+        self.page = context.new_page()
+        self.errors: list[str] = []
+        self.page.on("pageerror", lambda e: self.errors.append(str(e)))
+        self.page.on("console", self._console)
+        self.page.goto(url)
+        self.page.wait_for_function("document.body.dataset.ready === '1'")
+        self.page.select_option("#digits", "full")
+        self.settle()
+
+    def _console(self, message):
+        # the browser logs every 4xx answer of the API; those are the tests' own bad input
+        refused = "Failed to load resource" in message.text and "/api/" in message.location.get("url", "")
+        if message.type == "error" and not refused:
+            self.errors.append(message.text)
+
+    def settle(self):
+        """Wait until no request is in flight and two frames have been drawn."""
+        self.page.wait_for_function("document.body.dataset.pending === '0'")
+        self.page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
+
+    def field(self, name):
+        return self.page.locator(f"#f-{name} input")
+
+    def type(self, name, values):
+        inputs = self.field(name)
+        assert inputs.count() == len(values)
+        for k, v in enumerate(values):
+            inputs.nth(k).fill(str(v))
+        self.settle()
+
+    def paste(self, name, values):
+        """Set every number of a field at once, as a paste would, with one input event."""
+        self.field(name).evaluate_all(
+            "(els, values) => { els.forEach((e, k) => { e.value = values[k]; });"
+            " els[els.length - 1].dispatchEvent(new Event('input')); }", [str(v) for v in values])
+        self.settle()
+
+    def read(self, name):
+        return [float(v) for v in self.field(name).evaluate_all("els => els.map(e => e.value)")]
+
+    def texts(self, name):
+        return self.field(name).evaluate_all("els => els.map(e => e.value)")
+
+    def png(self, selector):
+        from PIL import Image
+
+        return np.asarray(Image.open(io.BytesIO(self.page.locator(selector).screenshot())).convert("RGB")).astype(int)
+
+
+@pytest.fixture
+def page(browser, server):
+    p = Page(browser, server.url)
+    yield p
+    assert p.errors == []
+    p.page.close()
+
+
+FIELDS = {  # field -> the representation it shows
+    "quat": "quat", "quat_xyzw": "quat:xyzw", "matrix": "matrix", "axis_angle": "axis-angle", "rotvec": "rotvec",
+    "mrp": "mrp", "euler": "euler:ZYX", "tool": "unity", "tool_quat": "gltf:quat",
+}  # fmt: skip
+
+
+def _expected_fields(r: Rotation, degrees: bool) -> dict[str, list[float]]:
+    lib = _library_outputs(r, degrees)
+    return {f: lib[rep].tolist() for f, rep in FIELDS.items()}
+
+
+TYPED = [
+    ("quat", [1, 2, 3, 4], lambda: Rotation.from_quat([1, 2, 3, 4])),
+    ("quat_xyzw", [0.1, -0.7, 0.2, -0.6], lambda: Rotation.from_quat([0.1, -0.7, 0.2, -0.6], scalar_first=False)),
+    ("matrix", _M.ravel().tolist(), lambda: Rotation.from_matrix(_M)),
+    ("axis_angle", [1, 2, 3, 120], lambda: Rotation.from_axis_angle([1, 2, 3], 120, degrees=True)),
+    ("rotvec", [10, -20, 30], lambda: Rotation.from_rotvec([10, -20, 30], degrees=True)),
+    ("mrp", [0.3, 0.1, -0.5], lambda: Rotation.from_mrp([0.3, 0.1, -0.5])),
+    ("euler", [-100, 45, 170], lambda: Rotation.from_euler("ZYX", [-100, 45, 170], degrees=True)),
+    ("tool", [10, 20, 30], lambda: Rotation.from_euler(conventions.UNITY, [10, 20, 30])),
+    ("tool_quat", [0.5, -0.5, 0.5, 0.5], lambda: conventions.GLTF.quat_to_rotation([0.5, -0.5, 0.5, 0.5])),
+]
+
+
+def test_typing_into_any_field_updates_every_other_field(page):
+    for source, values, expected in TYPED:
+        page.type(source, values)
+        want = _expected_fields(expected(), True)
+        for name, numbers in want.items():
+            if name == source:
+                assert page.read(name) == [float(v) for v in values]  # what was typed stays
+            else:
+                assert page.read(name) == numbers, (source, name)
+        roundtrips = page.page.locator(".roundtrip").all_text_contents()
+        assert len(roundtrips) == len(FIELDS) and all(re.fullmatch(r"round trip \d+\.\d\d eps", t) for t in roundtrips)
+
+
+def test_radians_other_sequences_and_tools(page):
+    page.page.select_option("#unit", "rad")
+    page.page.select_option("#f-euler select", "xzy")  # extrinsic
+    page.page.select_option("#f-tool select", "ros")
+    page.settle()
+    page.type("euler", [0.5, -1.2, 3.0])
+    r = Rotation.from_euler("xzy", [0.5, -1.2, 3.0])
+    assert page.read("quat") == r.as_quat().tolist()
+    assert page.read("tool") == r.as_euler(conventions.ROS, gimbal="ignore").tolist()
+    assert page.read("axis_angle")[3] == r.as_axis_angle()[1].tolist()
+    page.type("tool", [0.1, 0.2, 0.3])
+    r = Rotation.from_euler(conventions.ROS, [0.1, 0.2, 0.3])
+    assert page.read("euler") == r.as_euler("xzy").tolist() and page.read("rotvec") == r.as_rotvec().tolist()
+    table = page.page.locator("#sequence-table tbody tr[data-seq='ZXZ'] td").nth(1).text_content()
+    assert [float(x) for x in table.split(",")] == r.as_euler("ZXZ").tolist()
+
+
+def test_invalid_input_is_marked_with_the_library_s_message_and_nothing_else_changes(page):
+    page.paste("euler", [30, -50, 120])
+    before = {name: page.texts(name) for name in FIELDS}
+    page.paste("matrix", [1, 0, 0, 0, 1, 0, 0, 0, -1])
+    box = page.page.locator("#f-matrix")
+    assert "invalid" in box.get_attribute("class")
+    assert box.locator(".error").text_content() == _library_message(lambda: Rotation.from_matrix(np.diag([1.0, 1, -1])))
+    after = {name: page.texts(name) for name in FIELDS if name != "matrix"}
+    assert after == {name: v for name, v in before.items() if name != "matrix"}
+    page.field("quat").nth(1).fill("abc")
+    page.settle()
+    assert page.page.locator("#f-quat .error").text_content() == "x: expected a number, got 'abc'"
+    assert "bad" in page.field("quat").nth(1).get_attribute("class")
+    assert page.texts("euler") == before["euler"]
+    page.field("quat").nth(1).fill("0.5")
+    page.settle()
+    r = Rotation.from_quat([float(v) for v in page.texts("quat")])
+    assert page.page.locator("#f-quat .error").text_content() == "" and page.page.locator(".invalid").count() == 0
+    assert page.read("matrix") == r.as_matrix().ravel().tolist()
+
+
+def _lamp(page):
+    return page.page.locator("#lock").get_attribute("data-state")
+
+
+def test_driving_the_sliders_into_gimbal_lock_lights_the_indicator(page):
+    for seq, start, lock in (("ZYX", 80, 90), ("zxz", 8, 0)):  # Tait-Bryan, and proper Euler (extrinsic)
+        _drive_into_lock(page, seq, start, lock)
+
+
+def _drive_into_lock(page, seq, start, lock):
+    page.page.select_option("#slider-seq", seq)
+    page.page.select_option("#f-euler select", seq)
+    for k, value in enumerate([40, start, 10]):
+        page.page.fill(f"#slider-{k}", str(value))
+    page.settle()
+    middle = page.page.locator("#slider-1")
+    middle.focus()
+    key = "ArrowRight" if lock > start else "ArrowLeft"
+    seen = []
+    for step in range(abs(lock - start) + 1):
+        angles = [40.0, float(start + step * (1 if lock > start else -1)), 10.0]
+        assert float(middle.input_value()) == angles[1]
+        r = Rotation.from_euler(seq, angles, degrees=True)
+        locked, near = r.gimbal_lock(seq, degrees=True)[0], r.gimbal_lock(seq, degrees=True, tol=5)[0]
+        state = "locked" if locked else "near" if near else "free"
+        assert _lamp(page) == state, angles
+        assert page.read("quat") == r.as_quat().tolist()
+        seen.append(state)
+        if step < abs(lock - start):
+            page.page.keyboard.press(key)
+            page.settle()
+    assert seen[0] == "free" and seen[-1] == "locked" and "near" in seen and seen.count("locked") == 1
+    assert "GIMBAL LOCK" in page.page.locator("#lock-text").text_content()
+    # at the lock the library sets the third angle to 0, and the Euler field says so
+    r = Rotation.from_euler(seq, [40, lock, 10], degrees=True)
+    assert page.read("euler") == r.as_euler(seq, degrees=True, gimbal="ignore").tolist()
+    assert page.read("euler")[2] == 0.0 and "gimbal lock" in page.page.locator("#f-euler .lock").text_content()
+    page.page.keyboard.press("ArrowLeft" if key == "ArrowRight" else "ArrowRight")
+    page.settle()
+    assert _lamp(page) == "near"
+
+
+def _project(camera: dict, points: np.ndarray, width: int, height: int) -> np.ndarray:
+    """Pixel positions of scene points for a perspective camera (OpenGL's lookAt and perspective)."""
+    eye, target, up = (np.array(camera[k], dtype=float) for k in ("position", "target", "up"))
+    f = (target - eye) / np.linalg.norm(target - eye)
+    s = np.cross(f, up)
+    s /= np.linalg.norm(s)
+    u = np.cross(s, f)
+    rel = points - eye
+    x, y, depth = rel @ s, rel @ u, rel @ f
+    t = math.tan(math.radians(camera["fov"]) / 2)
+    ndc = np.stack([x / depth / (t * camera["aspect"]), y / depth / t], axis=-1)
+    return np.stack([(ndc[..., 0] + 1) / 2 * width, (1 - ndc[..., 1]) / 2 * height], axis=-1)
+
+
+NOSE = np.array([255, 196, 0])  # the nose cone's colour, unlit
+
+
+def _nose_pixels(img: np.ndarray) -> np.ndarray:
+    ys, xs = np.nonzero(np.all(np.abs(img - NOSE) <= 30, axis=-1))
+    return np.stack([xs, ys], axis=-1)
+
+
+def test_the_3d_view_is_drawn_with_the_model_in_frame_where_the_library_puts_it(page):
+    page.page.uncheck("#show-rings")
+    canvas = page.page.locator("#view3d")
+    unity = [30.0, 100.0, 20.0]  # Unity's (pitch, yaw, roll), drawn in Unity's left-handed axes
+    for rotvec in ([0.0, 0.0, 0.0], [0.0, 0.0, math.pi], [0.3, -0.4, -1.2], unity):
+        if rotvec is unity:
+            page.page.select_option("#view", "unity")
+            page.type("tool", unity)
+            text = page.page.locator("#view-text").text_content()
+            assert "unity: left-handed, x (right), y (up), z (forward)" in text
+            assert "left-handed" in page.page.locator("#f-tool .about").text_content()
+            # the scene's axes are (forward, left, up), as ROS's
+            shown = conventions.convert_rotation(Rotation.from_euler(conventions.UNITY, unity), from_="unity", to="ros")
+        else:
+            page.type("rotvec", [math.degrees(v) for v in rotvec])
+            shown = Rotation.from_rotvec(rotvec)
+        img = page.png("#view3d")[4:-4, 4:-4]  # inside the box's rounded corners
+        h, w, _ = img.shape
+        background = np.bincount((img[..., 0] * 65536 + img[..., 1] * 256 + img[..., 2]).ravel()).argmax()
+        drawn = np.any(img != [background >> 16, (background >> 8) & 255, background & 255], axis=-1)
+        assert 0.03 < drawn.mean() < 0.6  # not blank, not a smear
+        ys, xs = np.nonzero(drawn)
+        assert xs.min() > 0.02 * w and xs.max() < 0.98 * w and ys.min() > 0.02 * h and ys.max() < 0.98 * h
+        nose = _nose_pixels(img)
+        assert len(nose) > 100, "the nose cone is not visible"
+        camera = json.loads(canvas.get_attribute("data-camera"))
+        # the cone's middle, on the nose direction of the library's matrix
+        tip = shown.as_matrix()[:, 0] * 0.82
+        want = _project(camera, tip, w, h)
+        assert np.linalg.norm(nose.mean(axis=0) - want) < 0.03 * w, (rotvec, nose.mean(axis=0), want)
+    def reddish(img):
+        return np.sum((img[..., 0] > 150) & (img[..., 0] - img[..., 1] > 60) & (img[..., 0] - img[..., 2] > 60))
+
+    without = reddish(img)
+    page.page.check("#show-rings")
+    page.settle()
+    assert reddish(page.png("#view3d")) > without + 300  # the first ring (red) is drawn
+
+
+def test_interpolation_shows_slerp_both_ways_and_euler_side_by_side(page):
+    p = page.page
+    p.select_option("#a-rep", "euler:ZYX")
+    p.fill("#a-values", "10, 20, 30")
+    p.select_option("#b-rep", "axis-angle")
+    p.fill("#b-values", "1 -1 2 150")
+    p.select_option("#interp-seq", "XYZ")
+    p.fill("#t", "0.3")
+    page.settle()
+    ra = Rotation.from_euler("ZYX", [10, 20, 30], degrees=True)
+    rb = Rotation.from_axis_angle([1, -1, 2], 150, degrees=True)
+    ea, eb = ra.as_euler("XYZ", degrees=True), rb.as_euler("XYZ", degrees=True)
+    want = [slerp(ra, rb, 0.3), slerp(ra, rb, 0.3, path="long"),
+            Rotation.from_euler("XYZ", interpolate_euler(ea, eb, 0.3, degrees=True), degrees=True)]
+    for k, r in enumerate(want):
+        row = p.locator(f"#interp-row-{k}")
+        assert [float(x) for x in row.locator(".quat").text_content().split(",")] == r.as_quat().tolist()
+        assert [float(x) for x in row.locator(".euler").text_content().split(",")] == r.as_euler(
+            "XYZ", degrees=True, gimbal="ignore").tolist()  # fmt: skip
+    assert p.locator("#interp-row-2").get_attribute("data-method") == "euler XYZ"
+    img = page.png("#interp3d")
+    third = img.shape[1] // 3
+    for k, colour in enumerate(([0xFF, 0x7F, 0x0E], [0x94, 0x67, 0xBD], [0x17, 0xBE, 0xCF])):
+        part = img[:, k * third:(k + 1) * third]
+        assert np.all(np.abs(part - colour) <= 40, axis=-1).sum() > 150, k  # each method's path is drawn
+        assert len(_nose_pixels(part)) > 30  # with the model
+    p.fill("#b-values", "1 -1")
+    page.settle()
+    assert "expected 4 numbers" in p.locator("#interp-error").text_content()
+    assert "bad" in p.locator("#b-values").get_attribute("class")
+    page.type("quat", [0.0, 0.0, 0.0, 1.0])
+    p.click("#b-current")
+    page.settle()
+    assert p.locator("#b-rep").input_value() == "quat" and p.locator("#interp-error").text_content() == ""
+    assert "bad" not in p.locator("#b-values").get_attribute("class")
+    half = slerp(ra, Rotation.from_quat([0.0, 0.0, 0.0, 1.0]), 0.3)
+    assert [float(x) for x in p.locator("#interp-row-0 .quat").text_content().split(",")] == half.as_quat().tolist()
