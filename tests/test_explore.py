@@ -1,5 +1,5 @@
 """orientation explore: the JSON API against the library, the server's handling of bad requests,
-and the page in a real browser (headless Debian Chromium driven by Playwright).
+the command, and the page in a real browser (headless Debian Chromium driven by Playwright).
 
 The HTTP tests always run. The browser tests need Debian's chromium at /usr/bin/chromium and
 the playwright package, and skip naming them when either is missing.
@@ -14,7 +14,11 @@ import json
 import math
 import os
 import re
+import signal
 import socket
+import stat
+import subprocess
+import sys
 import tempfile
 import threading
 import urllib.error
@@ -507,6 +511,97 @@ def test_the_server_keeps_serving_after_bad_requests(server):
         post(server, "/api/convert", b"{bad")
         raw_request(server, b"GARBAGE\r\n\r\n")
     assert post(server, "/api/convert", _GOOD)[0] == 200
+
+
+# -- the command -----------------------------------------------------------------------------
+
+
+def _start(*args: str, env: dict | None = None) -> tuple[subprocess.Popen, str]:
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "orientation", "explore", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        text=True, env={**os.environ, **(env or {})},
+    )  # fmt: skip
+    line = proc.stdout.readline()
+    match = re.search(r"http://127\.0\.0\.1:(\d+)/", line)
+    if match is None:
+        proc.kill()
+        raise AssertionError(f"no address printed: {line!r} {proc.stderr.read()!r}")
+    return proc, match.group(0)
+
+
+def _stop(proc: subprocess.Popen) -> tuple[int, str, str]:
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=TIMEOUT)
+    return proc.returncode, out, err
+
+
+def _outward_address() -> str | None:
+    """This machine's address on its default route, if it has one (nothing is sent)."""
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        try:
+            s.connect(("10.255.255.255", 1))
+        except OSError:
+            return None
+        address = s.getsockname()[0]
+    return None if address.startswith("127.") else address
+
+
+def test_the_server_binds_loopback_only(server):
+    assert server.server_address[0] == "127.0.0.1"
+    outward = _outward_address()
+    if outward is not None:
+        with socket.socket() as s:
+            s.settimeout(TIMEOUT)
+            assert s.connect_ex((outward, server.port)) != 0
+
+
+def test_explore_prints_its_address_serves_and_stops_cleanly_on_ctrl_c():
+    proc, url = _start("--no-browser")
+    try:
+        with urllib.request.urlopen(url, timeout=TIMEOUT) as r:
+            assert r.status == 200 and b"orientation explore" in r.read()
+    finally:
+        status, out, err = _stop(proc)
+    assert status == 0 and "stopped" in out and err == ""
+
+
+def test_explore_port_option_and_a_port_in_use(server):
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    proc, url = _start("--no-browser", "--port", str(port))
+    assert url == f"http://127.0.0.1:{port}/"
+    assert _stop(proc)[0] == 0
+    busy = subprocess.run([sys.executable, "-m", "orientation", "explore", "--no-browser", "--port", str(server.port)],
+                          capture_output=True, text=True, timeout=TIMEOUT)  # fmt: skip
+    assert busy.returncode == 2 and busy.stderr.startswith("orientation: error: ") and "in use" in busy.stderr
+    bad = subprocess.run([sys.executable, "-m", "orientation", "explore", "--port", "70000"],
+                         capture_output=True, text=True, timeout=TIMEOUT)  # fmt: skip
+    assert bad.returncode == 2 and "70000" in bad.stderr
+
+
+def test_explore_opens_the_browser_unless_told_not_to(tmp_path):
+    opened = tmp_path / "opened"
+    browser = tmp_path / "browser"
+    browser.write_text(f"#!{sys.executable}\nimport sys\nopen({str(opened)!r}, 'w').write(sys.argv[1])\n")
+    browser.chmod(browser.stat().st_mode | stat.S_IEXEC)
+    proc, url = _start(env={"BROWSER": str(browser)})
+    try:
+        for _ in range(100):
+            if opened.exists() and opened.read_text():
+                break
+            threading.Event().wait(0.05)
+    finally:
+        assert _stop(proc)[0] == 0
+    assert opened.read_text() == url
+
+
+def test_explore_help_names_its_options(capsys):
+    from orientation.cli import main
+
+    assert main(["explore", "--help"]) == 0
+    text = capsys.readouterr().out
+    assert "--port" in text and "--no-browser" in text and "127.0.0.1" in text
 
 
 # -- the page in a real browser --------------------------------------------------------------

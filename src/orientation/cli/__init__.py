@@ -155,6 +155,25 @@ def interpolate(start: str, end: str, **opts: Any) -> None:
     interpolate_command(start, end, **opts)
 
 
+@cli.command(epilog="""\b
+Examples:
+  orientation explore
+  orientation explore --port 8765 --no-browser
+""")
+@click.option("-p", "--port", type=click.IntRange(0, 65535), default=0, show_default=True,
+              help="Port on 127.0.0.1 (0: a free one).")
+@click.option("--no-browser", is_flag=True, help="Do not open the page in a browser.")
+def explore(port: int, no_browser: bool) -> None:
+    """A local web page to explore orientations, served on 127.0.0.1 until Ctrl-C.
+
+    Every representation side by side and editable, a 3D view, Euler sliders with the
+    gimbal and its lock, and slerp against Euler interpolation.
+    """
+    from ..explore import serve
+
+    serve(port, open_browser=not no_browser)
+
+
 def _terminate_cleanly() -> None:
     """Make SIGTERM unwind like Ctrl-C, so temporary output files are removed."""
     import signal
