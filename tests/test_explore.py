@@ -745,6 +745,11 @@ def test_radians_other_sequences_and_tools(page):
     assert page.read("euler") == r.as_euler("xzy").tolist() and page.read("rotvec") == r.as_rotvec().tolist()
     table = page.page.locator("#sequence-table tbody tr[data-seq='ZXZ'] td").nth(1).text_content()
     assert [float(x) for x in table.split(",")] == r.as_euler("ZXZ").tolist()
+    # a select changed again before the answer to the first change came: that answer is for another tool
+    page.page.locator("#f-tool select").evaluate(
+        "s => { for (const v of ['godot', 'mujoco']) { s.value = v; s.dispatchEvent(new Event('change')); } }")
+    page.settle()
+    assert page.read("tool") == r.as_euler(conventions.MUJOCO, gimbal="ignore").tolist()
 
 
 def test_invalid_input_is_marked_with_the_library_s_message_and_nothing_else_changes(page):

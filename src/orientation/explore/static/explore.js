@@ -38,7 +38,7 @@ async function call(path, body) {
 // -- formatting ------------------------------------------------------------------------
 
 const state = {
-  info: null, input: null, source: null, last: null, lastInterp: null,
+  info: null, input: null, source: null, last: null, lastReps: null, lastInterp: null,
   asked: 0, shown: 0, interpAsked: 0, interpShown: 0,
 };
 
@@ -220,28 +220,31 @@ function sliderAngles() { return sliders.map((s) => s.input.value); }
 
 async function update(input, source, mode) {
   const asked = ++state.asked;
+  // what each field showed when asked: a select may change before the answer comes
+  const reps = new Map(fields.map((f) => [f.id, f.rep()]));
   setBusy(+1);
-  const answer = await call('/api/convert', {
-    input, outputs: outputs(), degrees: degrees(), view: $('view').value,
-    gimbal: { seq: $('slider-seq').value, angles: sliderAngles(), mode },
-  });
-  if (asked > state.shown) {
-    if (answer.ok) {
-      state.shown = asked;
-      state.input = input;
-      state.source = source;
-      state.last = answer.data;
-      render(answer.data, source, mode === 'given');
-    } else if (source && source !== 'sliders') {
-      fields.find((f) => f.id === source).mark(answer.data.error, answer.data.index);
+  try {
+    const answer = await call('/api/convert', {
+      input, outputs: outputs(), degrees: degrees(), view: $('view').value,
+      gimbal: { seq: $('slider-seq').value, angles: sliderAngles(), mode },
+    });
+    if (asked > state.shown) {
+      if (answer.ok) {
+        Object.assign(state, { shown: asked, input, source, last: answer.data, lastReps: reps });
+        render(answer.data, source, mode === 'given', reps);
+      } else if (source && source !== 'sliders') {
+        fields.find((f) => f.id === source).mark(answer.data.error, answer.data.index);
+      }
     }
+  } finally {
+    setBusy(-1);
+    document.body.dataset.updates = String(Number(document.body.dataset.updates) + 1);
   }
-  setBusy(-1);
-  document.body.dataset.updates = String(Number(document.body.dataset.updates) + 1);
 }
 
-function render(data, source, given) {
+function render(data, source, given, reps) {
   for (const field of fields) {
+    if (reps.get(field.id) !== field.rep()) continue;  // its select changed: a newer answer is coming
     const out = data.outputs[field.rep()];
     if (field.id !== source) field.show(out.values);
     field.clear();
@@ -287,22 +290,25 @@ function endOf(key) {
 async function interpolate() {
   const asked = ++state.interpAsked;
   setBusy(+1);
-  const answer = await call('/api/interpolate', {
-    a: endOf('a'), b: endOf('b'), seq: $('interp-seq').value, t: Number($('t').value), samples: SAMPLES,
-    degrees: degrees(), view: $('view').value,
-  });
-  if (asked > state.interpShown) {
-    const error = answer.ok ? '' : answer.data.error;
-    $('interp-error').textContent = error;
-    $('a-values').classList.toggle('bad', /^a[:.]/.test(error));
-    $('b-values').classList.toggle('bad', /^b[:.]/.test(error));
-    if (answer.ok) {
-      state.interpShown = asked;
-      renderInterp(answer.data);
+  try {
+    const answer = await call('/api/interpolate', {
+      a: endOf('a'), b: endOf('b'), seq: $('interp-seq').value, t: Number($('t').value), samples: SAMPLES,
+      degrees: degrees(), view: $('view').value,
+    });
+    if (asked > state.interpShown) {
+      const error = answer.ok ? '' : answer.data.error;
+      $('interp-error').textContent = error;
+      $('a-values').classList.toggle('bad', /^a[:.]/.test(error));
+      $('b-values').classList.toggle('bad', /^b[:.]/.test(error));
+      if (answer.ok) {
+        state.interpShown = asked;
+        renderInterp(answer.data);
+      }
     }
+  } finally {
+    setBusy(-1);
+    document.body.dataset.updates = String(Number(document.body.dataset.updates) + 1);
   }
-  setBusy(-1);
-  document.body.dataset.updates = String(Number(document.body.dataset.updates) + 1);
 }
 
 function renderInterp(data) {
@@ -372,7 +378,7 @@ async function start() {
     interpolate();
   });
   $('digits').addEventListener('change', () => {
-    if (state.last) render(state.last, state.source, true);
+    if (state.last) render(state.last, state.source, true, state.lastReps);
     if (state.lastInterp) renderInterp(state.lastInterp);
   });
   $('view').addEventListener('change', () => { refresh('nearest'); interpolate(); });
