@@ -41,13 +41,16 @@ pytestmark = pytest.mark.skipif(
     reason=f"no C compiler ({_CC}) to build orientation._single with: single items take the Python path",
 )
 
-TWINS = [ops.matrix_from_quat, ops.rotvec_from_quat, ops.quat_angle, ops.quat_from_rotvec, ops.quat_rotate,
+TWINS = [ops.matrix_from_quat, ops.rotvec_from_quat, ops.quat_angle, ops.axis_angle_from_quat, ops.quat_from_rotvec, ops.quat_rotate,
          euler.euler_from_quat_one, euler.quat_from_euler_one]  # fmt: skip
-QUAT_TWINS = [ops.matrix_from_quat, ops.rotvec_from_quat, ops.quat_angle]
+QUAT_TWINS = [ops.matrix_from_quat, ops.rotvec_from_quat, ops.quat_angle, ops.axis_angle_from_quat]
 
 
 def bits(x) -> tuple:
-    """Type, dtype, shape and exact bytes: equal only for identical results (-0.0 != 0.0)."""
+    """Type, dtype, shape and exact bytes: equal only for identical results (-0.0 != 0.0);
+    a tuple of results (axis and angle) item by item."""
+    if isinstance(x, tuple):
+        return tuple(bits(v) for v in x)
     a = np.asarray(x)
     return type(x), a.dtype, a.shape, a.tobytes()
 

@@ -32,12 +32,12 @@
 
 enum kind {
     MATRIX_FROM_QUAT, ROTVEC_FROM_QUAT, QUAT_ANGLE, QUAT_FROM_ROTVEC, QUAT_ROTATE, EULER_FROM_QUAT_ONE,
-    QUAT_FROM_EULER_ONE, N_KINDS
+    QUAT_FROM_EULER_ONE, AXIS_ANGLE_FROM_QUAT, N_KINDS
 };
 
 static const char *const kind_names[N_KINDS] = {
     "matrix_from_quat", "rotvec_from_quat", "quat_angle", "quat_from_rotvec", "quat_rotate", "euler_from_quat_one",
-    "quat_from_euler_one",
+    "quat_from_euler_one", "axis_angle_from_quat",
 };
 
 /* Python's max(a, b) and min(a, b) of two floats: b only if b > a (b < a). */
@@ -264,6 +264,27 @@ static int rotvec_from_quat(const double *q, double *o) {
     o[1] = k * y;
     o[2] = k * z;
     return 1;
+}
+
+/* _kernels.rotvec.axis_angle_from_quat: o[0..2] the unit axis, o[3] the angle */
+static void axis_angle_from_quat(const double *q, double *o) {
+    double w = q[0], x = q[1], y = q[2], z = q[3];
+    if (w < 0.0) {
+        w = -w;
+        x = -x;
+        y = -y;
+        z = -z;
+    }
+    double s = norm3(x, y, z);
+    if (s == 0.0) {
+        o[0] = 1.0;
+        o[1] = o[2] = o[3] = 0.0;
+        return;
+    }
+    o[0] = x / s;
+    o[1] = y / s;
+    o[2] = z / s;
+    o[3] = 2.0 * poly_atan2_nonneg(s, w);
 }
 
 /* _kernels.quaternion.rotation_angle */
@@ -521,6 +542,27 @@ static PyObject *compute(int kind, PyObject *const *args, Py_ssize_t nargs) {
     case ROTVEC_FROM_QUAT:
         if (nargs != 1 || !read_item(args[0], 4, in, &type) || !rotvec_from_quat(in, out)) return NULL;
         return new_array(1, dims, type, out, 3);
+    case AXIS_ANGLE_FROM_QUAT: {
+        if (nargs != 1 || !read_item(args[0], 4, in, &type)) return NULL;
+        axis_angle_from_quat(in, out);
+        dims[0] = 3;
+        PyObject *axis = new_array(1, dims, type, out, 3);
+        if (axis == NULL) return NULL;
+        PyObject *angle = new_scalar(type, out[3]);
+        if (angle == NULL) {
+            Py_DECREF(axis);
+            return NULL;
+        }
+        PyObject *pair = PyTuple_New(2);
+        if (pair == NULL) {
+            Py_DECREF(axis);
+            Py_DECREF(angle);
+            return NULL;
+        }
+        PyTuple_SET_ITEM(pair, 0, axis);
+        PyTuple_SET_ITEM(pair, 1, angle);
+        return pair;
+    }
     case QUAT_ANGLE:
         if (nargs != 1 || !read_item(args[0], 4, in, &type)) return NULL;
         return new_scalar(type, quat_angle(in));

@@ -38,6 +38,7 @@ def quat_from_axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     )[0]
 
 
+@c_twin
 def axis_angle_from_quat(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Unit axes ``(..., 3)`` and angles ``(...)`` in [0, pi] of unit quaternions; the
     identity gets the x axis."""
