@@ -17,6 +17,21 @@ EPS64 = float(np.finfo(np.float64).eps)
 EPS32 = float(np.finfo(np.float32).eps)
 
 
+def unit_norm_error(q: np.ndarray) -> float:
+    """Largest ``| |q| - 1 |`` over quaternions ``(..., 4)``, in eps of their dtype (the
+    norm taken in float64)."""
+    q64 = np.asarray(q, np.float64)
+    return float(np.max(np.abs(np.sqrt(np.einsum("...i,...i->...", q64, q64)) - 1.0))) / float(np.finfo(q.dtype).eps)
+
+
+def orthonormality_error(m: np.ndarray) -> float:
+    """Largest entry of ``|M^T M - I|`` over matrices ``(..., 3, 3)``, in eps of their
+    dtype; asserts ``det M > 0``."""
+    m64 = np.asarray(m, np.float64)
+    assert np.all(np.linalg.det(m64) > 0)
+    return float(np.max(np.abs(np.swapaxes(m64, -1, -2) @ m64 - np.eye(3)))) / float(np.finfo(m.dtype).eps)
+
+
 @pytest.fixture(params=["jit", "python"])
 def jit(request):
     """Run the test body with compiled kernels and again with the plain-Python kernels."""

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from orientation import Quaternion, Rotation, calculus, geometry, slerp, nlerp, lerp
+from orientation import Quaternion, Rotation, calculus, geometry, lerp, nlerp, ops, slerp
 from orientation.euler import EulerSequence
 
 __all__ = ["Operation", "OPERATIONS", "SEQUENCES"]
@@ -86,6 +86,8 @@ OPERATIONS: list[Operation] = [
     Operation("magnitude", _rot, lambda r: r.magnitude()),
     Operation("inv", _rot, lambda r: r.inv()),
     Operation("compose", _two, lambda r, s: r * s),
+    # products off the unit sphere by more than the renormalising tolerance, in both dtypes
+    Operation("quat_compose_renormalised", lambda q: (q * (1 + 2.0**-19), np.roll(q, 1, axis=0)), ops.quat_compose),
     Operation("apply", lambda q: (Rotation.from_quat(q), _vectors(q)), lambda r, v: r.apply(v)),
     Operation("apply_inverse", lambda q: (Rotation.from_quat(q), _vectors(q)), lambda r, v: r.apply(v, inverse=True)),
     Operation("angle_to", _two, lambda r, s: r.angle_to(s)),

@@ -14,7 +14,7 @@ from mpmath import mp
 
 from orientation import Rotation, calculus, ops
 from tests import edge_cases
-from tests.conftest import EPS64
+from tests.conftest import EPS64, orthonormality_error, unit_norm_error
 
 DPS = 40
 
@@ -275,6 +275,35 @@ def test_series_round_trip_batched(jit):
     assert q.shape == (41, 3, 2, 4)
     assert np.abs(q[0] - q0).max() <= 2 * EPS64  # q0 as normalised on input
     assert np.abs(calculus.angular_velocity_series(q, dt) - w).max() <= 1e3 * EPS64
+
+
+@pytest.mark.parametrize("frame", ["body", "world"])
+def test_ten_million_steps_stay_rotations(frame):
+    """integrate_series over 10^7 steps (in chunks of 10^6, each starting where the last
+    ended): every orientation on the way within a few eps of unit norm, and the matrices
+    of every 101st orthonormal."""
+    g = np.random.default_rng(14)
+    q = Rotation.random(rng=15).as_quat()
+    for _ in range(10):
+        w = g.standard_normal((10**6, 3))
+        steps = calculus.integrate_series(q, w, 1e-3, frame)
+        assert unit_norm_error(steps) <= 4
+        assert orthonormality_error(Rotation.from_quat(steps[1::101]).as_matrix()) <= 8
+        q = steps[-1]
+    assert orthonormality_error(Rotation.from_quat(q).as_matrix()) <= 8
+
+
+@pytest.mark.parametrize("frame", ["body", "world"])
+def test_repeated_single_integration_steps_stay_rotations(frame):
+    """``r = r.integrate(omega, dt)`` a step at a time composes every step onto the last."""
+    g = np.random.default_rng(16)
+    r = Rotation.random(rng=17)
+    quats = np.empty((10**5, 4))
+    for k, w in enumerate(g.standard_normal((len(quats), 3))):
+        r = r.integrate(w, 1e-3, frame)
+        quats[k] = r.as_quat()
+    assert unit_norm_error(quats) <= 6
+    assert orthonormality_error(Rotation.from_quat(quats).as_matrix()) <= 8
 
 
 def test_calculus_bad_input():

@@ -140,9 +140,9 @@ def test_conversions_are_named_to_from_from():
 
 
 def test_the_first_layout_serves_the_same_functions():
-    assert ops.quat_compose is ops.quat_multiply is F.quat_multiply
+    assert ops.quat_multiply is F.quat_multiply and ops.quat_compose is F.quat_compose
     assert ops.quat_to_xyzw is F.xyzw_from_quat
-    renamed = ("asarray", "quat_compose", "quat_to_xyzw")
+    renamed = ("asarray", "quat_to_xyzw")
     assert all(getattr(ops, n) is getattr(F, n) for n in ops.__all__ if n not in renamed)
     assert all(getattr(euler, n) is getattr(F, n) for n in euler.__all__)
     assert all(getattr(interpolation, n) is getattr(F, n) for n in ("quat_slerp", "quat_lerp", "quat_nlerp", "quat_power"))

@@ -172,6 +172,14 @@ def test_errors(call, message):
         call()
 
 
+def test_product_of_general_quaternions_is_not_renormalised(jit):
+    """Quaternion algebra is exact algebra: only rotations' composition renormalises."""
+    p = Quaternion(1.0 + 2.0**-20, 0.0, 0.0, 0.0)
+    assert p * Quaternion.one == p and (p * p).w == (1.0 + 2.0**-20) ** 2
+    batch = Quaternion.from_array(np.tile([1.0 + 2.0**-20, 0.0, 0.0, 0.0], (3, 1)))
+    assert np.all(batch * Quaternion.one == batch) and np.all((batch * batch).w == (1.0 + 2.0**-20) ** 2)
+
+
 def test_type_errors():
     with pytest.raises(TypeError):
         Quaternion(1.0) * "a"

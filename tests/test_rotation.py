@@ -13,7 +13,7 @@ from scipy.spatial.transform import Rotation as SciRotation
 
 from orientation import OrientationWarning, Quaternion, Rotation, orthonormality_residual, orthonormalize
 
-from .conftest import EPS32, EPS64
+from .conftest import EPS32, EPS64, orthonormality_error, unit_norm_error
 
 SHAPES = [(), (1,), (3, 1, 2)]
 
@@ -161,6 +161,53 @@ def test_approx_equal_and_angle_to():
     assert abs(float(a.angle_to(c)) - 1e-6) <= 1e-6 * 1e-9
     batch = Rotation.random(4, rng=2)
     assert batch.approx_equal(batch[0]).tolist()[0] and batch.approx_equal(batch).all()
+
+
+# -- staying on the unit sphere ---------------------------------------------------------
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+def test_repeated_composition_stays_unit(jit, dtype):
+    """scipy's stability test: ``rs = rs * r * rs`` squares the norm each round, doubling
+    its error, so without renormalising it is 0.3 off after 50 rounds and overflows soon
+    after."""
+    r = Rotation.from_quat(Rotation.random(200, rng=0).as_quat().astype(dtype))
+    rs = Rotation.from_quat(Rotation.random(200, rng=1).as_quat().astype(dtype))
+    for _ in range(50):
+        rs = rs * r * rs
+        assert unit_norm_error(rs.as_quat()) <= 6
+    assert rs.dtype == dtype
+    assert orthonormality_error(rs.as_matrix()) <= 8
+
+
+def test_long_chain_of_single_compositions_stays_unit():
+    step = Rotation.from_rotvec([0.3, -0.2, 0.1])
+    x = Rotation.random(rng=2)
+    quats = np.empty((10**6, 4))
+    for k in range(len(quats)):
+        x = x * step
+        quats[k] = x.as_quat()
+    assert unit_norm_error(quats) <= 6
+    assert orthonormality_error(Rotation.from_quat(quats[::97]).as_matrix()) <= 8
+    assert orthonormality_error(x.as_matrix()) <= 8
+
+
+def test_composing_with_the_identity_is_exact(jit):
+    """The product is renormalised only when its norm is off by more than any stored
+    rotation's, so ``q * 1`` and ``1 * q`` keep every bit."""
+    from tests import edge_cases
+
+    from orientation import slerp
+
+    q = edge_cases.quaternions()
+    a, b = Rotation.random(1000, rng=3), Rotation.random(1000, rng=4)
+    stored = [Rotation.from_quat(q), Rotation.from_rotvec(q[:, 1:] * 3), Rotation.from_euler("ZYX", q[:, 1:] * 3),
+              Rotation.from_matrix(Rotation.from_quat(q).as_matrix()), a, a * b * a,
+              slerp(a, b, np.linspace(-1, 2, 1000)), Rotation.from_quat(q.astype(np.float32))]  # fmt: skip
+    for r in stored:
+        one = Rotation.from_quat(np.array([1, 0, 0, 0], r.dtype))
+        assert np.array_equal((r * one).as_quat(), r.as_quat()) and np.array_equal((one * r).as_quat(), r.as_quat())
+        assert np.array_equal((r[3] * one).as_quat(), r[3].as_quat())
 
 
 # -- matrices: projection policy ----------------------------------------------------

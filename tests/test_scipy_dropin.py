@@ -448,6 +448,18 @@ def test_scipy_returns_nan_or_arbitrary_where_dropin_raises(fn):
         fn(ost)
 
 
+def test_repeated_composition_stays_unit_as_scipy_does():
+    """scipy's own stability test, through the drop-in: both stay on the unit sphere."""
+    r, rs = ost.Rotation.random(100, rng=0), ost.Rotation.random(100, rng=1)
+    sr, srs = sst.Rotation.from_quat(r.as_quat()), sst.Rotation.from_quat(rs.as_quat())
+    for _ in range(50):
+        rs, srs = rs * r * rs, srs * sr * srs
+        assert np.max(np.abs(np.linalg.norm(rs.as_quat(), axis=-1) - 1)) <= 6 * EPS
+    assert np.max(np.abs(np.linalg.norm(srs.as_quat(), axis=-1) - 1)) <= 6 * EPS
+    one = ost.Rotation.identity()
+    assert np.array_equal((rs * one).as_quat(), rs.as_quat())
+
+
 def test_scalar_quaternion_is_a_value_error():
     with pytest.raises(IndexError):
         sst.Rotation.from_quat(3.0)

@@ -1,7 +1,6 @@
 """Quaternions, matrices, rotation vectors, axis/angle and MRP on arrays: the functions of
 :mod:`orientation.functional`'s ``quaternion``, ``matrix`` and ``rotvec`` modules, under
-the names this module has always given them (``quat_compose`` is ``quat_multiply``,
-``quat_to_xyzw`` is ``xyzw_from_quat``).
+the names this module has always given them (``quat_to_xyzw`` is ``xyzw_from_quat``).
 
 Every function takes float32 or float64 arrays whose trailing axes are the
 representation (``(..., 4)`` scalar-first quaternions, ``(..., 3, 3)`` matrices,
@@ -12,7 +11,7 @@ quaternions ``(w, x, y, z)``, Hamilton product, active rotations of column vecto
 
 The loops behind them, each beside its scalar function in ``orientation._kernels``:
 ``quaternion``: normalize_rows, normalize_fast_rows, normalize_fast_xyzw_rows, to_xyzw_rows,
-multiply_rows, conjugate_rows, rotate_rows, rotation_angle_rows, canonical_rows, norm_rows,
+multiply_rows, compose_rows, conjugate_rows, rotate_rows, rotation_angle_rows, canonical_rows, norm_rows,
 exp_rows, log_rows, polar_rows; ``matrix``: from_quat_rows, to_quat_rows, residual_rows;
 ``rotvec``: rotvec_to_quat_rows, quat_to_rotvec_rows, axis_angle_to_quat_rows,
 quat_to_axis_angle_rows, mrp_to_quat_rows, quat_to_mrp_rows.
@@ -23,7 +22,7 @@ from __future__ import annotations
 from ._validate import as_array as asarray
 from .functional.matrix import matrix_from_quat, matrix_residual, quat_from_matrix
 from .functional.quaternion import (
-    quat_angle, quat_canonical, quat_conjugate, quat_dot, quat_exp, quat_log, quat_multiply, quat_norm,
+    quat_angle, quat_canonical, quat_compose, quat_conjugate, quat_dot, quat_exp, quat_log, quat_multiply, quat_norm,
     quat_normalize, quat_polar, quat_rotate, xyzw_from_quat,
 )  # fmt: skip
 from .functional.rotvec import (
@@ -38,5 +37,4 @@ __all__ = [
     "quat_from_mrp", "mrp_from_quat",
 ]  # fmt: skip
 
-quat_compose = quat_multiply
 quat_to_xyzw = xyzw_from_quat

@@ -28,7 +28,7 @@ from ._validate import as_array, as_shape, choice, finite, warn
 from .functional import RAD_PER_DEG
 from .functional.euler import euler_from_quat, quat_from_euler
 from .functional.matrix import matrix_from_quat
-from .functional.quaternion import quat_angle, quat_conjugate, quat_multiply, quat_normalize, quat_rotate
+from .functional.quaternion import quat_angle, quat_compose, quat_conjugate, quat_multiply, quat_normalize, quat_rotate
 from .functional.rotvec import quat_from_rotvec, rotvec_from_quat
 from .quaternion import Quaternion
 
@@ -314,7 +314,7 @@ class Rotation:
     def __mul__(self, other: Rotation) -> Rotation:
         if not isinstance(other, Rotation):
             return NotImplemented
-        return _wrap(quat_multiply(self._q, other._q))
+        return _wrap(quat_compose(self._q, other._q))
 
     __matmul__ = __mul__
 

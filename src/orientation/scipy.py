@@ -297,7 +297,7 @@ class Rotation:
     def __mul__(self, other: Rotation) -> Rotation:
         if not isinstance(other, Rotation):
             return NotImplemented
-        return _new(_F.quat_multiply(self._r._q, other._r._q))
+        return _new(_F.quat_compose(self._r._q, other._r._q))
 
     def __pow__(self, n: float | ArrayLike, modulus: None = None) -> Rotation:
         if modulus is not None:

@@ -146,6 +146,26 @@ def multiply(aw, ax, ay, az, bw, bx, by, bz):
     )
 
 
+# A product of unit quaternions has |q|^2 within a few eps of 1, but the error is
+# carried into every later product and grows with them: r = r * s * r squares the norm
+# each time, so its error doubles. compose renormalises a product whose |q|^2 is more
+# than COMPOSE_TOL from 1 (8 eps of the result's dtype). Every rotation the library
+# stores has |q|^2 within 6.5 eps of 1 (slerp's results come nearest), so composing one
+# with the identity leaves it as it is, bit for bit, and composition never drifts
+# further than 4 eps from the unit sphere.
+COMPOSE_TOL64 = 8.0 * 2.220446049250313e-16
+COMPOSE_TOL32 = 8.0 * 1.1920928955078125e-07
+
+
+@scalar
+def compose(aw, ax, ay, az, bw, bx, by, bz, tol):
+    """:func:`multiply` of unit quaternions, renormalised where ``| |q|^2 - 1 | > tol``."""
+    w, x, y, z = multiply(aw, ax, ay, az, bw, bx, by, bz)
+    if abs(w * w + x * x + y * y + z * z - 1.0) > tol:
+        w, x, y, z, _ = unit_fast(w, x, y, z)
+    return w, x, y, z
+
+
 @scalar
 def rotate(w, x, y, z, vx, vy, vz):
     """``q v q* / |q|^2`` as ``v + s (w (u x v) + u (u.v) - v (u.u))`` with ``s = 2 / |q|^2``.
@@ -317,6 +337,18 @@ def multiply_rows(p, q, out):
         raise ValueError(_WIDTH_ERROR)
     for i in range(out.shape[0]):
         a, b, c, d = multiply(p[i, 0], p[i, 1], p[i, 2], p[i, 3], q[i, 0], q[i, 1], q[i, 2], q[i, 3])
+        out[i, 0] = a
+        out[i, 1] = b
+        out[i, 2] = c
+        out[i, 3] = d
+
+
+@kernel
+def compose_rows(p, q, tol, out):
+    if p.shape[1] != 4 or q.shape[1] != 4 or out.shape[1] != 4:
+        raise ValueError(_WIDTH_ERROR)
+    for i in range(out.shape[0]):
+        a, b, c, d = compose(p[i, 0], p[i, 1], p[i, 2], p[i, 3], q[i, 0], q[i, 1], q[i, 2], q[i, 3], tol)
         out[i, 0] = a
         out[i, 1] = b
         out[i, 2] = c

@@ -15,8 +15,9 @@ moves arrays to and from it.
 module              functions                                       kernels
 ==================  ==============================================  =========================
 ``quaternion``      ``quat_normalize``, ``quat_multiply``,          ``_kernels.quaternion``
-                    ``quat_rotate``, ``quat_angle``, ``quat_log``,
-                    ``quat_exp``, ... ``xyzw_from_quat``
+                    ``quat_compose``, ``quat_rotate``,
+                    ``quat_angle``, ``quat_log``, ``quat_exp``, ...
+                    ``xyzw_from_quat``
 ``matrix``          ``matrix_from_quat``, ``quat_from_matrix``,     ``_kernels.matrix``
                     ``matrix_residual``
 ``rotvec``          rotation vectors, axis/angle, MRP               ``_kernels.rotvec``

@@ -208,14 +208,19 @@ def map1(fn: Callable[..., Any], loop: Any, a: np.ndarray, t: int, out_tail: tup
     return out.reshape(out_tail) if len(out_tail) > 1 else out
 
 
-def map2(fn: Callable[..., Any], loop: Any, a: np.ndarray, b: np.ndarray, out_tail: tuple[int, ...]) -> Any:
-    """:func:`map1` for two inputs of one trailing axis each (broadcasting)."""
+def map2(fn: Callable[..., Any], loop: Any, a: np.ndarray, b: np.ndarray, out_tail: tuple[int, ...], *extra: Any) -> Any:
+    """:func:`map1` for two inputs of one trailing axis each (broadcasting). ``extra``
+    (scalars) follow the components in ``fn``'s arguments and precede ``out`` in ``loop``'s."""
     if a.ndim != 1 or b.ndim != 1:
         if a.shape[:-1] != b.shape[:-1] or a.dtype != F64 or b.dtype != F64:
-            return map_rows(fn, loop, [(a, 1), (b, 1)], [out_tail])[0]
+            if not extra:
+                return map_rows(fn, loop, [(a, 1), (b, 1)], [out_tail])[0]
+            return map_rows(
+                lambda *v: fn(*v, *extra), lambda p, q, out: loop(p, q, *extra, out), [(a, 1), (b, 1)], [out_tail]
+            )[0]
         rows_a, rows_b = a.reshape(-1, a.shape[-1]), b.reshape(-1, b.shape[-1])
         out = np.empty((rows_a.shape[0], out_tail[0]))
-        loop(rows_a, rows_b, out)
+        loop(rows_a, rows_b, *extra, out)
         return out.reshape(a.shape[:-1] + out_tail)
-    values = fn(*a.tolist(), *b.tolist())
+    values = fn(*a.tolist(), *b.tolist(), *extra)
     return np.array(values, F32 if a.dtype == F32 and b.dtype == F32 else F64)

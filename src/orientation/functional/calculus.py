@@ -32,7 +32,7 @@ from .._kernels import calculus as _kc
 from .._validate import as_array, choice, warn
 from ._plumbing import RAD_PER_DEG, map_rows
 from .euler import EulerSequence, lock_tolerance
-from .quaternion import quat_conjugate, quat_multiply, quat_rotate
+from .quaternion import quat_compose, quat_conjugate, quat_multiply, quat_rotate
 from .rotvec import quat_from_axis_angle, quat_from_rotvec, rotvec_from_quat
 
 __all__ = [
@@ -147,7 +147,7 @@ def integrate(q: np.ndarray, omega: ArrayLike, dt: ArrayLike, frame: Frame = "bo
     choice(frame, "frame", ("body", "world"))
     w = _vec(omega, "angular velocities")
     step = quat_from_rotvec(w * _dt(dt)[..., None])
-    return quat_multiply(q, step) if frame == "body" else quat_multiply(step, q)
+    return quat_compose(q, step) if frame == "body" else quat_compose(step, q)
 
 
 def integrate_series(q: np.ndarray, omega: ArrayLike, dt: ArrayLike, frame: Frame = "body") -> NDArray[np.floating]:

@@ -17,7 +17,7 @@ from .._kernels import quaternion as _kq
 from ._plumbing import F32, F64, OK, as_rows, c_twin, fail, map1, map2, map_rows, out_dtype, shaped
 
 __all__ = [
-    "quat_normalize", "xyzw_from_quat", "quat_dot", "quat_multiply", "quat_conjugate", "quat_inverse",
+    "quat_normalize", "xyzw_from_quat", "quat_dot", "quat_multiply", "quat_compose", "quat_conjugate", "quat_inverse",
     "quat_rotate", "quat_angle", "quat_canonical", "quat_norm", "quat_exp", "quat_log", "quat_real_power",
     "quat_polar",
 ]  # fmt: skip
@@ -62,12 +62,22 @@ def quat_dot(p: np.ndarray, q: np.ndarray) -> np.ndarray:
 
 
 def quat_multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Hamilton product ``p q`` of quaternions, broadcasting; for rotations, ``q`` acts first.
-
-    Not renormalised: the product of unit quaternions is unit to within a few eps, and
-    leaving it alone keeps ``q * identity == q`` exact.
-    """
+    """Hamilton product ``p q`` of quaternions, broadcasting, not renormalised (the
+    algebra of general quaternions); :func:`quat_compose` composes rotations."""
     return map2(_kq.multiply, _kq.multiply_rows, p, q, (4,))
+
+
+def quat_compose(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """The rotation ``p q`` (``q`` acts first) of unit quaternions, broadcasting: their
+    Hamilton product, renormalised where ``|p q|^2`` is more than 8 eps (of the result's
+    dtype) from 1.
+
+    So a chain of compositions stays within 4 eps of the unit sphere however long it
+    is, while ``q`` composed with the identity is ``q``, bit for bit (every rotation
+    the library stores is within that bound).
+    """
+    tol = _kq.COMPOSE_TOL32 if p.dtype == F32 and q.dtype == F32 else _kq.COMPOSE_TOL64
+    return map2(_kq.compose, _kq.compose_rows, p, q, (4,), tol)
 
 
 def quat_conjugate(q: np.ndarray) -> np.ndarray:

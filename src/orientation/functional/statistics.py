@@ -187,7 +187,7 @@ def _refine(
             inv = np.where(near, 0.0, wa / np.where(near, 1.0, t))
             den = inv.sum(axis=-1)
             step = np.einsum("pn,pnk->pk", inv, v) / np.where(den > 0, den, 1.0)[:, None]
-        m[active] = quat_multiply(cur, quat_from_rotvec(step))
+        m[active] = quat_compose(cur, quat_from_rotvec(step))
         iterations[active] += 1
         done = np.linalg.norm(step, axis=-1) <= tol
         converged[active[done]] = True
@@ -212,4 +212,4 @@ def sample(
     g = np.random.default_rng(rng)
     batch = np.broadcast_shapes(q.shape[:-1], s.shape)
     e = g.standard_normal(as_shape(shape) + batch + (3,)) * s[..., None]
-    return quat_multiply(q, quat_from_rotvec(e))
+    return quat_compose(q, quat_from_rotvec(e))
