@@ -210,6 +210,23 @@ def test_composing_with_the_identity_is_exact(jit):
         assert np.array_equal((r[3] * one).as_quat(), r[3].as_quat())
 
 
+@pytest.mark.parametrize("angle", [1e8, 1e12, 1e15, 1e17, 1e40, 1e300])
+def test_huge_rotation_vectors_give_unit_quaternions(jit, angle):
+    """Beyond about 1e8 rad the rounding of the angle is no longer small enough for a
+    first-order correction; the result must still be a rotation, and up to 1e15 rad (where
+    the compensated norm still knows the angle to an eps) the exact one."""
+    from mpmath import mp
+
+    v = np.array([angle, -angle / 3, angle / 7])
+    for q in (Rotation.from_rotvec(v).as_quat(), Rotation.from_rotvec(np.stack([v, v]))[1].as_quat()):
+        assert unit_norm_error(q) <= 2
+        if angle <= 1e15:
+            with mp.workdps(400):
+                t = mp.sqrt(sum(mp.mpf(c) ** 2 for c in v))
+                exact = [mp.cos(t / 2)] + [mp.sin(t / 2) * mp.mpf(c) / t for c in v]
+            assert max(abs(float(e) - c) for e, c in zip(exact, q)) <= 2 * EPS64
+
+
 # -- matrices: projection policy ----------------------------------------------------
 
 

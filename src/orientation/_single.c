@@ -29,6 +29,7 @@
 /* orientation/_kernels/quaternion.py */
 #define N2_MIN 1e-300
 #define N2_MAX 1e300
+#define FIRST_ORDER_MAX 67108864.0 /* _kernels.rotvec.FIRST_ORDER_MAX, 2^26 */
 
 enum kind {
     MATRIX_FROM_QUAT, ROTVEC_FROM_QUAT, QUAT_ANGLE, QUAT_FROM_ROTVEC, QUAT_ROTATE, EULER_FROM_QUAT_ONE,
@@ -300,7 +301,16 @@ static int quat_from_rotvec(const double *v, double *o) {
     }
     if (t == INFINITY) return 0;
     double h = 0.5 * t;
-    rotvec_combine(x, y, z, t, t_lo, rel, sin(h), cos(h), o);
+    sn = sin(h);
+    c = cos(h);
+    if (t > FIRST_ORDER_MAX) {
+        double d = 0.5 * t_lo, sd = sin(d), cd = cos(d);
+        double sn2 = sn * cd + c * sd;
+        c = c * cd - sn * sd;
+        sn = sn2;
+        t_lo = 0.0;
+    }
+    rotvec_combine(x, y, z, t, t_lo, rel, sn, c, o);
     return 1;
 }
 

@@ -28,6 +28,12 @@ def axis_angle_to_quat(ax, ay, az, angle):
     return math.cos(h), s * ux, s * uy, s * uz, OK
 
 
+# Above this angle the rounding of the norm, d = t_lo / 2 <= t eps / 4, is too large for
+# the first-order terms of :func:`rotvec_to_quat`: the neglected d^2 / 2 exceeds eps / 32
+# there (from 1e15 rad it exceeds 1, and the quaternion's norm goes with it).
+FIRST_ORDER_MAX = 2.0**26
+
+
 @scalar(inline=True)
 def rotvec_to_quat(x, y, z):
     """Quaternion of the rotation vector ``theta n``: ``(cos(theta/2), sin(theta/2) n)``.
@@ -37,7 +43,8 @@ def rotvec_to_quat(x, y, z):
     ``theta = t + t_lo`` (:func:`.quaternion.norm3_split`); with ``h = t/2`` and ``d = t_lo/2``,
     first-order Taylor terms give ``cos(h + d) = cos h - d sin h``,
     ``sin(h + d) = sin h + d cos h`` and ``1/theta = (1 - t_lo/t) / t``, whose neglected
-    terms are of order ``d^2 < (theta eps)^2``.
+    terms are of order ``d^2 < (theta eps)^2``; above :data:`FIRST_ORDER_MAX` rad, where
+    that is no longer small, ``d`` is added by the angle sum formulas instead.
     """
     if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
         return 0.0, 0.0, 0.0, 0.0, NONFINITE
@@ -51,7 +58,15 @@ def rotvec_to_quat(x, y, z):
     if t == math.inf:
         return 0.0, 0.0, 0.0, 0.0, OVERFLOW
     h = 0.5 * t
-    w, a, b, c = _rotvec_combine(x, y, z, t, t_lo, rel, math.sin(h), math.cos(h))
+    sn, c = math.sin(h), math.cos(h)
+    if t > FIRST_ORDER_MAX:
+        # the half angle's rounding d = t_lo / 2 is added exactly, by the angle sum
+        # formulas, so the result stays a unit quaternion whatever its size
+        d = 0.5 * t_lo
+        sd, cd = math.sin(d), math.cos(d)
+        sn, c = sn * cd + c * sd, c * cd - sn * sd
+        t_lo = 0.0
+    w, a, b, c = _rotvec_combine(x, y, z, t, t_lo, rel, sn, c)
     return w, a, b, c, OK
 
 
