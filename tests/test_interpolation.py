@@ -13,7 +13,7 @@ from scipy.spatial.transform import Slerp as SciSlerp
 
 from orientation import Rotation, RotationSpline, Slerp, Squad, lerp, nlerp, sign_continuous, slerp
 
-from .conftest import EPS64
+from .conftest import EPS64, unit_norm_error
 
 ANGLES = [1e-12, 1e-9, 1e-6, 1e-4, 1e-2, 1.0, 3.0, math.pi - 1e-9]
 
@@ -260,6 +260,109 @@ def test_rotation_spline_matches_scipy_and_is_c2(jit, rng):
     assert np.max(np.abs(fd - w)) <= 1e-6
     two = RotationSpline(times[:2], keys[:2])
     assert np.max(two(times[:2]).angle_to(keys[:2])) <= 8 * EPS64
+
+
+# -- key times of any spacing ------------------------------------------------------------------
+
+# key times and query times that scale exactly by any power of two down to the least
+# subnormal (multiples of 2^-3 below 2^1); at 2^1023 the middle interval (2.25 * 2^1023)
+# is beyond the float range while every key time is within it
+_KEY_TIMES = np.array([-1.75, -1.5, 0.75, 1.5])
+_QUERY_TIMES = np.array([-1.75, -1.625, -1.5, -0.25, 0.5, 0.875, 1.5])
+_SCALES = [-1071, -1000, -400, -340, -100, 100, 340, 400, 1000, 1023]
+
+
+def _interpolators(cls, times, keys):
+    """``cls`` (an orientation class or a scipy drop-in) built at ``times``, as a callable
+    returning scalar-first quaternions, then its angular rates if it has them."""
+    from orientation import scipy as ost
+
+    if cls in (ost.Slerp, ost.RotationSpline):
+        f = cls(times, ost.Rotation.from_quat(keys.as_quat(scalar_first=False)))
+        quats = lambda t: f(t).as_quat(scalar_first=True)  # noqa: E731
+    else:
+        f = cls(times, keys)
+        quats = lambda t: f(t).as_quat()  # noqa: E731
+    return quats, (lambda t, order: f(t, order)) if "Spline" in cls.__name__ else None
+
+
+def _key_frame_classes():
+    from orientation import scipy as ost
+
+    return [Slerp, Squad, RotationSpline, ost.Slerp, ost.RotationSpline]
+
+
+@pytest.mark.parametrize("cls", _key_frame_classes(), ids=lambda c: f"{c.__module__}.{c.__name__}")
+@pytest.mark.parametrize("e", _SCALES)
+def test_key_times_at_any_power_of_two_scale_give_the_same_rotations(jit, rng, cls, e):
+    """Scaling the time axis by a power of two changes nothing but the rates' units: the
+    rotations are the same bits as at unit spacing, from subnormal key intervals to ones
+    beyond the float range."""
+    keys = Rotation.random(len(_KEY_TIMES), rng=rng)
+    plain, plain_rates = _interpolators(cls, _KEY_TIMES, keys)
+    scaled, scaled_rates = _interpolators(cls, np.ldexp(_KEY_TIMES, e), keys)
+    expected = plain(_QUERY_TIMES)
+    got = scaled(np.ldexp(_QUERY_TIMES, e))
+    assert np.array_equal(got, expected)
+    assert unit_norm_error(got) <= 4
+    if plain_rates is not None:
+        for order in (1, 2):
+            with np.errstate(over="ignore"):  # rates beyond the float range are not compared
+                want = np.ldexp(plain_rates(_QUERY_TIMES, order), -e * order)
+            if np.all(np.isfinite(want)) and np.all((want == 0) | (np.abs(want) >= np.finfo(float).tiny)):
+                assert np.array_equal(scaled_rates(np.ldexp(_QUERY_TIMES, e), order), want)
+
+
+@pytest.mark.parametrize("cls", _key_frame_classes(), ids=lambda c: f"{c.__module__}.{c.__name__}")
+@pytest.mark.parametrize("spacing", [1e-300, 1e-200, 1e-125, 1e-110, 1e105, 1e110, 1e200, 1e300])
+def test_extreme_key_spacing_gives_rotations(rng, cls, spacing):
+    """Key spacings that are not powers of two: rotations within a few eps of unit norm,
+    through the keys, and (in units of the spacing) the curve of ordinary spacing."""
+    keys = Rotation.random(len(_KEY_TIMES), rng=rng)
+    times = (_KEY_TIMES + 2.0) * spacing
+    queries = (_QUERY_TIMES + 2.0) * spacing
+    queries[[0, -1]] = times[[0, -1]]  # rounding must not take them outside the key times
+    quats, _ = _interpolators(cls, times, keys)
+    got = quats(queries)
+    assert unit_norm_error(got) <= 4
+    at_keys = Rotation.from_quat(quats(times))
+    assert np.max(at_keys.angle_to(keys)) <= 16 * EPS64
+    reference, _ = _interpolators(cls, times / spacing, keys)
+    assert np.max(Rotation.from_quat(got).angle_to(Rotation.from_quat(reference(queries / spacing)))) <= 1e-12
+
+
+def test_rotation_spline_rejects_key_intervals_too_unequal_to_represent(rng):
+    """The spline's cubic coefficients go with the cube of each interval: intervals
+    differing by more than a factor 2^640 cannot all be represented in one time unit."""
+    keys = Rotation.random(4, rng=rng)
+    with pytest.raises(ValueError, match=r"key intervals from 1\.9e-211 to 1 differ by more than a factor 2\^640"):
+        RotationSpline([0.0, 2.0**-700, 1.0, 2.0], keys)
+
+
+@pytest.mark.parametrize("cls", [RotationSpline, "dropin"])
+def test_rotation_spline_whose_rates_diverge_is_an_error(rng, cls):
+    """Random keys 1/1000 apart next to keys 1 apart: the fixed-point iteration for the
+    rates diverges (scipy's too: "array must not contain infs or NaNs"); no NaN rotations."""
+    from orientation import scipy as ost
+
+    keys = Rotation.random(4, rng=rng)
+    times = [0.0, 2.0**-10, 1.0, 2.0]
+    with pytest.raises(ValueError, match=r"angular rates at the keys did not converge .*key intervals from 0\.000977 to 1"):
+        if cls == "dropin":
+            ost.RotationSpline(times, ost.Rotation.from_quat(keys.as_quat(scalar_first=False)))
+        else:
+            RotationSpline(times, keys)
+
+
+def test_spline_extrapolated_beyond_the_float_range_is_an_error(rng):
+    """The drop-in extrapolates the end segments; where their cubic overflows there is no
+    rotation to return (scipy raises too)."""
+    from orientation import scipy as ost
+
+    f = ost.RotationSpline([0.0, 1.0, 2.0], ost.Rotation.random(3, rng=1))
+    assert np.all(np.isfinite(f([-1e30, 1e30]).as_quat()))
+    with pytest.raises(ValueError, match=r"rotation spline at time 1e\+120 .*overflows"):
+        f([0.5, 1e120])
 
 
 # -- Euler angles: component-wise interpolation depends on the sequence; slerp does not --------------

@@ -177,7 +177,8 @@ class _Keys:
             raise ValueError(f"expected at least two keys, got {len(t)}")
         if len(t) != len(rotations):
             raise ValueError(f"expected as many key times as rotations, got {len(t)} times and {len(rotations)} rotations")
-        dt = np.diff(t)
+        with np.errstate(over="ignore"):  # an interval beyond the float range is positive all the same
+            dt = np.diff(t)
         if np.any(dt <= 0):
             i = int(np.argmax(dt <= 0))
             raise ValueError(f"expected strictly increasing key times, got times[{i + 1}] = {t[i + 1]} after times[{i}] = {t[i]}")
@@ -267,14 +268,22 @@ class RotationSpline:
     Parameters
     ----------
     times : array_like, shape (n,)
-        Strictly increasing key times, ``n >= 2``.
+        Strictly increasing key times, ``n >= 2``, of any spacing: the spline is computed
+        in a time unit where the key intervals are moderate (scaled exactly, by a power of
+        two), so its curve does not depend on the unit of the times. Intervals differing
+        by more than a factor ``2^640``, or keys too unevenly spaced for the angles
+        between them (the rates' iteration diverges), are a ValueError.
     rotations : Rotation, shape (n,)
         The key orientations.
     """
 
     def __init__(self, times: ArrayLike, rotations: Rotation) -> None:
         self._keys = _Keys(times, rotations)
-        self._coeff = F.spline_coefficients(self._keys.quats, self._keys.times)
+        t = self._keys.times
+        # computed in a time unit where the key intervals are moderate (the same curve)
+        self._exponent = F.spline_time_exponent(t)
+        self._times = np.ldexp(t, self._exponent) if self._exponent else t
+        self._coeff = F.spline_coefficients(self._keys.quats, self._times)
 
     @property
     def times(self) -> NDArray[np.float64]:
@@ -301,5 +310,5 @@ class RotationSpline:
     def _at(self, t: NDArray[np.float64], order: int) -> Any:
         """:meth:`__call__` at float64 times ``t``, unchecked (outside the key times the end
         segments extrapolate)."""
-        out = F.spline_keys(self._keys.quats, self._coeff, self._keys.times, t, order)
+        out = F.spline_keys(self._keys.quats, self._coeff, self._times, t, order, self._exponent)
         return _wrap(out) if order == 0 else out

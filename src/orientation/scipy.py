@@ -558,8 +558,9 @@ def _keys(times: Any, rotations: Any) -> tuple[np.ndarray, Rotation]:
             "Expected number of rotations to be equal to number of timestamps given, got "
             f"{len(rotations)} rotations and {t.shape[0]} timestamps."
         )
-    if np.any(np.diff(t) <= 0):
-        raise ValueError("Times must be in strictly increasing order.")
+    with np.errstate(over="ignore"):  # an interval beyond the float range is positive all the same
+        if np.any(np.diff(t) <= 0):
+            raise ValueError("Times must be in strictly increasing order.")
     return t, rotations
 
 
@@ -583,7 +584,8 @@ class Slerp:
 
     def __init__(self, times: ArrayLike, rotations: Rotation):
         self.times, rotations = _keys(times, rotations)
-        self.timedelta = np.diff(self.times)
+        with np.errstate(over="ignore"):
+            self.timedelta = np.diff(self.times)
         self.rotations = rotations[:-1]
         self.rotvecs = (self.rotations.inv() * rotations[1:]).as_rotvec()
         self._slerp = _interp.Slerp(self.times, rotations._r)

@@ -110,6 +110,17 @@ def locate(times, x, k):
     return lo
 
 
+@scalar
+def segment_fraction(x, t0, t1):
+    """``(x - t0) / (t1 - t0)``, the fraction of the segment ``[t0, t1]`` elapsed at ``x``;
+    where the segment is longer than the largest float, the same from the halved times
+    (exact, but for the last bit of a subnormal ``x``: nothing beside such a segment)."""
+    d = t1 - t0
+    if d == math.inf:
+        return (0.5 * x - 0.5 * t0) / (0.5 * t1 - 0.5 * t0)
+    return (x - t0) / d
+
+
 @kernel
 def slerp_rows(a, b, t, out, path):
     for i in range(out.shape[0]):
@@ -161,7 +172,7 @@ def slerp_keys_rows(q, arcs, times, t, out):
     k = 0
     for i in range(out.shape[0]):
         k = locate(times, t[i], k)
-        u = (t[i] - times[k]) / (times[k + 1] - times[k])
+        u = segment_fraction(t[i], times[k], times[k + 1])
         pw, px, py, pz = fraction(arcs[k, 0], arcs[k, 1], arcs[k, 2], arcs[k, 3], u)
         w, x, y, z = advance(q[k, 0], q[k, 1], q[k, 2], q[k, 3], pw, px, py, pz)
         out[i, 0] = w
@@ -204,7 +215,7 @@ def squad_keys_rows(q, s, times, t, out):
     k = 0
     for i in range(out.shape[0]):
         k = locate(times, t[i], k)
-        u = (t[i] - times[k]) / (times[k + 1] - times[k])
+        u = segment_fraction(t[i], times[k], times[k + 1])
         j = k + 1
         aw, ax, ay, az = slerp(q[k, 0], q[k, 1], q[k, 2], q[k, 3], q[j, 0], q[j, 1], q[j, 2], q[j, 3], u, GIVEN)
         bw, bx, by, bz = slerp(s[k, 0], s[k, 1], s[k, 2], s[k, 3], s[j, 0], s[j, 1], s[j, 2], s[j, 3], u, GIVEN)
@@ -345,7 +356,9 @@ def spline_rates(rv, dt, jac, jinv, rates, rdot, tol, max_iter):
     acceleration at key ``j + 1``; it is block tridiagonal with blocks ``2 J_j / dt_j``,
     ``4 (1/dt_j + 1/dt_j+1) I`` and ``2 J^-1_j+1 / dt_j+1`` and is solved by block
     elimination (no pivoting is needed: the blocks are diagonally dominant since
-    ``|J| <= 1`` and ``|J^-1| <= pi/2`` for angles up to pi). Returns the iterations used.
+    ``|J| <= 1`` and ``|J^-1| <= pi/2`` for angles up to pi). Returns the iterations used,
+    or -1 if the iteration did not converge within ``max_iter`` (it diverges where the
+    keys are too unevenly spaced for their angles).
     """
     m = rv.shape[0]
     for k in range(m):
@@ -375,6 +388,7 @@ def spline_rates(rv, dt, jac, jinv, rates, rdot, tol, max_iter):
     cp = jac[:p].copy()
     y = b0.copy()
     used = 0
+    done = True
     for it in range(max_iter if p > 0 else 0):
         used = it + 1
         for j in range(p):
@@ -424,14 +438,16 @@ def spline_rates(rv, dt, jac, jinv, rates, rdot, tol, max_iter):
         rdot[j, 0] = vx
         rdot[j, 1] = vy
         rdot[j, 2] = vz
-    return used
+    return used if done else -1
 
 
 @kernel
 def spline_keys_rows(q, coeff, times, t, order, out):
     """Rotation (``order`` 0, ``out (n, 4)``), body angular rate (1) or acceleration (2,
     ``out (n, 3)``) of the spline with cubic rotation-vector coefficients ``coeff (m, 9)``
-    (``r = ((c0 tau + c1) tau + c2) tau`` on segment k, ``tau = t - times[k]``)."""
+    (``r = ((c0 tau + c1) tau + c2) tau`` on segment k, ``tau = t - times[k]``).
+    Returns the index of the first ``t`` where the rotation vector is beyond the float
+    range (extrapolated far outside the key times), or -1."""
     k = 0
     for i in range(out.shape[0]):
         k = locate(times, t[i], k)
@@ -441,7 +457,9 @@ def spline_keys_rows(q, coeff, times, t, order, out):
         ry = ((c[1] * tau + c[4]) * tau + c[7]) * tau
         rz = ((c[2] * tau + c[5]) * tau + c[8]) * tau
         if order == 0:
-            ew, ex, ey, ez, _ = rotvec_to_quat(rx, ry, rz)
+            ew, ex, ey, ez, status = rotvec_to_quat(rx, ry, rz)
+            if status != OK:
+                return i
             w, x, y, z = multiply(q[k, 0], q[k, 1], q[k, 2], q[k, 3], ew, ex, ey, ez)
             out[i, 0] = w
             out[i, 1] = x
@@ -461,3 +479,4 @@ def spline_keys_rows(q, coeff, times, t, order, out):
         out[i, 0] = j[0] * ax + j[1] * ay + j[2] * az + qx
         out[i, 1] = j[3] * ax + j[4] * ay + j[5] * az + qy
         out[i, 2] = j[6] * ax + j[7] * ay + j[8] * az + qz
+    return -1
