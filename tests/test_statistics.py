@@ -138,6 +138,35 @@ def test_iteration_bound_is_reported():
     assert info.iterations.tolist() == [1, 1] and not info.converged.any()
 
 
+@pytest.mark.parametrize("method", ["geodesic", "median"])
+def test_iteration_stopping_short_warns(method):
+    """Unconverged means are the last iterate, not the mean: a ConvergenceWarning (an
+    OrientationWarning) says how many sets and how to silence or escalate it."""
+    from orientation import ConvergenceWarning, OrientationWarning
+
+    assert issubclass(ConvergenceWarning, OrientationWarning)
+    _, r = _cluster(100, 1.0, 10, shape=(3,))
+    with pytest.warns(ConvergenceWarning, match=r"3 of 3 sets did not converge within max_iterations=1 ") as caught:
+        r.mean(axis=0, method=method, max_iterations=1)
+    text = str(caught[0].message)
+    assert all(word in text for word in ("max_iterations", "tol", "return_info=True", "'ignore'", "'error'"))
+    assert caught[0].filename == __file__  # attributed to the caller's line
+    with pytest.warns(ConvergenceWarning, match=r"1 of 2 sets did not converge"):
+        statistics.mean(_one_unconverged(), axis=1, method=method, max_iterations=3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        _, info = r.mean(axis=0, method=method, max_iterations=1, return_info=True)  # the caller checks
+        assert not info.converged.any()
+        r.mean(axis=0, method=method, tol=1e-6)  # converged: silent
+
+
+def _one_unconverged():
+    """Two sets of rotations: one all equal (converged at once), one spread out."""
+    same = Rotation.concatenate([Rotation.from_rotvec([0.1, 0.2, 0.3])] * 50)
+    _, spread = _cluster(50, 1.0, 20)
+    return Rotation.concatenate([same, spread]).reshape(2, 50)
+
+
 def test_weights_and_bad_input():
     _, r = _cluster(10, 0.5, 11)
     w = np.zeros(10)

@@ -14,7 +14,7 @@ built on it (``interpolation``, ``geometry``, ``statistics``, ``calculus``,
 """
 
 from . import functional
-from ._validate import OrientationWarning
+from ._validate import ConvergenceWarning, OrientationWarning
 from .functional.euler import EulerSequence, interpolate_euler, unwrap_euler
 from .quaternion import Quaternion
 from .rotation import Rotation, orthonormality_residual, orthonormalize
@@ -25,7 +25,7 @@ from .interpolation import RotationSpline, Slerp, Squad, lerp, nlerp, sign_conti
 from .statistics import MeanInfo  # noqa: E402
 
 __all__ = [
-    "Quaternion", "Rotation", "OrientationWarning", "orthonormalize", "orthonormality_residual",
+    "Quaternion", "Rotation", "OrientationWarning", "ConvergenceWarning", "orthonormalize", "orthonormality_residual",
     "EulerSequence", "unwrap_euler", "interpolate_euler",
     "lerp", "nlerp", "slerp", "sign_continuous", "Slerp", "Squad", "RotationSpline",
     "MeanInfo", "functional", "calculus", "conventions", "geometry", "statistics",

@@ -23,6 +23,17 @@ class OrientationWarning(UserWarning):
     """
 
 
+class ConvergenceWarning(OrientationWarning):
+    """An iteration stopped at its bound before its step fell below the tolerance, so the
+    result is its last iterate rather than the solution: ``mean(method="geodesic")`` and
+    ``mean(method="median")`` when ``max_iterations`` runs out.
+
+    Raise ``max_iterations`` or ``tol``, or ask for ``return_info=True`` and check
+    ``MeanInfo.converged`` yourself (no warning then). Silence with
+    ``warnings.simplefilter("ignore", ConvergenceWarning)``, escalate with ``"error"``.
+    """
+
+
 def shape_text(tail: tuple[int, ...]) -> str:
     return "(" + ", ".join(["..."] + [str(n) for n in tail]) + ")"
 
@@ -92,10 +103,11 @@ def finite(x: Any, name: str) -> np.ndarray:
 _PACKAGE = os.path.dirname(os.path.abspath(__file__)) + os.sep
 
 
-def warn(message: str) -> None:
-    """An OrientationWarning attributed to the caller's own line: the first frame outside
-    this package, however many of its layers the call went through."""
+def warn(message: str, category: type[OrientationWarning] = OrientationWarning) -> None:
+    """An OrientationWarning (or ``category``, a subclass) attributed to the caller's own
+    line: the first frame outside this package, however many of its layers the call went
+    through."""
     frame, level = sys._getframe(1), 2
     while frame.f_back is not None and frame.f_code.co_filename.startswith(_PACKAGE):
         frame, level = frame.f_back, level + 1
-    warnings.warn(message, OrientationWarning, stacklevel=level)
+    warnings.warn(message, category, stacklevel=level)

@@ -15,9 +15,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._kernels import geometry as _kg
-from .._validate import as_array, as_shape, choice
+from .._validate import ConvergenceWarning, as_array, as_shape, choice, warn
 from .geometry import DEGENERATE_GAP
-from .quaternion import quat_conjugate, quat_multiply
+from .quaternion import quat_compose, quat_conjugate, quat_multiply
 from .rotvec import quat_from_rotvec, rotvec_from_quat
 
 __all__ = ["mean", "MeanInfo", "sample"]
@@ -107,6 +107,9 @@ def mean(
         Trumpf, "L1 rotation averaging using the Weiszfeld algorithm", CVPR 2011, alg. 1).
     max_iterations, tol : int, float
         Bounds of the iterations; ``tol`` (rad, default ``sqrt(eps)``) on the step angle.
+        Sets whose iteration is still moving after ``max_iterations`` steps get their last
+        iterate, and a :class:`~orientation.ConvergenceWarning` says how many there are
+        (unless ``return_info``, whose ``converged`` says which).
     return_info : bool
         Also return a :class:`MeanInfo`.
 
@@ -158,6 +161,15 @@ def mean(
         sets = qr.reshape(-1, n, 4)
         set_weights = np.broadcast_to(1.0 if wr is None else wr, qr.shape[:1]).reshape(-1, n)
         m, iterations, converged = _refine(m, sets, set_weights, method, int(max_iterations), limit)
+        short = int(converged.size - np.count_nonzero(converged))
+        if short and not return_info:
+            warn(
+                f"{short} of {converged.size} sets did not converge within max_iterations={int(max_iterations)} "
+                f"(the {method} mean's last step was above tol={limit:.3g} rad), so they are the last iterate: "
+                "raise max_iterations or tol, pass return_info=True to check MeanInfo.converged instead, or "
+                "warnings.simplefilter('ignore' or 'error', orientation.ConvergenceWarning) to silence or escalate this",
+                ConvergenceWarning,
+            )
     dtype = np.float32 if q.dtype == np.float32 else np.float64
     out = m.reshape(out_batch + (4,)).astype(dtype, copy=False)
     if not return_info:
