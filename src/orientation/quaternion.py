@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import functional as F
-from ._validate import as_array
+from ._validate import as_array, finite
 
 __all__ = ["Quaternion", "one", "i", "j", "k"]
 
@@ -166,11 +166,12 @@ class Quaternion:
         return NotImplemented if r is None else self.inverse() * r
 
     def __pow__(self, t: Any) -> Quaternion:
-        """Real power ``q^t = exp(t log q)``, broadcasting ``t``; ``0^t`` is 0 for ``t > 0``."""
+        """Real power ``q^t = exp(t log q)``, broadcasting ``t`` (finite; ValueError
+        naming the first NaN or infinity); ``0^t`` is 0 for ``t > 0``."""
         r = _real(t)
         if r is None:
             return NotImplemented
-        return _wrap(F.quat_real_power(self._c, r))
+        return _wrap(F.quat_real_power(self._c, finite(r, "exponents")))
 
     def __eq__(self, other: object) -> Any:
         o = self._other(other)
