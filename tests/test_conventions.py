@@ -136,6 +136,25 @@ def test_unknown_name_lists_the_valid_ones():
     assert conventions.get(conventions.ROS) is conventions.ROS
 
 
+@pytest.mark.parametrize(
+    "call, error, message",
+    [
+        (lambda: conventions.convert_euler(None, from_="unity", to="ros"), TypeError,
+         r"^expected real numbers for Euler angles, got None$"),
+        (lambda: conventions.convert_euler([10, None, 30], from_="unity", to="ros"), TypeError, r"got None at index 1$"),
+        (lambda: conventions.convert_euler([10, 20], from_="unity", to="ros"), ValueError,
+         r"expected Euler angles of shape \(\.\.\., 3\), got \(2,\)"),
+        (lambda: conventions.convert_quat(None, from_="unity", to="ros"), TypeError,
+         r"^expected real numbers for quaternions, got None$"),
+        (lambda: conventions.convert_quat([1, 0, 0], from_="unity", to="ros"), ValueError,
+         r"expected quaternions of shape \(\.\.\., 4\), got \(3,\)"),
+    ],
+)
+def test_bad_angles_and_quaternions_say_what_arrived(call, error, message):
+    with pytest.raises(error, match=message):
+        call()
+
+
 def test_conventions_are_frozen_and_validated():
     with pytest.raises(dataclasses.FrozenInstanceError):
         conventions.UNITY.degrees = False

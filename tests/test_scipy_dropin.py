@@ -448,6 +448,20 @@ def test_scipy_returns_nan_or_arbitrary_where_dropin_raises(fn):
         fn(ost)
 
 
+@pytest.mark.parametrize(
+    "q, message",
+    [
+        ([1j, 0, 0, 1], r"^expected `quat` as an array of real numbers, got an array of dtype complex128$"),
+        (["a", "b", "c", "d"], r"^expected `quat` as an array of real numbers: could not convert string to float: .*'a'"),
+        ([[1, 0, 0, 1], [1, 0]], r"^expected `quat` as an array of real numbers, got a ragged sequence \(setting an"),
+    ],
+)
+def test_messages_for_what_is_not_real_numbers(q, message):
+    agree(lambda m: m.Rotation.from_quat(q))  # scipy's exception class: ValueError
+    with pytest.raises(ValueError, match=message):
+        ost.Rotation.from_quat(q)
+
+
 def test_repeated_composition_stays_unit_as_scipy_does():
     """scipy's own stability test, through the drop-in: both stay on the unit sphere."""
     r, rs = ost.Rotation.random(100, rng=0), ost.Rotation.random(100, rng=1)

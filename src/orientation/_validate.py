@@ -65,13 +65,29 @@ def as_array(x: Any, tail: tuple[int, ...], name: str) -> np.ndarray:
                     raise TypeError
                 a = a.astype(_F64)
             except (TypeError, ValueError):
-                raise TypeError(f"expected real numbers for {name}, got objects such as {a.flat[0]!r}") from None
+                raise TypeError(f"expected real numbers for {name}, got {_first_not_real(a)}") from None
         else:
             raise TypeError(f"expected real numbers for {name}, got an array of dtype {dt}")
     k = len(tail)
     if a.ndim < k or a.shape[a.ndim - k :] != tail:
         raise ValueError(f"expected {name} of shape {shape_text(tail)}, got {a.shape}")
     return a
+
+
+def _first_not_real(a: np.ndarray) -> str:
+    """The first element of an object array that is None or no real number, and where it is."""
+    for i, v in enumerate(a.flat):
+        try:
+            if v is not None:
+                float(v)
+                continue
+        except (TypeError, ValueError):
+            pass
+        if a.ndim == 0:
+            return repr(v)
+        index = np.unravel_index(i, a.shape)
+        return f"{v!r} at index {int(index[0]) if a.ndim == 1 else tuple(map(int, index))}"
+    return f"objects such as {a.flat[0]!r}"  # each converts alone, not all together
 
 
 def as_shape(shape: Any) -> tuple[int, ...]:

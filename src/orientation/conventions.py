@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._validate import as_array
 from .functional.quaternion import quat_multiply
 from .rotation import Rotation
 
@@ -228,9 +229,7 @@ class Convention:
             In the tool's storage order (``angle_names``) and units.
         """
         seq = self._need_euler()
-        a = np.asarray(angles, dtype=float)
-        if a.shape[-1:] != (3,):
-            raise ValueError(f"expected angles of shape (..., 3), got {a.shape}")
+        a = as_array(angles, (3,), "Euler angles").astype(np.float64, copy=False)
         if self.degrees:
             a = np.deg2rad(a)
         applied = np.stack([self.signs[i] * a[..., i] for i in self.order], axis=-1)
@@ -262,9 +261,7 @@ class Convention:
 
     def quat_to_rotation(self, quat: ArrayLike) -> Rotation:
         """The active rotation of the tool's raw coordinates for the tool's quaternions ``(..., 4)``."""
-        q = np.asarray(quat, dtype=float)
-        if q.shape[-1:] != (4,):
-            raise ValueError(f"expected quaternions of shape (..., 4), got {q.shape}")
+        q = as_array(quat, (4,), "quaternions").astype(np.float64, copy=False)
         q = q[..., _WXYZ_FROM[self._need_quat()]]
         if self.quat_product == "jpl":
             q = jpl_to_hamilton(q)

@@ -57,13 +57,17 @@ def _davenport_kind(order: Any) -> str:
 def _f64(x: Any, name: str, tail: int) -> np.ndarray:
     """``x`` as float64 with ``tail`` as its last axis length (0: any shape); ValueError otherwise."""
     if type(x) is not np.ndarray or x.dtype != _F64:
+        expected = f"expected `{name}` as an array of real numbers"
         try:
             x = np.asarray(x)
-            if x.dtype.kind not in "biufUSO":
-                raise TypeError(f"expected real numbers, got dtype {x.dtype}")
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"{expected}, got a ragged sequence ({exc})") from None
+        if x.dtype.kind not in "biufUSO":
+            raise ValueError(f"{expected}, got an array of dtype {x.dtype}")
+        try:
             x = x.astype(_F64)
         except (TypeError, ValueError) as exc:
-            raise ValueError(f"expected `{name}` as an array of real numbers, got {exc}") from None
+            raise ValueError(f"{expected}: {exc}") from None
     if tail and (x.ndim == 0 or x.shape[-1] != tail):
         raise ValueError(f"Expected `{name}` to have shape (..., {tail}), got {x.shape}.")
     return x
