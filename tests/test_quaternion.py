@@ -161,6 +161,10 @@ def test_powers_and_polar(jit):
         (lambda: Quaternion(0.0).normalized(), "cannot normalise a quaternion that is zero"),
         (lambda: Quaternion(np.nan).normalized(), "not finite"),
         (lambda: Quaternion(0.0) ** -1, "quaternion is zero"),
+        (lambda: Quaternion(1, 2, 3, 4) ** np.nan, "expected finite exponents, got nan"),
+        (lambda: Quaternion(1, 2, 3, 4) ** -np.inf, "expected finite exponents, got -inf"),
+        (lambda: Quaternion(0.0) ** np.inf, "expected finite exponents, got inf"),
+        (lambda: Quaternion(1, 2, 3, 4) ** np.array([0.5, np.inf]), r"expected finite exponents, got inf at index \(1,\)"),
         (lambda: Quaternion.from_array(np.array([[1.0, 0, 0, 0], [0, 0, 0, 0]])).inverse(), r"zero at index \(1,\)"),
         (lambda: Quaternion(np.nan).log(), "not finite"),
         (lambda: Quaternion.from_array([1.0, 2.0]), r"expected quaternion components of shape \(\.\.\., 4\)"),
@@ -170,6 +174,14 @@ def test_powers_and_polar(jit):
 def test_errors(call, message):
     with pytest.raises(ValueError, match=message):
         call()
+
+
+def test_product_of_general_quaternions_is_not_renormalised(jit):
+    """Quaternion algebra is exact algebra: only rotations' composition renormalises."""
+    p = Quaternion(1.0 + 2.0**-20, 0.0, 0.0, 0.0)
+    assert p * Quaternion.one == p and (p * p).w == (1.0 + 2.0**-20) ** 2
+    batch = Quaternion.from_array(np.tile([1.0 + 2.0**-20, 0.0, 0.0, 0.0], (3, 1)))
+    assert np.all(batch * Quaternion.one == batch) and np.all((batch * batch).w == (1.0 + 2.0**-20) ** 2)
 
 
 def test_type_errors():

@@ -13,7 +13,7 @@ from scipy.spatial.transform import Rotation as SciRotation
 
 from orientation import OrientationWarning, Quaternion, Rotation, orthonormality_residual, orthonormalize
 
-from .conftest import EPS32, EPS64
+from .conftest import EPS32, EPS64, orthonormality_error, unit_norm_error
 
 SHAPES = [(), (1,), (3, 1, 2)]
 
@@ -163,6 +163,70 @@ def test_approx_equal_and_angle_to():
     assert batch.approx_equal(batch[0]).tolist()[0] and batch.approx_equal(batch).all()
 
 
+# -- staying on the unit sphere ---------------------------------------------------------
+
+
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+def test_repeated_composition_stays_unit(jit, dtype):
+    """scipy's stability test: ``rs = rs * r * rs`` squares the norm each round, doubling
+    its error, so without renormalising it is 0.3 off after 50 rounds and overflows soon
+    after."""
+    r = Rotation.from_quat(Rotation.random(200, rng=0).as_quat().astype(dtype))
+    rs = Rotation.from_quat(Rotation.random(200, rng=1).as_quat().astype(dtype))
+    for _ in range(50):
+        rs = rs * r * rs
+        assert unit_norm_error(rs.as_quat()) <= 6
+    assert rs.dtype == dtype
+    assert orthonormality_error(rs.as_matrix()) <= 8
+
+
+def test_long_chain_of_single_compositions_stays_unit():
+    step = Rotation.from_rotvec([0.3, -0.2, 0.1])
+    x = Rotation.random(rng=2)
+    quats = np.empty((10**6, 4))
+    for k in range(len(quats)):
+        x = x * step
+        quats[k] = x.as_quat()
+    assert unit_norm_error(quats) <= 6
+    assert orthonormality_error(Rotation.from_quat(quats[::97]).as_matrix()) <= 8
+    assert orthonormality_error(x.as_matrix()) <= 8
+
+
+def test_composing_with_the_identity_is_exact(jit):
+    """The product is renormalised only when its norm is off by more than any stored
+    rotation's, so ``q * 1`` and ``1 * q`` keep every bit."""
+    from tests import edge_cases
+
+    from orientation import slerp
+
+    q = edge_cases.quaternions()
+    a, b = Rotation.random(1000, rng=3), Rotation.random(1000, rng=4)
+    stored = [Rotation.from_quat(q), Rotation.from_rotvec(q[:, 1:] * 3), Rotation.from_euler("ZYX", q[:, 1:] * 3),
+              Rotation.from_matrix(Rotation.from_quat(q).as_matrix()), a, a * b * a,
+              slerp(a, b, np.linspace(-1, 2, 1000)), Rotation.from_quat(q.astype(np.float32))]  # fmt: skip
+    for r in stored:
+        one = Rotation.from_quat(np.array([1, 0, 0, 0], r.dtype))
+        assert np.array_equal((r * one).as_quat(), r.as_quat()) and np.array_equal((one * r).as_quat(), r.as_quat())
+        assert np.array_equal((r[3] * one).as_quat(), r[3].as_quat())
+
+
+@pytest.mark.parametrize("angle", [1e8, 1e12, 1e15, 1e17, 1e40, 1e300])
+def test_huge_rotation_vectors_give_unit_quaternions(jit, angle):
+    """Beyond about 1e8 rad the rounding of the angle is no longer small enough for a
+    first-order correction; the result must still be a rotation, and up to 1e15 rad (where
+    the compensated norm still knows the angle to an eps) the exact one."""
+    from mpmath import mp
+
+    v = np.array([angle, -angle / 3, angle / 7])
+    for q in (Rotation.from_rotvec(v).as_quat(), Rotation.from_rotvec(np.stack([v, v]))[1].as_quat()):
+        assert unit_norm_error(q) <= 2
+        if angle <= 1e15:
+            with mp.workdps(400):
+                t = mp.sqrt(sum(mp.mpf(c) ** 2 for c in v))
+                exact = [mp.cos(t / 2)] + [mp.sin(t / 2) * mp.mpf(c) / t for c in v]
+            assert max(abs(float(e) - c) for e, c in zip(exact, q)) <= 2 * EPS64
+
+
 # -- matrices: projection policy ----------------------------------------------------
 
 
@@ -275,6 +339,11 @@ def test_from_quat_accepts_quaternion_objects():
         (lambda: Rotation.from_quat([[1, 0, 0, 0], [1, 0]]), ValueError, "not a regular array"),
         (lambda: Rotation.from_quat([1j, 0, 0, 0]), TypeError, "complex"),
         (lambda: Rotation.from_quat([None, 0, 0, 0]), TypeError, "expected real numbers"),
+        (lambda: Rotation.from_rotvec([0.1, None, 0.3]), TypeError,
+         r"^expected real numbers for rotation vectors, got None at index 1$"),
+        (lambda: Rotation.from_rotvec([[0.1, 0.2, 0.3], [0.4, 0.5, None]]), TypeError, r"got None at index \(1, 2\)$"),
+        (lambda: Rotation.from_rotvec(np.array([0.2, "x", 0.3], dtype=object)), TypeError, r"got 'x' at index 1$"),
+        (lambda: Rotation.from_quat(np.array(None)), TypeError, r"for quaternions, got None$"),
         (lambda: Rotation.from_matrix(np.eye(4)), ValueError, r"expected matrices of shape \(\.\.\., 3, 3\)"),
         (lambda: Rotation.from_rotvec([1.0, 2.0]), ValueError, r"expected rotation vectors of shape \(\.\.\., 3\)"),
         (lambda: Rotation.from_rotvec([np.nan, 0, 0]), ValueError, "rotation vector is not finite"),

@@ -23,6 +23,17 @@ class OrientationWarning(UserWarning):
     """
 
 
+class ConvergenceWarning(OrientationWarning):
+    """An iteration stopped at its bound before its step fell below the tolerance, so the
+    result is its last iterate rather than the solution: ``mean(method="geodesic")`` and
+    ``mean(method="median")`` when ``max_iterations`` runs out.
+
+    Raise ``max_iterations`` or ``tol``, or ask for ``return_info=True`` and check
+    ``MeanInfo.converged`` yourself (no warning then). Silence with
+    ``warnings.simplefilter("ignore", ConvergenceWarning)``, escalate with ``"error"``.
+    """
+
+
 def shape_text(tail: tuple[int, ...]) -> str:
     return "(" + ", ".join(["..."] + [str(n) for n in tail]) + ")"
 
@@ -54,13 +65,29 @@ def as_array(x: Any, tail: tuple[int, ...], name: str) -> np.ndarray:
                     raise TypeError
                 a = a.astype(_F64)
             except (TypeError, ValueError):
-                raise TypeError(f"expected real numbers for {name}, got objects such as {a.flat[0]!r}") from None
+                raise TypeError(f"expected real numbers for {name}, got {_first_not_real(a)}") from None
         else:
             raise TypeError(f"expected real numbers for {name}, got an array of dtype {dt}")
     k = len(tail)
     if a.ndim < k or a.shape[a.ndim - k :] != tail:
         raise ValueError(f"expected {name} of shape {shape_text(tail)}, got {a.shape}")
     return a
+
+
+def _first_not_real(a: np.ndarray) -> str:
+    """The first element of an object array that is None or no real number, and where it is."""
+    for i, v in enumerate(a.flat):
+        try:
+            if v is not None:
+                float(v)
+                continue
+        except (TypeError, ValueError):
+            pass
+        if a.ndim == 0:
+            return repr(v)
+        index = np.unravel_index(i, a.shape)
+        return f"{v!r} at index {int(index[0]) if a.ndim == 1 else tuple(map(int, index))}"
+    return f"objects such as {a.flat[0]!r}"  # each converts alone, not all together
 
 
 def as_shape(shape: Any) -> tuple[int, ...]:
@@ -92,10 +119,11 @@ def finite(x: Any, name: str) -> np.ndarray:
 _PACKAGE = os.path.dirname(os.path.abspath(__file__)) + os.sep
 
 
-def warn(message: str) -> None:
-    """An OrientationWarning attributed to the caller's own line: the first frame outside
-    this package, however many of its layers the call went through."""
+def warn(message: str, category: type[OrientationWarning] = OrientationWarning) -> None:
+    """An OrientationWarning (or ``category``, a subclass) attributed to the caller's own
+    line: the first frame outside this package, however many of its layers the call went
+    through."""
     frame, level = sys._getframe(1), 2
     while frame.f_back is not None and frame.f_code.co_filename.startswith(_PACKAGE):
         frame, level = frame.f_back, level + 1
-    warnings.warn(message, OrientationWarning, stacklevel=level)
+    warnings.warn(message, category, stacklevel=level)

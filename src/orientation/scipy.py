@@ -57,13 +57,17 @@ def _davenport_kind(order: Any) -> str:
 def _f64(x: Any, name: str, tail: int) -> np.ndarray:
     """``x`` as float64 with ``tail`` as its last axis length (0: any shape); ValueError otherwise."""
     if type(x) is not np.ndarray or x.dtype != _F64:
+        expected = f"expected `{name}` as an array of real numbers"
         try:
             x = np.asarray(x)
-            if x.dtype.kind not in "biufUSO":
-                raise TypeError(f"expected real numbers, got dtype {x.dtype}")
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"{expected}, got a ragged sequence ({exc})") from None
+        if x.dtype.kind not in "biufUSO":
+            raise ValueError(f"{expected}, got an array of dtype {x.dtype}")
+        try:
             x = x.astype(_F64)
         except (TypeError, ValueError) as exc:
-            raise ValueError(f"expected `{name}` as an array of real numbers, got {exc}") from None
+            raise ValueError(f"{expected}: {exc}") from None
     if tail and (x.ndim == 0 or x.shape[-1] != tail):
         raise ValueError(f"Expected `{name}` to have shape (..., {tail}), got {x.shape}.")
     return x
@@ -297,7 +301,7 @@ class Rotation:
     def __mul__(self, other: Rotation) -> Rotation:
         if not isinstance(other, Rotation):
             return NotImplemented
-        return _new(_F.quat_multiply(self._r._q, other._r._q))
+        return _new(_F.quat_compose(self._r._q, other._r._q))
 
     def __pow__(self, n: float | ArrayLike, modulus: None = None) -> Rotation:
         if modulus is not None:
@@ -558,8 +562,9 @@ def _keys(times: Any, rotations: Any) -> tuple[np.ndarray, Rotation]:
             "Expected number of rotations to be equal to number of timestamps given, got "
             f"{len(rotations)} rotations and {t.shape[0]} timestamps."
         )
-    if np.any(np.diff(t) <= 0):
-        raise ValueError("Times must be in strictly increasing order.")
+    with np.errstate(over="ignore"):  # an interval beyond the float range is positive all the same
+        if np.any(np.diff(t) <= 0):
+            raise ValueError("Times must be in strictly increasing order.")
     return t, rotations
 
 
@@ -583,7 +588,8 @@ class Slerp:
 
     def __init__(self, times: ArrayLike, rotations: Rotation):
         self.times, rotations = _keys(times, rotations)
-        self.timedelta = np.diff(self.times)
+        with np.errstate(over="ignore"):
+            self.timedelta = np.diff(self.times)
         self.rotations = rotations[:-1]
         self.rotvecs = (self.rotations.inv() * rotations[1:]).as_rotvec()
         self._slerp = _interp.Slerp(self.times, rotations._r)

@@ -1,7 +1,7 @@
 """Kernels of calculus on SO(3): Jacobians of the exponential map and integration.
 
-The exponential and logarithm themselves are :func:`.rotvec.rotvec_to_quat` and
-:func:`.rotvec.quat_to_rotvec`: a rotation vector is the Lie algebra element.
+The exponential and logarithm themselves are :func:`.rotvec.quat_from_rotvec` and
+:func:`.rotvec.rotvec_from_quat`: a rotation vector is the Lie algebra element.
 
 Jacobians follow Solà, Deray and Atchuthan, "A micro Lie theory for state estimation in
 robotics", arXiv:1812.01537, 2018, App. B (eqs. 143-146), with ``phi = theta u``::

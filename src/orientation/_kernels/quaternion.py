@@ -145,11 +145,31 @@ def multiply(aw, ax, ay, az, bw, bx, by, bz):
     )
 
 
+# A product of unit quaternions has |q|^2 within a few eps of 1, but the error is
+# carried into every later product and grows with them: r = r * s * r squares the norm
+# each time, so its error doubles. compose renormalises a product whose |q|^2 is more
+# than COMPOSE_TOL from 1 (8 eps of the result's dtype). Every rotation the library
+# stores has |q|^2 within 6.5 eps of 1 (slerp's results come nearest), so composing one
+# with the identity leaves it as it is, bit for bit, and composition never drifts
+# further than 4 eps from the unit sphere.
+COMPOSE_TOL64 = 8.0 * 2.220446049250313e-16
+COMPOSE_TOL32 = 8.0 * 1.1920928955078125e-07
+
+
+@scalar
+def compose(aw, ax, ay, az, bw, bx, by, bz, tol):
+    """:func:`multiply` of unit quaternions, renormalised where ``| |q|^2 - 1 | > tol``."""
+    w, x, y, z = multiply(aw, ax, ay, az, bw, bx, by, bz)
+    if abs(w * w + x * x + y * y + z * z - 1.0) > tol:
+        w, x, y, z, _ = unit_fast(w, x, y, z)
+    return w, x, y, z
+
+
 @scalar
 def rotate(w, x, y, z, vx, vy, vz):
     """``q v q* / |q|^2`` as ``v + s (w (u x v) + u (u.v) - v (u.u))`` with ``s = 2 / |q|^2``.
 
-    This is the matrix of :func:`orientation._kernels.matrix.from_quat` applied to ``v``
+    This is the matrix of :func:`orientation._kernels.matrix.matrix_from_quat` applied to ``v``
     (``R = I + s (w [u]x + [u]x^2)``), so ``apply`` agrees with ``as_matrix() @ v``,
     quarter turns move basis vectors exactly, and the rounding of a stored unit
     quaternion cancels; it also stays within 3 eps where ``v + w t + u x t`` with
@@ -294,6 +314,7 @@ normalize_rows = rows(normalize, (4,), (4,), status=True)
 multiply_rows = rows(multiply, (4, 4), (4,))
 
 
+compose_rows = rows(compose, (4, 4), (4,), params=("tol",))
 conjugate_rows = rows(conjugate, (4,), (4,))
 
 
