@@ -81,6 +81,7 @@ def _common(fn: Any) -> Any:
 @_common
 @click.option("-i", "--input", "input_path", metavar="FILE", help="Read a CSV, .npy or Parquet file ('-': stdin).")
 @click.option("-o", "--output", "output_path", metavar="FILE", help="Write a file ('-': stdout) instead of text.")
+@click.option("--in-place", is_flag=True, help="Replace the input file with the output (once it is all read).")
 @click.option("--input-format", type=click.Choice(["csv", "npy", "parquet"]), help="Default: from the extension.")
 @click.option("--output-format", type=click.Choice(["csv", "npy", "parquet"]), help="Default: from the extension.")
 @click.option("--columns", metavar="A,B,...", help="Input column names of the representation, in its order.")

@@ -54,14 +54,17 @@ def _write_rows(
     path: str, fmt: str | None, names: list[str], columns: list[np.ndarray], tail: tuple[int, ...]
 ) -> None:
     """A small table (one row of values, or an interpolation) to a file or stdout."""
-    fmt = io.file_format(path, fmt)
-    sink = writers.Sink(path, streamable=fmt == "csv")
+    fmt = io.file_format(path, fmt, "--output-format")
+    sink = writers.Sink(path, streamable=fmt != "npy")
+    writer = None
     try:
         writer = writers.open_writer(sink, fmt, [], names, [], tail, "auto")
         writer.write(None, columns)
         writer.close()
         sink.commit()
     except BaseException:
+        if writer is not None:
+            writer.abort()
         sink.abort()
         raise
 
@@ -79,6 +82,8 @@ def convert_command(values: tuple[str, ...], **o: Any) -> None:
     if len(set(names)) != len(names):
         raise InputError(f"the output would name a column twice: {','.join(names)}")
     if o["input_path"] is None:
+        if o["in_place"]:
+            raise InputError("--in-place replaces the input file: give -i FILE")
         if not values:
             raise InputError(f"give the {source.width} numbers of {source.name} on the command line, or --input FILE")
         outs, locked = convert_values(plan, parse_numbers(values, source))
@@ -101,33 +106,35 @@ def _tail(plan: Plan) -> tuple[int, ...]:
 
 def _convert_file(plan: Plan, o: Any) -> None:
     in_path, out_path = o["input_path"], o["output_path"] or "-"
+    if o["in_place"]:
+        if in_path == "-":
+            raise InputError("--in-place replaces the input file; standard input is none: give -i FILE")
+        out_path = o["output_path"] or in_path
     in_fmt = io.file_format(in_path, o["input_format"])
-    out_fmt = io.file_format(out_path, o["output_format"])
+    out_fmt = io.file_format(out_path, o["output_format"], "--output-format")
     names = [c.strip() for c in o["columns"].split(",")] if o["columns"] else None
     reader = io.open_reader(in_path, in_fmt, plan.source, names, o["csv_engine"])
-    out_names = plan.columns()
-    rest = list(zip(reader.rest_names, getattr(reader, "rest_types", [None] * len(reader.rest_names))))
-    clash = sorted(set(reader.rest_names) & set(out_names + plan.flags()))
-    if clash and out_fmt != "npy":
-        reader.close()
-        raise InputError(f"output column {clash[0]!r} is also a column of the input; rename it or use --columns")
-    if rest and out_fmt == "npy" and not o["quiet"]:
-        sys.stderr.write(f"orientation: .npy holds numbers only; dropping the columns {','.join(reader.rest_names)}\n")
-    sink = writers.Sink(out_path, streamable=out_fmt == "csv")
-    bar = _progress(reader, o["quiet"])
-    writer = None
+    writer, sink, bar = None, None, None
     try:
+        out_names = plan.columns()
+        rest = list(zip(reader.rest_names, getattr(reader, "rest_types", [None] * len(reader.rest_names))))
+        clash = sorted(set(reader.rest_names) & set(out_names + plan.flags()))
+        if clash and out_fmt != "npy":
+            raise InputError(f"output column {clash[0]!r} is also a column of the input; rename it or use --columns")
+        sink = writers.Sink(out_path, streamable=out_fmt != "npy", source=reader.stat, in_place=o["in_place"])
+        if rest and out_fmt == "npy" and not o["quiet"]:
+            sys.stderr.write(f"orientation: .npy holds numbers only; dropping the columns {','.join(reader.rest_names)}\n")
+        bar = _progress(reader, o["quiet"])
         writer = writers.open_writer(sink, out_fmt, rest, out_names, plan.flags(), _tail(plan), o["csv_engine"])
-        if not isinstance(writer, (writers.PythonCsvWriter, writers.NpyWriter)):
-            writer = writers.Background(writer)
         cols = names or _input_columns(reader, plan.source)
         report = run(reader, writer, plan, cols, (lambda n: bar.update(n - bar.n)) if bar else (lambda n: None))
         writer.close()
         sink.commit()
     except BaseException:
-        if isinstance(writer, writers.Background):
-            writer.stop()
-        sink.abort()
+        if writer is not None:
+            writer.abort()
+        if sink is not None:
+            sink.abort()
         raise
     finally:
         if bar is not None:

@@ -48,12 +48,27 @@ def have_arrow() -> bool:
     return importlib.util.find_spec("pyarrow") is not None
 
 
-def file_format(path: str, given: str | None) -> str:
-    """``given``, or the format named by the file's extension (CSV for ``-`` and unknown ones)."""
+FORMATS = {".csv": "csv", ".npy": "npy", ".parquet": "parquet", ".pq": "parquet"}
+"""The extensions that name a format."""
+
+
+def file_format(path: str, given: str | None, option: str | None = None) -> str:
+    """``given``, or the format named by the file's extension: CSV for ``-`` and names without one.
+
+    With ``option`` (an output's), an extension that names no format is refused rather
+    than written as CSV under a misleading name; an input's is read as CSV.
+    """
     if given:
         return given
     ext = os.path.splitext(path)[1].lower()
-    return {".npy": "npy", ".parquet": "parquet", ".pq": "parquet"}.get(ext, "csv")
+    if ext in FORMATS:
+        return FORMATS[ext]
+    if ext and option and path != "-":
+        raise InputError(
+            f"cannot tell the format of {path} from its extension {ext}: expected {', '.join(FORMATS)}, "
+            f"or name it with {option} csv|npy|parquet"
+        )
+    return "csv"
 
 
 def need_arrow(what: str) -> None:
@@ -87,6 +102,13 @@ def _floats(texts: list[Any], column: str, bad: dict[int, str]) -> np.ndarray:
     return out
 
 
+def _fstat(file: Any) -> os.stat_result | None:
+    try:
+        return os.fstat(file.fileno())
+    except (OSError, ValueError, io.UnsupportedOperation):  # a stand-in for stdin, without a descriptor
+        return None
+
+
 class _Reader:
     """Common parts: the byte source, its size, and how far reading has got."""
 
@@ -103,6 +125,8 @@ class _Reader:
             except OSError as exc:
                 raise InputError(f"cannot read {path}: {exc.strerror}") from None
             self.total = os.fstat(self.file.fileno()).st_size
+        self.stat = _fstat(self.file)
+        """The input's file status, so that the output is not written over it unawares."""
         self.rest_names: list[str] = []
         self.texts: list[str] = []
         self.invalid: list[tuple[int | None, str]] = []

@@ -1,4 +1,7 @@
-"""Chunked writers for CSV, ``.npy`` and Parquet, behind a temporary file renamed on success.
+"""Chunked writers for CSV, ``.npy`` and Parquet, and the :class:`Sink` they write to.
+
+A regular output file is replaced atomically, by a temporary file renamed on success;
+special files (pipes, devices, descriptors) are written to directly.
 
 Floats are written with full round-trip precision: pyarrow writes the shortest form that
 reads back bit for bit, the ``csv`` module Python's ``repr``. ``.npy`` output gets its
@@ -12,6 +15,7 @@ import io
 import os
 import queue
 import shutil
+import stat
 import sys
 import tempfile
 import threading
@@ -22,33 +26,113 @@ import numpy as np
 from .errors import InputError
 from .io import have_arrow, need_arrow
 
-__all__ = ["Sink", "open_writer", "Background", "PythonCsvWriter", "NpyWriter"]
+__all__ = ["Sink", "open_writer", "Output", "Background"]
+
+
+def _descriptor(path: str) -> int | None:
+    """``N`` when ``path`` names one of this process's open descriptors: ``/dev/stdout``, ``/dev/fd/N``, ...
+
+    The links are followed one by one, since the last one names the descriptor's file
+    (the terminal, the pipe, the file standard output was redirected to).
+    """
+    fds = os.path.realpath("/proc/self/fd")
+    p = os.path.abspath(path)
+    for _ in range(40):  # the kernel's own limit on links in a row
+        folder, name = os.path.split(p)
+        if name.isdigit() and os.path.realpath(folder) == fds:
+            return int(name)
+        try:
+            p = os.path.join(folder, os.readlink(p))
+        except OSError:
+            return None
+    return None
+
+
+def _writable(path: str, st: os.stat_result) -> bool:
+    """Whether this user may write the file by its permissions, as ``mv`` and ``cp -i`` ask before replacing.
+
+    Root may write anything; it is asked, as those tools ask it, whether any write bit is set.
+    """
+    if os.geteuid() == 0:
+        return bool(st.st_mode & 0o222)
+    return os.access(path, os.W_OK)
+
+
+def _errno_text(exc: OSError) -> str:
+    return os.strerror(exc.errno) if exc.errno else (exc.strerror or str(exc))
 
 
 class Sink:
-    """Where output goes: a temporary file beside ``path`` renamed over it by :meth:`commit`.
+    """Where output goes, as careful command-line tools treat their targets.
 
-    ``-`` is standard output: text formats stream to it directly, binary ones are
-    collected in a temporary file and copied out on success.
+    * a regular file, or a path that does not exist yet: a temporary file beside it
+      (beside a symlink's target), renamed over it by :meth:`commit` once written and
+      flushed to disk; the file replaced keeps its mode and, where permitted, its owner;
+      a file without write permission is not replaced;
+    * ``-``, a descriptor (``/dev/stdout``, ``/dev/fd/N`` from a process substitution),
+      a FIFO or a device: written to directly as the output is produced. ``.npy``
+      (``streamable`` false: its row count is written last) is collected in an
+      anonymous temporary file and copied out on success.
+
+    ``source`` is the input's ``os.stat_result``: writing over it is refused unless
+    ``in_place``, which replaces it (atomically, after it has been read to its end).
     """
 
-    def __init__(self, path: str, streamable: bool) -> None:
-        self.path = path
-        self.stdout = path == "-"
-        if self.stdout and streamable:
-            self.tmp = None
-            self.file: IO[bytes] = sys.stdout.buffer
+    def __init__(self, path: str, streamable: bool, source: os.stat_result | None = None, in_place: bool = False) -> None:
+        self.path, self.tmp, self.native = path, None, None
+        self.replaced: os.stat_result | None = None
+        """The status of the file a rename will replace (``None``: a new file, or a direct write)."""
+        self.out = self._direct(path)
+        """The destination of a direct write (``None``: a rename at commit)."""
+        here = os.fstat(self.out.fileno()) if self.out is not None else self.replaced
+        if source is not None and here is not None and stat.S_ISREG(here.st_mode) and os.path.samestat(here, source):
+            if self.out is not None:
+                raise InputError(f"cannot write {path}: it is the input, which would be overwritten while it is read")
+            if not in_place:
+                raise InputError(f"cannot write {path}: it is the input; give --in-place to replace it, or another -o")
+        elif in_place:
+            raise InputError(f"--in-place replaces the input file, but {path} is not the input")
+        if self.out is not None:
+            self.file: IO[bytes] = self.out if streamable else tempfile.TemporaryFile()
             return
-        folder = None if self.stdout else (os.path.dirname(os.path.abspath(path)))
-        name = "stdout" if self.stdout else os.path.basename(path)
+        folder, name = os.path.split(self.target)
         try:
             fd, self.tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".part", dir=folder)
         except OSError as exc:
-            raise InputError(f"cannot write {path}: {exc.strerror}") from None
+            raise InputError(f"cannot write {path}: {_errno_text(exc)}") from None
         self.file = os.fdopen(fd, "w+b")
 
+    def _direct(self, path: str) -> IO[bytes] | None:
+        """The open destination of a direct write; or ``None``, with the file a rename will replace found."""
+        if path == "-":
+            return sys.stdout.buffer
+        fd = _descriptor(path)
+        try:
+            if fd is not None:
+                return os.fdopen(os.dup(fd), "wb")
+            st: os.stat_result | None = os.stat(path)
+        except FileNotFoundError:
+            st = None
+        except OSError as exc:
+            raise InputError(f"cannot write {path}: {_errno_text(exc)}") from None
+        if st is not None and stat.S_ISDIR(st.st_mode) or path.endswith(os.sep) or os.path.basename(path) in (".", ".."):
+            raise InputError(f"cannot write {path}: it names a folder; give the name of a file")
+        if st is not None and not stat.S_ISREG(st.st_mode):  # a FIFO, a device: as the shell's > opens it
+            try:
+                return os.fdopen(os.open(path, os.O_WRONLY), "wb")
+            except OSError as exc:
+                raise InputError(f"cannot write {path}: {_errno_text(exc)}") from None
+        self.target = os.path.realpath(path)
+        if st is not None and not _writable(self.target, st):
+            raise InputError(
+                f"cannot replace {path}: it is read-only (mode {stat.S_IMODE(st.st_mode):04o}); "
+                "make it writable (chmod u+w) or remove it first"
+            )
+        self.replaced = st
+        return None
+
     def stream(self) -> Any:
-        """The output for pyarrow: a native file, so that writing never waits for the GIL."""
+        """The output for pyarrow: a native file where there is a temporary one, so that writing never waits for the GIL."""
         if self.tmp is None:
             return self.file
         import pyarrow as pa
@@ -57,39 +141,103 @@ class Sink:
         return self.native
 
     def _close_native(self) -> None:
-        if getattr(self, "native", None) is not None:
+        if self.native is not None:
             self.native.close()
             self.native = None
 
     def commit(self) -> None:
-        """Publish the output (rename, or copy to stdout)."""
-        self._close_native()
-        if self.tmp is None:
+        """Publish the output: copy it out, or give it the old file's mode and owner, sync it and rename it."""
+        try:
+            self._close_native()
             self.file.flush()
-            return
-        self.file.flush()
-        if self.stdout:
-            self.file.seek(0)
-            shutil.copyfileobj(self.file, sys.stdout.buffer)
-            sys.stdout.buffer.flush()
+            if self.out is not None:
+                if self.file is not self.out:
+                    self.file.seek(0)
+                    shutil.copyfileobj(self.file, self.out)
+                    self.file.close()
+                    self.out.flush()
+                if self.out is not sys.stdout.buffer:
+                    self.out.close()
+                return
+            fd = self.file.fileno()
+            os.fchmod(fd, self._mode(fd))
+            os.fsync(fd)
             self.file.close()
-            os.unlink(self.tmp)
-        else:
-            self.file.close()
+            os.replace(self.tmp, self.target)
+            self.tmp = None
+            _sync_folder(os.path.dirname(self.target))
+        except OSError as exc:
+            raise InputError(f"cannot write {self.path}: {_errno_text(exc)}") from None
+
+    def _mode(self, fd: int) -> int:
+        """The mode for the new file: the replaced one's (owner kept where permitted), else 0666 less the umask."""
+        if self.replaced is None:
             umask = os.umask(0)
             os.umask(umask)
-            os.chmod(self.tmp, 0o666 & ~umask)
-            os.replace(self.tmp, self.path)
+            return 0o666 & ~umask
+        st = self.replaced
+        try:
+            os.fchown(fd, st.st_uid, st.st_gid)
+        except PermissionError:
+            try:
+                os.fchown(fd, -1, st.st_gid)
+            except PermissionError:
+                pass
+        mode = stat.S_IMODE(st.st_mode)
+        mine = os.fstat(fd)
+        # as cp -p does: set-user and set-group bits only with the owner they were given for
+        return mode if (mine.st_uid, mine.st_gid) == (st.st_uid, st.st_gid) else mode & 0o777
 
     def abort(self) -> None:
         """Remove the temporary file: nothing that looks valid is left behind."""
-        self._close_native()
+        try:
+            self._close_native()
+        except OSError:
+            pass
+        if self.out is not None and self.file is not self.out:
+            self.file.close()
+        if self.out is not None and self.out is not sys.stdout.buffer:
+            try:
+                self.out.close()
+            except OSError:
+                pass
         if self.tmp is not None:
             self.file.close()
             try:
                 os.unlink(self.tmp)
             except FileNotFoundError:
                 pass
+
+    def errors(self) -> Any:
+        """A context in which an error of the operating system names the output as the user gave it."""
+        return _NamedErrors(self.path)
+
+
+class _NamedErrors:
+    def __init__(self, path: str) -> None:
+        self.path = path
+
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(self, kind: Any, exc: Any, tb: Any) -> bool:
+        if isinstance(exc, OSError) and not exc.filename:
+            raise InputError(f"cannot write {self.path}: {_errno_text(exc)}") from None
+        return False
+
+
+def _sync_folder(folder: str) -> None:
+    """Make a rename durable, as sqlite syncs the folder of a file it has just created."""
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
 
 
 class ArrowCsvWriter:
@@ -174,11 +322,12 @@ class ParquetWriter:
     def __init__(self, sink: Sink, rest: list[tuple[str, Any]], names: list[str], flags: list[str]) -> None:
         need_arrow("Parquet")
         import pyarrow as pa
-        import pyarrow.parquet as pq
 
         fields = [pa.field(n, t) for n, t in rest] + [pa.field(n, pa.float64()) for n in names]
         self.schema = pa.schema(fields + [pa.field(n, pa.bool_()) for n in flags])
         self.nflags, self.pa = len(flags), pa
+        import pyarrow.parquet as pq
+
         self.writer = pq.ParquetWriter(sink.stream(), self.schema)
 
     def write(self, rest: Any, columns: list[np.ndarray]) -> None:
@@ -200,18 +349,18 @@ class ParquetWriter:
 def open_writer(
     sink: Sink, fmt: str, rest: list[tuple[str, Any]], names: list[str], flags: list[str], tail: tuple[int, ...],
     engine: str,
-) -> Any:
+) -> Output:
     """A writer of ``rest`` columns, then float columns ``names``, then 0/1 columns ``flags``.
 
     ``.npy`` keeps only the numbers: an array ``(n,) + tail``.
     """
     if fmt == "npy":
-        return NpyWriter(sink, tail)
+        return Output(NpyWriter(sink, tail), sink, background=False)
     if fmt == "parquet":
-        return ParquetWriter(sink, rest, names, flags)
+        return Output(ParquetWriter(sink, rest, names, flags), sink)
     if engine == "arrow" or (engine == "auto" and have_arrow()):
-        return ArrowCsvWriter(sink, rest, names, flags)
-    return PythonCsvWriter(sink, rest, names, flags)
+        return Output(ArrowCsvWriter(sink, rest, names, flags), sink)
+    return Output(PythonCsvWriter(sink, rest, names, flags), sink, background=False)
 
 
 class Background:
@@ -256,3 +405,24 @@ class Background:
     def close(self) -> None:
         self.finish()
         self.target.close()
+
+
+class Output:
+    """A writer as the commands use it: pyarrow's in a background thread, its errors naming the output."""
+
+    def __init__(self, target: Any, sink: Sink, background: bool = True) -> None:
+        self.target, self.sink = target, sink
+        self.stage = Background(target) if background else None
+
+    def write(self, rest: Any, columns: list[np.ndarray]) -> None:
+        with self.sink.errors():
+            (self.stage or self.target).write(rest, columns)
+
+    def close(self) -> None:
+        with self.sink.errors():
+            (self.stage or self.target).close()
+
+    def abort(self) -> None:
+        """Let the thread end."""
+        if self.stage is not None:
+            self.stage.stop()
