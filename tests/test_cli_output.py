@@ -14,6 +14,7 @@ from __future__ import annotations
 import io
 import os
 import select
+import signal
 import stat
 import subprocess
 import sys
@@ -339,3 +340,35 @@ def test_an_unknown_extension_is_refused(tmp_path: object, quats: tuple) -> None
     ok("convert", "--from", "quat", "--to", "rotvec", "-i", src, "-o", dst, "--output-format", "npy")
     assert np.array_equal(np.load(dst), want)
 
+
+# -- interrupted ------------------------------------------------------------------------------------
+
+
+def interrupted(folder: str, fmt: str, delay: float) -> tuple[int, str]:
+    """Exit status and stderr of a conversion sent SIGINT ``delay`` s after its output has begun."""
+    src, dst = os.path.join(folder, "in.npy"), os.path.join(folder, f"out.{fmt}")
+    proc = subprocess.Popen(COMMAND + ["-i", src, "-o", dst], stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and proc.poll() is None:
+        parts = [os.path.join(folder, n) for n in leftovers(folder)]
+        if any(os.path.getsize(p) > 0 for p in parts if os.path.exists(p)):
+            break
+        time.sleep(0.005)
+    time.sleep(delay)
+    assert proc.poll() is None, "the command ended before it could be interrupted"
+    proc.send_signal(signal.SIGINT)
+    try:
+        _, err = proc.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        raise
+    return proc.returncode, err.decode()
+
+
+@pytest.mark.parametrize("fmt, delays", [("parquet", (0.0, 0.15, 0.3)), ("csv", (0.0,)), ("npy", (0.0,))])
+def test_ctrl_c_while_writing_says_one_line_and_leaves_nothing(tmp_path: object, fmt: str, delays: tuple) -> None:
+    """At several moments for Parquet, whose writer, once collected, used to report the file it lost."""
+    np.save(os.path.join(tmp_path, "in.npy"), unit_quats(2_000_000, 13))
+    for delay in delays:
+        assert interrupted(tmp_path, fmt, delay) == (130, "orientation: interrupted\n")
+        assert sorted(os.listdir(tmp_path)) == ["in.npy"]

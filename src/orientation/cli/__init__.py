@@ -156,34 +156,48 @@ def interpolate(start: str, end: str, **opts: Any) -> None:
     interpolate_command(start, end, **opts)
 
 
-def _terminate_cleanly() -> None:
-    """Make SIGTERM unwind like Ctrl-C, so temporary output files are removed."""
+class _Interrupted(BaseException):
+    """Ctrl-C or SIGTERM, raised in the main thread so that temporary output files are removed.
+
+    Not a KeyboardInterrupt, which click would answer with a blank line of its own.
+    """
+
+
+def _interrupt_cleanly() -> dict[int, Any]:
+    """Make SIGINT and SIGTERM unwind as :class:`_Interrupted`; a second one ends the process at once."""
     import signal
     import threading
 
-    if threading.current_thread() is threading.main_thread():
+    if threading.current_thread() is not threading.main_thread():
+        return {}
 
-        def stop(signum: int, frame: Any) -> None:
-            raise KeyboardInterrupt
+    def stop(signum: int, frame: Any) -> None:
+        signal.signal(signum, signal.SIG_DFL)
+        raise _Interrupted(signum)
 
-        signal.signal(signal.SIGTERM, stop)
+    return {s: signal.signal(s, stop) for s in (signal.SIGINT, signal.SIGTERM)}
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; return the exit status (2 for any error, with a one-line message)."""
+    import signal
+
     args = sys.argv[1:] if argv is None else list(argv)
-    _terminate_cleanly()
+    handlers = _interrupt_cleanly()
     try:
         result = cli.main(args=args, prog_name="orientation", standalone_mode=False)
     except (click.ClickException, InputError) as exc:
         message = exc.format_message() if isinstance(exc, click.ClickException) else str(exc)
         sys.stderr.write(f"orientation: error: {' '.join(message.split())}\n")
         return 2
-    except (click.exceptions.Abort, KeyboardInterrupt):
+    except (_Interrupted, click.exceptions.Abort, KeyboardInterrupt):
         sys.stderr.write("orientation: interrupted\n")
         return 130
     except OSError as exc:
         where = f": {exc.filename}" if exc.filename else ""
         sys.stderr.write(f"orientation: error: {exc.strerror or exc}{where}\n")
         return 2
+    finally:
+        for s, handler in handlers.items():
+            signal.signal(s, handler)
     return result if isinstance(result, int) else 0

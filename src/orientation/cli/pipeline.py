@@ -254,7 +254,7 @@ def run(reader: Any, writer: Any, plan: Plan, names: list[str], progress: Callab
             _stop_at_invalid(reader, None, {})
         stage.finish()
     except BaseException:
-        stage.stop()
+        stage.stop(cancel=True)
         raise
     if reader.invalid:
         report.skipped += len(reader.invalid)

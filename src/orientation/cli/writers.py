@@ -11,6 +11,7 @@ row count in the header once the last chunk is written.
 from __future__ import annotations
 
 import csv
+import functools
 import io
 import os
 import queue
@@ -326,9 +327,7 @@ class ParquetWriter:
         fields = [pa.field(n, t) for n, t in rest] + [pa.field(n, pa.float64()) for n in names]
         self.schema = pa.schema(fields + [pa.field(n, pa.bool_()) for n in flags])
         self.nflags, self.pa = len(flags), pa
-        import pyarrow.parquet as pq
-
-        self.writer = pq.ParquetWriter(sink.stream(), self.schema)
+        self.writer = _quiet_parquet_writer()(sink.stream(), self.schema)
 
     def write(self, rest: Any, columns: list[np.ndarray]) -> None:
         pa = self.pa
@@ -344,6 +343,26 @@ class ParquetWriter:
 
     def close(self) -> None:
         self.writer.close()
+
+
+@functools.cache
+def _quiet_parquet_writer() -> Any:
+    """pyarrow's Parquet writer, without the error its finaliser reports when the file is already gone.
+
+    A run interrupted (Ctrl-C) at any moment after the writer was made removes its
+    temporary file; when the writer is collected later, its finaliser would close it
+    again, fail and print an ``Exception ignored`` traceback after the one-line message.
+    """
+    import pyarrow.parquet as pq
+
+    class QuietParquetWriter(pq.ParquetWriter):
+        def __del__(self) -> None:
+            try:
+                super().__del__()
+            except Exception:  # noqa: S110 - the output was abandoned; there is nothing to report
+                pass
+
+    return QuietParquetWriter
 
 
 def open_writer(
@@ -372,14 +391,14 @@ class Background:
     """
 
     def __init__(self, target: Any, depth: int = 2) -> None:
-        self.target, self.error = target, None
+        self.target, self.error, self.cancelled = target, None, False
         self.queue: queue.Queue[Any] = queue.Queue(depth)
         self.thread = threading.Thread(target=self._run, daemon=True)
         self.thread.start()
 
     def _run(self) -> None:
         while (item := self.queue.get()) is not None:
-            if self.error is None:
+            if self.error is None and not self.cancelled:
                 try:
                     self.target.write(*item)
                 except BaseException as exc:  # handed to the main thread
@@ -390,8 +409,9 @@ class Background:
             raise self.error
         self.queue.put(item)
 
-    def stop(self) -> None:
-        """Let the queued items finish (or fail) and end the thread."""
+    def stop(self, cancel: bool = False) -> None:
+        """End the thread once the queued items are done (``cancel``: dropped; the current one still ends)."""
+        self.cancelled = self.cancelled or cancel
         if self.thread.is_alive():
             self.queue.put(None)
             self.thread.join()
@@ -423,6 +443,6 @@ class Output:
             (self.stage or self.target).close()
 
     def abort(self) -> None:
-        """Let the thread end."""
+        """Stop at once: what is queued is dropped, the item being written finishes."""
         if self.stage is not None:
-            self.stage.stop()
+            self.stage.stop(cancel=True)
