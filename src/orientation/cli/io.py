@@ -76,13 +76,38 @@ def need_arrow(what: str) -> None:
         raise InputError(f"{what} needs pyarrow: pip install 'orientation[parquet]'")
 
 
+def _key(name: str) -> str:
+    return name.strip().casefold()
+
+
+def _find(header: list[str], name: str, exact: bool) -> int | None:
+    """The index of the column called ``name`` whatever its case and surrounding spaces.
+
+    Two such columns are an error, unless ``exact`` (a name given with --columns) and
+    one of them is spelled exactly so.
+    """
+    if exact and header.count(name) == 1:
+        return header.index(name)
+    found = [i for i, h in enumerate(header) if _key(h) == _key(name)]
+    if len(found) > 1:
+        raise InputError(
+            f"the header has {len(found)} columns that could be {name}: "
+            f"{', '.join(repr(header[i]) for i in found)}; name the ones to read with --columns"
+        )
+    return found[0] if found else None
+
+
 def _pick(header: list[str], rep: Any, names: list[str] | None) -> list[int]:
-    """Indices of the representation's columns in ``header``."""
+    """Indices of the representation's columns in ``header`` (``names``, or its columns, or their aliases)."""
     for cand in ([names] if names else [list(rep.columns), list(rep.aliases)]):
-        if cand and all(c in header for c in cand):
-            if len(cand) != rep.width:
-                raise InputError(f"{rep.name} needs {rep.width} columns, --columns named {len(cand)}")
-            return [header.index(c) for c in cand]
+        found = [_find(header, c, cand is names) for c in cand] if cand else [None]
+        if None in found:
+            continue
+        if len(cand) != rep.width:
+            raise InputError(f"{rep.name} needs {rep.width} columns, --columns named {len(cand)}")
+        if len(set(found)) != len(found):
+            raise InputError(f"--columns {','.join(cand)} names a column of the header twice: {','.join(header)}")
+        return found
     wanted = ",".join(names or rep.columns)
     raise InputError(
         f"the header ({','.join(header)}) lacks the {rep.name} columns {wanted}; name them with --columns"
