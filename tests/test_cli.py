@@ -230,7 +230,7 @@ def test_skip_invalid_counts_the_bad_rows(tmp_path: object, engine: str) -> None
     "body, needle",
     [
         ("qw,qx,qy,qz\n1,0,0,0\n1,zz,0,0\n", "row 2 (line 3): column qx: 'zz' is not a number"),
-        ("qw,qx,qy,qz\n1,0,0,0\n1,0,0\n", "line 3: a row with 3 fields where the header has 4"),
+        ("qw,qx,qy,qz\n1,0,0,0\n1,0,0\n", "row 2 (line 3): 3 fields where the header has 4"),
         ("qw,qx,qy,qz\n1,0,0,0\n0,0,0,0\n", "row 2 (line 3): quat: quaternion is zero"),
         ("a,b\n1,2\n", "lacks the quat columns qw,qx,qy,qz"),
         ("", "empty file"),
@@ -386,7 +386,7 @@ def test_a_bad_value_past_the_first_block(tmp_path: object) -> None:
     lines.insert(50_000, "1,2,3")
     with open(src, "w") as f:
         f.write("\n".join(lines) + "\n")
-    assert "line 50001: a row with 3 fields" in fails("convert", "--from", "quat", "-i", src, "-o", dst)
+    assert "row 50000 (line 50001): 3 fields" in fails("convert", "--from", "quat", "-i", src, "-o", dst)
     p = run("convert", "--from", "quat", "--to", "rotvec", "-i", src, "-o", dst, "--skip-invalid")
     assert p.returncode == 0, p.stderr
     assert f"skipped 2 invalid rows of {n + 1}" in p.stderr.decode()

@@ -22,9 +22,10 @@ import pyarrow.parquet as pq  # noqa: E402
 Q = [[1.0, 0.0, 0.0, 0.0], [0.5, 0.5, 0.5, 0.5], [0.0, 0.0, 0.6, 0.8]]
 
 
-def write(path: str, lines: list[str]) -> None:
+def write(path: str, lines: list[str], ending: str = "\n", last: bool = True) -> None:
+    """``lines``, each ended by ``ending`` (the last one too, if ``last``)."""
     with open(path, "w", newline="") as f:
-        f.write("".join(line + "\n" for line in lines))
+        f.write(ending.join(lines) + (ending if last else ""))
 
 
 # -- header names ---------------------------------------------------------------------------------
@@ -66,3 +67,148 @@ def test_two_columns_that_both_match_are_an_error(tmp_path: object, engine: str)
     assert values.tolist() == [[1.0] + ops.rotvec_from_quat(np.array([0.0, 0.0, 0.0, 1.0])).tolist()]
     err = fails("convert", "--from", "quat", "--columns", "Qw,qx,qy,qz", "-i", src, "-o", dst, "--csv-engine", engine)
     assert "'qw'" in err and "'QW'" in err
+
+
+# -- line numbers -----------------------------------------------------------------------------------
+
+
+class Text:
+    """A CSV written line by line that remembers where each record starts, as an editor numbers lines."""
+
+    def __init__(self, header: str) -> None:
+        self.lines, self.rows = [header], 0
+
+    def blank(self) -> None:
+        self.lines.append("")
+
+    def record(self, *lines: str) -> tuple[int, int]:
+        """Add a record (several lines for a quoted field with line breaks); its row and first line."""
+        self.rows += 1
+        self.lines.extend(lines)
+        return self.rows, len(self.lines) - len(lines) + 1
+
+    def save(self, path: str, ending: str = "\n", last: bool = True) -> None:
+        write(path, self.lines, ending, last)
+
+
+def at(place: tuple[int, int]) -> str:
+    return f"row {place[0]} (line {place[1]})"
+
+
+def convert(src: str, *extra: str, stdin: bool = False) -> tuple[int, str]:
+    """Exit status and stderr of a conversion of ``src`` (read through a pipe if ``stdin``)."""
+    if stdin:
+        with open(src, "rb") as f:
+            p = run("convert", "--from", "quat", "--to", "rotvec", "-i", "-", "-o", os.devnull, *extra, stdin=f.read())
+    else:
+        p = run("convert", "--from", "quat", "--to", "rotvec", "-i", src, "-o", os.devnull, *extra)
+    return p.returncode, p.stderr.decode()
+
+
+READS = [(e, s) for e in ENGINES for s in (False, True)]
+
+
+@pytest.mark.parametrize("ending, last", [("\n", True), ("\r\n", False)])
+@pytest.mark.parametrize("engine, stdin", READS)
+def test_a_bad_value_after_blank_lines_and_a_quoted_line_break(
+    tmp_path: object, engine: str, stdin: bool, ending: str, last: bool
+) -> None:
+    src = os.path.join(tmp_path, "in.csv")
+    t = Text("id,qw,qx,qy,qz")
+    t.record("a,1,0,0,0")
+    t.blank()
+    t.record('"b', 'c",0.5,0.5,0.5,0.5')
+    t.blank()
+    nan = t.record("d,1,nan,0,0")
+    t.record("e,0,1,0,0")
+    t.save(src, ending, last)
+    status, err = convert(src, "--csv-engine", engine, stdin=stdin)
+    assert status == 2 and f"{at(nan)}: column qx is nan" in err, err
+
+
+@pytest.mark.parametrize("engine, stdin", READS)
+def test_a_short_row_before_a_bad_value(tmp_path: object, engine: str, stdin: bool) -> None:
+    src = os.path.join(tmp_path, "in.csv")
+    t = Text("qw,qx,qy,qz")
+    t.record("1,0,0,0")
+    short = t.record("1,2")
+    t.blank()
+    t.record("1,nan,0,0")
+    t.record("0,1,0,0")
+    t.save(src)
+    status, err = convert(src, "--csv-engine", engine, stdin=stdin)
+    assert status == 2 and f"{at(short)}: 2 fields where the header has 4" in err, err
+    status, err = convert(src, "--csv-engine", engine, "--skip-invalid", stdin=stdin)
+    assert status == 0 and f"skipped 2 invalid rows of 4 (first: {at(short)}: 2 fields" in err, err
+
+
+@pytest.mark.parametrize("engine, stdin", READS)
+def test_a_bad_value_before_a_short_row(tmp_path: object, engine: str, stdin: bool) -> None:
+    src = os.path.join(tmp_path, "in.csv")
+    t = Text("qw,qx,qy,qz")
+    t.blank()
+    zero = t.record("0,0,0,0")
+    t.record("1,2,3")
+    t.record("0,1,0,0")
+    t.save(src)
+    for extra, status_wanted, text in (((), 2, f"{at(zero)}: quat: "), (("--skip-invalid",), 0, f"(first: {at(zero)}: quat: ")):
+        status, err = convert(src, "--csv-engine", engine, *extra, stdin=stdin)
+        assert status == status_wanted and text in err, err
+
+
+@pytest.mark.parametrize("engine, stdin", READS)
+def test_lines_far_into_a_file_of_many_blocks(tmp_path: object, engine: str, stdin: bool) -> None:
+    """Quoted line breaks, blank lines and short rows all through a file several of pyarrow's blocks long."""
+    from orientation.cli.io import BLOCK_BYTES
+
+    src = os.path.join(tmp_path, "in.csv")
+    rng = np.random.default_rng(5)
+    t, size, short = Text("note,qw,qx,qy,qz"), 0, None
+    q = ",".join(map(repr, [0.5, 0.5, 0.5, 0.5]))
+    while size < 3 * BLOCK_BYTES:
+        kind = rng.integers(0, 40)
+        if kind == 0:
+            t.blank()
+        elif kind == 1:
+            t.record('"two', f'lines",{q}')  # some of these straddle a block's end
+        elif kind == 2 and short is None and size > BLOCK_BYTES:
+            short = t.record("x,1,2")
+        else:
+            t.record(f"n{t.rows},{q}")
+        size += len(t.lines[-1]) + 1
+    zero = t.record("z,0,0,0,0")
+    t.record(f"last,{q}")
+    t.save(src)
+    status, err = convert(src, "--csv-engine", engine, stdin=stdin)
+    assert status == 2 and f"{at(short)}: 3 fields where the header has 5" in err, err
+    status, err = convert(src, "--csv-engine", engine, "--skip-invalid", stdin=stdin)
+    assert status == 0 and f"skipped 2 invalid rows of {t.rows} (first: {at(short)}: " in err, err
+    write(src, [line for line in t.lines if line != "x,1,2"])  # one row and one line fewer before the zero
+    status, err = convert(src, "--csv-engine", engine, stdin=stdin)
+    assert status == 2 and f"{at((zero[0] - 1, zero[1] - 1))}: quat: " in err, err
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_text_that_is_not_utf8_is_placed(tmp_path: object, engine: str) -> None:
+    src = os.path.join(tmp_path, "in.csv")
+    with open(src, "wb") as f:
+        f.write(b'id,qw,qx,qy,qz\n1,1,0,0,0\n\n"a\xff",1,0,0,0\n')
+    err = fails("convert", "--from", "quat", "-i", src, "-o", os.devnull, "--csv-engine", engine)
+    assert "line 4 (byte 0xff): not UTF-8 text" in err
+    with open(src, "wb") as f:
+        f.write(b"i\xe9,qw,qx,qy,qz\n1,1,0,0,0\n")
+    err = fails("convert", "--from", "quat", "-i", src, "-o", os.devnull, "--csv-engine", engine)
+    assert "line 1 (byte 0xe9): the header is not UTF-8 text" in err
+
+
+def test_gimbal_lock_errors_name_the_line(tmp_path: object) -> None:
+    src = os.path.join(tmp_path, "e.csv")
+    t = Text("ZYX_1,ZYX_2,ZYX_3")
+    t.record("10,20,30")
+    t.blank()
+    t.record("1,2")
+    locked = t.record("10,90,30")
+    t.save(src)
+    err = fails("convert", "--from", "euler:ZYX", "--degrees", "--to", "euler:ZYX", "-i", src, "-o", os.devnull,
+                "--gimbal", "error", "--skip-invalid")  # fmt: skip
+    assert f"{at(locked)}: at gimbal lock" in err

@@ -15,14 +15,17 @@ from __future__ import annotations
 import csv
 import io
 import os
+import queue
 import sys
-from collections.abc import Iterator
+import threading
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import IO, Any
 
 import numpy as np
 
 from .errors import InputError
+from .places import BlockLines, Lines, Place, Rows, line_breaks, numbered, record_end, undecodable
 
 __all__ = ["Chunk", "have_arrow", "need_arrow", "file_format", "open_reader"]
 
@@ -34,12 +37,24 @@ BLOCK_BYTES = 1 << 21
 
 @dataclass
 class Chunk:
-    """One block of rows: ``values (m, k)``, the other columns, and unparsed numbers."""
+    """One block of rows: ``values (m, k)``, the other columns, unparsed numbers, and where the rows are.
+
+    ``start`` counts the rows read before (those with the header's number of fields);
+    ``skipped`` says why each record of the block with another number of fields was
+    left out, in file order; ``places`` gives the :class:`~.places.Place` of a row
+    (``places.row(i)``) and of a record left out (``places.skipped(j)``).
+    """
 
     values: np.ndarray
     rest: Any
     start: int
     bad: dict[int, str] = field(default_factory=dict)
+    skipped: list[str] = field(default_factory=list)
+    places: Any = None
+
+    def __post_init__(self) -> None:
+        if self.places is None:
+            self.places = Rows(self.start)
 
 
 def have_arrow() -> bool:
@@ -153,18 +168,12 @@ class _Reader:
         self.stat = _fstat(self.file)
         """The input's file status, so that the output is not written over it unawares."""
         self.rest_names: list[str] = []
-        self.texts: list[str] = []
-        self.invalid: list[tuple[int | None, str]] = []
-        """Rows with the wrong number of fields: (line number if known, message); all skipped."""
 
     def done(self) -> int:
         try:
             return self.file.tell()
-        except (OSError, ValueError):  # a pipe, or already closed (pyarrow raises OSError too)
+        except (OSError, ValueError):  # a pipe, or already closed
             return 0
-
-    def where(self, row: int) -> str:
-        return f"row {row + 1}"
 
     def close(self) -> None:
         if self.file is not sys.stdin.buffer:
@@ -172,113 +181,98 @@ class _Reader:
 
 
 class _CsvReader(_Reader):
+    def __init__(self, path: str, rep: Any, names: list[str] | None) -> None:
+        super().__init__(path)
+        self.header = self._header()
+        self.width = len(self.header)
+        self.cols = _pick(self.header, rep, names)
+        self.names = [self.header[i] for i in self.cols]
+        self.rest_idx = [i for i in range(self.width) if i not in self.cols]
+        self.rest_names = [self.header[i] for i in self.rest_idx]
+        self.records = 0
+        """Records read so far (rows, and records left out for their number of fields)."""
+
     def _header(self) -> list[str]:
         line = self.file.readline()
         if not line.strip():
             raise InputError(f"{self.path}: empty file, expected a header line naming the columns")
-        header = next(csv.reader([line.decode("utf-8-sig")]))
+        try:
+            header = next(csv.reader([line.decode("utf-8-sig")]))
+        except UnicodeDecodeError:
+            raise InputError(f"{self.path}: {undecodable(line, 1)}the header is not UTF-8 text") from None
         if len(set(header)) != len(header):
             raise InputError(f"{self.path}: the header names a column twice: {','.join(header)}")
         return header
 
-    def where(self, row: int) -> str:
-        return f"row {row + 1} (line {row + 2})"
-
-    def line_of(self, entry: tuple[int | None, str], text: str = "") -> int | None:
-        """The line number of an invalid row, searching the file for its text if need be."""
-        if entry[0] is not None or self.path == "-" or not text:
-            return entry[0]
-        target = text.encode()
-        with open(self.path, "rb") as f:
-            for number, line in enumerate(f, 1):
-                if line.rstrip(b"\r\n") == target:
-                    return number
-        return None
+    def _wrong_width(self, fields: int) -> str:
+        return f"{fields} fields where the header has {self.width}"
 
 
 class ArrowCsvReader(_CsvReader):
-    """CSV through ``pyarrow.csv``'s streaming reader.
+    """CSV through ``pyarrow.csv``, in blocks of whole records parsed ahead in a thread.
 
-    The representation's columns are parsed as float64 by pyarrow's own threads and the
-    others are read as text. A value that does not parse stops pyarrow's reader; a file
-    is then read again with every column as text, from the start (so the rows skipped
-    for a wrong field count are counted once) but converting only from the failed block
-    on, where the bad values are found one by one. A pipe is read as text throughout.
+    Each block (about :data:`BLOCK_BYTES`, ending after a line break outside quotes)
+    is parsed by pyarrow with the representation's columns as float64 and the others as
+    text; a value that does not parse makes pyarrow stop, and that block alone is parsed
+    again as text, where the bad values are found one by one. A block keeps its bytes
+    for the messages that need a line number. Files and pipes are read alike.
     """
 
     def __init__(self, path: str, rep: Any, names: list[str] | None) -> None:
-        super().__init__(path)
-        self.header = self._header()
-        self.cols = _pick(self.header, rep, names)
-        self.names = [self.header[i] for i in self.cols]
-        self.rest_idx = [i for i in range(len(self.header)) if i not in self.cols]
-        self.rest_names = [self.header[i] for i in self.rest_idx]
+        super().__init__(path, rep, names)
         import pyarrow as pa
 
         self.rest_types = [pa.string()] * len(self.rest_idx)
-        self.fast = path != "-"
-        if self.fast:
-            self._native()
-        try:
-            self.reader = self._open(self.fast)
-        except pa.ArrowInvalid:
-            self._restart()
+        self._done = self.file.tell() if self.total is not None else 0
+        self.rows = 0
 
-    def _native(self) -> None:
-        """Read the file natively past its header, so pyarrow's threads never wait for the GIL."""
-        import pyarrow as pa
+    def done(self) -> int:
+        return self._done
 
-        offset = self.file.tell()
-        self.file.close()
-        self.file = pa.OSFile(self.path, "rb")
-        self.file.seek(offset)
-
-    def _open(self, fast: bool) -> Any:
+    def _parse(self, block: bytes, fast: bool) -> tuple[Any, list[str]]:
         import pyarrow as pa
         import pyarrow.csv as pcsv
 
-        def invalid_row(row: Any) -> str:
-            message = f"{row.actual_columns} fields where the header has {row.expected_columns}: {row.text!r}"
-            self.invalid.append((row.number, message))
-            self.texts.append(row.text)
+        wrong: list[str] = []
+
+        def wrong_width(row: Any) -> str:
+            wrong.append(self._wrong_width(row.actual_columns))
             return "skip"
 
         types = {h: pa.string() for h in self.header}
         if fast:
             types.update({n: pa.float64() for n in self.names})
-        try:
-            return pcsv.open_csv(
-                self.file,
-                read_options=pcsv.ReadOptions(column_names=self.header, block_size=BLOCK_BYTES),
-                parse_options=pcsv.ParseOptions(invalid_row_handler=invalid_row),
-                convert_options=pcsv.ConvertOptions(column_types=types, null_values=[""]),
-            )
-        except pa.ArrowInvalid as exc:
-            if "Empty CSV file" in str(exc):
-                return iter(())  # a header and no rows: nothing to read, a header to write
-            if fast:
-                raise
-            raise InputError(f"{self.path}: {' '.join(str(exc).split())}") from None
+        table = pcsv.read_csv(
+            pa.py_buffer(block),
+            read_options=pcsv.ReadOptions(column_names=self.header, block_size=len(block) + 1),
+            parse_options=pcsv.ParseOptions(invalid_row_handler=wrong_width, newlines_in_values=b'"' in block),
+            convert_options=pcsv.ConvertOptions(column_types=types, null_values=[""]),
+        )
+        return table, wrong
 
-    def _restart(self) -> None:
-        self.file.close()
-        self.file = open(self.path, "rb")
-        self.file.readline()
-        self._native()
-        self.invalid.clear()
-        self.texts.clear()
-        self.fast = False
-        self.reader = self._open(False)
-
-    def _chunk(self, batch: Any, start: int) -> Chunk:
+    def _chunk(self, block: bytes, line: int, breaks: int) -> Chunk:
+        """The chunk of one block (parsed again as text if a value stopped pyarrow)."""
         import pyarrow as pa
         import pyarrow.compute as pc
 
+        fast = True
+        try:
+            table, wrong = self._parse(block, fast)
+        except pa.ArrowInvalid:
+            fast = False
+            try:
+                table, wrong = self._parse(block, fast)
+            except pa.ArrowInvalid as exc:
+                if where := undecodable(block, line):
+                    raise InputError(f"{self.path}: {where}not UTF-8 text") from None
+                where = Place(None, span=(line, line + max(breaks - 1, 0)))
+                raise InputError(f"{self.path}: {where}: {' '.join(str(exc).split())}") from None
+        batch = pa.RecordBatch.from_arrays([c.combine_chunks() for c in table.columns], schema=table.schema)
         values = np.empty((batch.num_rows, len(self.cols)))
         bad: dict[int, str] = {}
         for j, (i, name) in enumerate(zip(self.cols, self.names)):
             col = batch.column(i)
-            if self.fast:
+            if fast:
                 values[:, j] = col.to_numpy(zero_copy_only=False)
                 if col.null_count:
                     for r in np.flatnonzero(col.is_null().to_numpy(zero_copy_only=False)).tolist():
@@ -288,57 +282,62 @@ class ArrowCsvReader(_CsvReader):
                 values[:, j] = pc.cast(col, pa.float64()).to_numpy()
             except pa.ArrowInvalid:
                 values[:, j] = _floats(col.to_pylist(), name, bad)
-        return Chunk(values, batch.select(self.rest_idx), start, bad)
+        places = BlockLines(block, line, self.records + 1, batch.num_rows, len(wrong), self.width, breaks)
+        chunk = Chunk(values, batch.select(self.rest_idx), self.rows, bad, wrong, places)
+        self.records += batch.num_rows + len(wrong)
+        self.rows += batch.num_rows
+        return chunk
 
     def __iter__(self) -> Iterator[Chunk]:
-        import pyarrow as pa
-
-        start = 0
-        try:
-            for batch in self.reader:
-                yield self._chunk(batch, start)
-                start += batch.num_rows
-            return
-        except pa.ArrowInvalid as exc:
-            if not self.fast:
-                raise InputError(f"{self.path}: {' '.join(str(exc).split())}") from None
-        self._restart()
-        skip = start
-        for batch in self.reader:
-            if skip >= batch.num_rows:
-                skip -= batch.num_rows
-                continue
-            batch, skip = batch.slice(skip), 0
-            yield self._chunk(batch, start)
-            start += batch.num_rows
+        # the blocks are parsed in order in one thread, which alone counts the records
+        blocks = _blocks(self.file, record_end, self._done)
+        for chunk, done in _ahead((self._chunk(*block), offset) for *block, offset in blocks):
+            self._done = done
+            yield chunk
 
 
 class PythonCsvReader(_CsvReader):
     """CSV through the standard ``csv`` module, for machines without pyarrow."""
 
     def __init__(self, path: str, rep: Any, names: list[str] | None) -> None:
-        super().__init__(path)
-        header = self._header()
-        self.width = len(header)
-        self.cols = _pick(header, rep, names)
-        self.names = [header[i] for i in self.cols]
-        self.rest_idx = [i for i in range(len(header)) if i not in self.cols]
-        self.rest_names = [header[i] for i in self.rest_idx]
+        super().__init__(path, rep, names)
         self.text = io.TextIOWrapper(self.file, encoding="utf-8", newline="")
-        self.rows = csv.reader(self.text)
+        self.records_of = numbered(csv.reader(self.text), 2)
 
     def __iter__(self) -> Iterator[Chunk]:
+        try:
+            yield from self._chunks()
+        except UnicodeDecodeError:
+            raise InputError(f"{self.path}: {self._undecodable()}not UTF-8 text") from None
+
+    def _undecodable(self) -> str:
+        """Where the file stops being UTF-8 (read again; a pipe cannot be, and is not placed)."""
+        if self.path == "-":
+            return ""
+        with open(self.path, "rb") as f:
+            f.readline()
+            for block, line, _, _ in _blocks(f, lambda data: data.rfind(b"\n") + 1, 0):
+                if where := undecodable(block, line):
+                    return where
+        return ""
+
+    def _chunks(self) -> Iterator[Chunk]:
         start = 0
         while True:
-            rows = []
-            for row in self.rows:
-                if len(row) == self.width:
+            rows: list[list[str]] = []
+            skipped: list[str] = []
+            places = Lines()
+            for row, line in self.records_of:
+                self.records += 1
+                kept = len(row) == self.width
+                places.add(self.records, line, kept)
+                if kept:
                     rows.append(row)
-                elif row:
-                    self.invalid.append((self.rows.line_num + 1, f"{len(row)} fields where the header has {self.width}"))
-                if len(rows) == CHUNK_ROWS:
-                    break
-            if not rows:
+                    if len(rows) == CHUNK_ROWS:
+                        break
+                else:
+                    skipped.append(self._wrong_width(len(row)))
+            if not rows and not skipped:
                 return
             bad: dict[int, str] = {}
             values = np.empty((len(rows), len(self.cols)))
@@ -349,12 +348,69 @@ class PythonCsvReader(_CsvReader):
                 except ValueError:
                     values[:, j] = _floats(texts, name, bad)
             rest = [[r[i] for i in self.rest_idx] for r in rows]
-            yield Chunk(values, rest, start, bad)
+            yield Chunk(values, rest, start, bad, skipped, places)
             start += len(rows)
 
     def close(self) -> None:
         self.text.detach()
         super().close()
+
+
+def _blocks(file: IO[bytes], cut: Callable[[bytes], int], offset: int) -> Iterator[tuple[bytes, int, int, int]]:
+    """Blocks of about :data:`BLOCK_BYTES` from ``file`` past its header, each ending where ``cut`` says.
+
+    Each comes with its first line, its line breaks and the bytes read up to its end
+    (``offset``: those read before). Blocks of blank lines alone are left out.
+    """
+    line, rest = 2, b""
+    while True:
+        more = file.read(BLOCK_BYTES)
+        offset += len(more)
+        data = rest + more if rest else more
+        end = cut(data) if more else len(data)  # at the end, whatever is left
+        block, rest = data[:end], data[end:]
+        breaks = line_breaks(block) if end else 0
+        if block.strip():
+            yield block, line, breaks, offset - len(rest)
+        line += breaks
+        if not more:
+            return
+
+
+def _ahead(items: Iterator[Any], depth: int = 2) -> Iterator[Any]:
+    """``items``, made in a thread up to ``depth`` ahead of their use (pyarrow parses without the GIL)."""
+    made: queue.Queue[tuple[bool, Any]] = queue.Queue(depth)
+    stop = threading.Event()
+
+    def put(item: tuple[bool, Any]) -> bool:
+        while not stop.is_set():
+            try:
+                made.put(item, timeout=0.1)
+                return True
+            except queue.Full:
+                continue
+        return False
+
+    def make() -> None:
+        try:
+            for item in items:
+                if not put((True, item)):
+                    return
+            put((False, None))
+        except BaseException as exc:  # handed to the reading thread
+            put((False, exc))
+
+    threading.Thread(target=make, daemon=True).start()
+    try:
+        while True:
+            more, item = made.get()
+            if not more:
+                if item is not None:
+                    raise item
+                return
+            yield item
+    finally:
+        stop.set()
 
 
 class NpyReader(_Reader):

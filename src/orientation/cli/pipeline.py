@@ -172,10 +172,19 @@ def _keep(rest: Any, good: np.ndarray) -> Any:
     return rest.filter(pa.array(good))
 
 
+def _first_problem(chunk: Any, bad: dict[int, str]) -> str:
+    """``place: reason`` of a chunk's first bad row or record left out, in file order."""
+    found = [(chunk.places.row(i), bad[i]) for i in ([min(bad)] if bad else [])]
+    found += [(chunk.places.skipped(0), chunk.skipped[0])] if chunk.skipped else []
+    place, reason = min(found, key=lambda f: f[0].key())
+    return f"{place}: {reason}"
+
+
 def _checked(chunk: Any, reader: Any, plan: Plan, names: list[str], to_quat: Callable[..., np.ndarray]) -> tuple[np.ndarray, np.ndarray, dict[int, str]]:
     """Unit quaternions of a chunk's good rows, the mask of those rows, and why the others are bad.
 
-    InputError at the first bad row unless ``plan.skip_invalid``.
+    InputError at the first bad row (or record with the wrong number of fields) unless
+    ``plan.skip_invalid``.
     """
     values, bad = chunk.values, dict(chunk.bad)
     _nonfinite(values, names, bad)
@@ -189,12 +198,8 @@ def _checked(chunk: Any, reader: Any, plan: Plan, names: list[str], to_quat: Cal
         for i, reason in _failing(values[good], to_quat, not plan.skip_invalid):
             bad[int(index[i])] = f"{plan.source.name}: {reason}"
         good[list(bad)] = False
-    if not plan.skip_invalid:
-        if reader.invalid:
-            _stop_at_invalid(reader, chunk.start + min(bad) if bad else None, bad)
-        if bad:
-            first = min(bad)
-            raise InputError(f"{reader.path}: {reader.where(chunk.start + first)}: {bad[first]}")
+    if not plan.skip_invalid and (bad or chunk.skipped):
+        raise InputError(f"{reader.path}: {_first_problem(chunk, bad)}")
     if q is None:
         rows = values[good]
         q = to_quat(rows) if len(rows) else np.empty((0, 4))
@@ -207,7 +212,7 @@ class _Convert:
     def __init__(self, plan: Plan, writer: Any, reader: Any, report: Report) -> None:
         self.plan, self.writer, self.reader, self.report = plan, writer, reader, report
 
-    def write(self, start: int, q: np.ndarray, good: np.ndarray, rest: Any) -> None:
+    def write(self, places: Any, q: np.ndarray, good: np.ndarray, rest: Any) -> None:
         plan, report = self.plan, self.report
         outs, locks = _outputs(plan, q)
         # One transposed copy makes every column contiguous, so pyarrow takes it without copying.
@@ -217,9 +222,8 @@ class _Convert:
             report.locked[name] += int(np.count_nonzero(mask))
             any_lock |= mask
         if plan.gimbal == "error" and any_lock.any():
-            i = int(np.flatnonzero(good)[np.flatnonzero(any_lock)[0]])
-            where = self.reader.where(start + i)
-            raise InputError(f"{self.reader.path}: {where}: at gimbal lock (--gimbal error)")
+            place = places.row(int(np.flatnonzero(good)[np.flatnonzero(any_lock)[0]]))
+            raise InputError(f"{self.reader.path}: {place}: at gimbal lock (--gimbal error)")
         if plan.gimbal_column:
             columns.append(any_lock.astype(np.uint8))
         self.writer.write(rest, columns)
@@ -243,31 +247,15 @@ def run(reader: Any, writer: Any, plan: Plan, names: list[str], progress: Callab
     try:
         for chunk in reader:
             q, good, bad = _checked(chunk, reader, plan, names, to_quat)
-            if bad:
-                first = min(bad)
-                report.skipped += len(bad)
-                report.first_skipped = report.first_skipped or f"{reader.where(chunk.start + first)}: {bad[first]}"
-            stage.write(chunk.start, q, good, _keep(chunk.rest, good) if bad else chunk.rest)
+            if bad or chunk.skipped:
+                report.skipped += len(bad) + len(chunk.skipped)
+                report.first_skipped = report.first_skipped or _first_problem(chunk, bad)
+            if len(q):
+                stage.write(chunk.places, q, good, _keep(chunk.rest, good) if bad else chunk.rest)
             report.rows += len(q)
             progress(reader.done())
-        if reader.invalid and not plan.skip_invalid:
-            _stop_at_invalid(reader, None, {})
         stage.finish()
     except BaseException:
         stage.stop(cancel=True)
         raise
-    if reader.invalid:
-        report.skipped += len(reader.invalid)
-        line, message = reader.invalid[0]
-        report.first_skipped = report.first_skipped or (f"line {line}: " if line else "") + message
     return report
-
-
-def _stop_at_invalid(reader: Any, first_bad: int | None, bad: dict[int, str]) -> None:
-    """Stop at a row with the wrong number of fields, or at a bad row before it."""
-    line = reader.line_of(reader.invalid[0], reader.texts[0] if reader.texts else "")
-    # Rows after a skipped one are numbered one short, so only rows before it can be named.
-    if first_bad is not None and line is not None and first_bad + 2 < line:
-        raise InputError(f"{reader.path}: {reader.where(first_bad)}: {bad[min(bad)]}")
-    where = f"line {line}: " if line else ""
-    raise InputError(f"{reader.path}: {where}a row with {reader.invalid[0][1]}")
