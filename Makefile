@@ -1,8 +1,10 @@
-# Every target bootstraps .venv from a bare Python 3, so a fresh clone needs nothing else.
+# Every target bootstraps .venv from a bare Python 3, so a fresh clone needs nothing else,
+# and installs into it only what it needs: the package alone for demo, with its test
+# extras for test, with its bench extras for bench (all in the same .venv).
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
-STAMP  := $(VENV)/.installed
+SOURCES := pyproject.toml setup.py src/orientation/_single.c
 
 # Numba's on-disk cache does not notice when a kernel's callee changes in another file,
 # so the cache directory is keyed by the kernels' source.
@@ -11,19 +13,25 @@ export NUMBA_CACHE_DIR := $(CURDIR)/$(VENV)/numba-cache/$(KERNEL_HASH)
 
 .PHONY: demo test bench clean
 
-$(STAMP): pyproject.toml setup.py src/orientation/_single.c
-	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[test]'
-	touch $(STAMP)
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
 
-demo: $(STAMP)
+# .venv/.installed-runtime, -test, -bench: the package, with the extras of that name (runtime: none)
+$(VENV)/.installed-%: $(SOURCES) | $(BIN)/python
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.$(if $(filter runtime,$*),,[$*])'
+	touch $@
+
+# one orientation in every representation, then the command line as installed in .venv/bin
+demo: $(VENV)/.installed-runtime
 	$(BIN)/python -m orientation
+	@echo
+	$(BIN)/orientation convert --from euler:ZYX --degrees 30 20 10 --to quat,matrix
 
-test: $(STAMP)
+test: $(VENV)/.installed-test
 	$(BIN)/python -m pytest -q
 
 # the library against scipy, the scipy drop-in against scipy, the command on a 10-million-row CSV
-bench: $(STAMP)
+bench: $(VENV)/.installed-bench
 	$(BIN)/python -m benchmarks
 	$(BIN)/python -m benchmarks.dropin_bench
 	$(BIN)/python -m benchmarks.cli_bench --rows 10000000 --repeats 5
