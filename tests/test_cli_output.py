@@ -207,6 +207,23 @@ def test_dev_stdout_appends_to_what_stdout_is(tmp_path: object, quats: tuple) ->
     assert os.path.islink("/dev/stdout")
 
 
+@pytest.mark.parametrize("fmt", ["csv", "npy"])
+def test_a_reader_that_stops_early_ends_the_run_quietly(tmp_path: object, fmt: str) -> None:
+    """``orientation ... | head``: no message about the pipe, and status 1 as click gives."""
+    src = os.path.join(tmp_path, "in.npy")
+    np.save(src, unit_quats(50_000, 14))
+    proc = subprocess.Popen(COMMAND + ["-i", src, "-o", "-", "--output-format", fmt], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)  # fmt: skip
+    proc.stdout.read(100)
+    proc.stdout.close()
+    try:
+        err = proc.stderr.read()
+        status = proc.wait(timeout=60)
+    finally:
+        proc.kill()
+    assert (status, err) == (1, b"")
+
+
 def test_a_symlink_keeps_pointing_and_its_target_is_replaced(tmp_path: object, quats: tuple) -> None:
     src, want = quats
     a, b = os.path.join(tmp_path, "a"), os.path.join(tmp_path, "b")

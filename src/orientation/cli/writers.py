@@ -11,6 +11,7 @@ row count in the header once the last chunk is written.
 from __future__ import annotations
 
 import csv
+import errno
 import functools
 import io
 import os
@@ -168,6 +169,8 @@ class Sink:
             self.tmp = None
             _sync_folder(os.path.dirname(self.target))
         except OSError as exc:
+            if exc.errno == errno.EPIPE:
+                raise
             raise InputError(f"cannot write {self.path}: {_errno_text(exc)}") from None
 
     def _mode(self, fd: int) -> int:
@@ -222,7 +225,8 @@ class _NamedErrors:
         return None
 
     def __exit__(self, kind: Any, exc: Any, tb: Any) -> bool:
-        if isinstance(exc, OSError) and not exc.filename:
+        # a reader gone (| head) ends the run quietly, as click and the shell's tools do
+        if isinstance(exc, OSError) and not exc.filename and exc.errno != errno.EPIPE:
             raise InputError(f"cannot write {self.path}: {_errno_text(exc)}") from None
         return False
 
