@@ -212,3 +212,37 @@ def test_gimbal_lock_errors_name_the_line(tmp_path: object) -> None:
     err = fails("convert", "--from", "euler:ZYX", "--degrees", "--to", "euler:ZYX", "-i", src, "-o", os.devnull,
                 "--gimbal", "error", "--skip-invalid")  # fmt: skip
     assert f"{at(locked)}: at gimbal lock" in err
+
+
+def test_an_error_while_a_pipe_is_still_open(tmp_path: object) -> None:
+    """The next block is being awaited from a pipe that stays open: the error still ends the run cleanly."""
+    import subprocess
+    import sys
+    import threading
+
+    from orientation.cli.io import BLOCK_BYTES
+
+    body = b"qw,qx,qy,qz\n1,nan,0,0\n" + b"0.5,0.5,0.5,0.5\n" * (2 * BLOCK_BYTES // 16)
+    proc = subprocess.Popen([sys.executable, "-m", "orientation", "convert", "--from", "quat", "-i", "-", "-o",
+                             os.devnull], stdin=subprocess.PIPE, stderr=subprocess.PIPE)  # fmt: skip
+
+    def feed() -> None:
+        try:
+            proc.stdin.write(body)
+            proc.stdin.flush()
+        except BrokenPipeError:
+            pass
+
+    writer = threading.Thread(target=feed, daemon=True)
+    writer.start()
+    try:
+        status = proc.wait(timeout=60)  # the pipe is not closed before the command ends
+        err = proc.stderr.read().decode()
+    finally:
+        proc.kill()
+        writer.join(timeout=10)
+        try:
+            proc.stdin.close()
+        except BrokenPipeError:
+            pass
+    assert status == 2 and err == "orientation: error: -: row 1 (line 2): column qx is nan: expected a finite number\n"

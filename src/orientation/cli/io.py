@@ -153,11 +153,14 @@ class _Reader:
     """Common parts: the byte source, its size, and how far reading has got."""
 
     unit = "B"
+    raw_stdin = False
+    """Read standard input unbuffered: a thread may then wait on a pipe without holding
+    the lock of ``sys.stdin.buffer``, which the interpreter takes when it shuts down."""
 
-    def __init__(self, path: str, binary: bool = True) -> None:
+    def __init__(self, path: str) -> None:
         self.path = path
         if path == "-":
-            self.file: IO[Any] = sys.stdin.buffer
+            self.file: IO[Any] = io.FileIO(sys.stdin.fileno(), "rb", closefd=False) if self.raw_stdin else sys.stdin.buffer
             self.total: int | None = None
         else:
             try:
@@ -217,6 +220,8 @@ class ArrowCsvReader(_CsvReader):
     again as text, where the bad values are found one by one. A block keeps its bytes
     for the messages that need a line number. Files and pipes are read alike.
     """
+
+    raw_stdin = True
 
     def __init__(self, path: str, rep: Any, names: list[str] | None) -> None:
         super().__init__(path, rep, names)
@@ -364,7 +369,7 @@ def _blocks(file: IO[bytes], cut: Callable[[bytes], int], offset: int) -> Iterat
     """
     line, rest = 2, b""
     while True:
-        more = file.read(BLOCK_BYTES)
+        more = _read(file, BLOCK_BYTES)
         offset += len(more)
         data = rest + more if rest else more
         end = cut(data) if more else len(data)  # at the end, whatever is left
@@ -375,6 +380,15 @@ def _blocks(file: IO[bytes], cut: Callable[[bytes], int], offset: int) -> Iterat
         line += breaks
         if not more:
             return
+
+
+def _read(file: IO[bytes], size: int) -> bytes:
+    """``size`` bytes, fewer only at the end (an unbuffered pipe gives what has arrived)."""
+    parts, got = [], 0
+    while got < size and (part := file.read(size - got)):
+        parts.append(part)
+        got += len(part)
+    return b"".join(parts)
 
 
 def _ahead(items: Iterator[Any], depth: int = 2) -> Iterator[Any]:
