@@ -33,6 +33,8 @@ CHUNK_ROWS = 1 << 17
 """Rows per chunk for the Python CSV engine, ``.npy`` and Parquet."""
 BLOCK_BYTES = 1 << 21
 """Bytes per block for the pyarrow CSV engine (about 26 000 rows of quaternions)."""
+PARSERS = 2
+"""Blocks the pyarrow CSV engine parses at once (each with pyarrow's own threads too)."""
 
 
 @dataclass
@@ -212,7 +214,7 @@ class _CsvReader(_Reader):
 
 
 class ArrowCsvReader(_CsvReader):
-    """CSV through ``pyarrow.csv``, in blocks of whole records parsed ahead in a thread.
+    """CSV through ``pyarrow.csv``, in blocks of whole records parsed ahead in threads.
 
     Each block (about :data:`BLOCK_BYTES`, ending after a line break outside quotes)
     is parsed by pyarrow with the representation's columns as float64 and the others as
@@ -229,12 +231,13 @@ class ArrowCsvReader(_CsvReader):
 
         self.rest_types = [pa.string()] * len(self.rest_idx)
         self._done = self.file.tell() if self.total is not None else 0
-        self.rows = 0
+        self.rows, self.line = 0, 2
+        """Rows numbered so far, and the line the next block starts on."""
 
     def done(self) -> int:
         return self._done
 
-    def _parse(self, block: bytes, fast: bool) -> tuple[Any, list[str]]:
+    def _parse(self, block: bytearray, fast: bool) -> tuple[Any, list[str]]:
         import pyarrow as pa
         import pyarrow.csv as pcsv
 
@@ -255,8 +258,12 @@ class ArrowCsvReader(_CsvReader):
         )
         return table, wrong
 
-    def _chunk(self, block: bytes, line: int, breaks: int) -> Chunk:
-        """The chunk of one block (parsed again as text if a value stopped pyarrow)."""
+    def _chunk(self, block: bytearray) -> tuple[Chunk, int]:
+        """The chunk of one block, not yet numbered, and the block's line breaks.
+
+        Parsed again as text if a value stopped pyarrow; ArrowInvalid if even that fails.
+        Blocks are made in several threads at once, and numbered in order by :meth:`_number`.
+        """
         import pyarrow as pa
         import pyarrow.compute as pc
 
@@ -265,13 +272,7 @@ class ArrowCsvReader(_CsvReader):
             table, wrong = self._parse(block, fast)
         except pa.ArrowInvalid:
             fast = False
-            try:
-                table, wrong = self._parse(block, fast)
-            except pa.ArrowInvalid as exc:
-                if where := undecodable(block, line):
-                    raise InputError(f"{self.path}: {where}not UTF-8 text") from None
-                where = Place(None, span=(line, line + max(breaks - 1, 0)))
-                raise InputError(f"{self.path}: {where}: {' '.join(str(exc).split())}") from None
+            table, wrong = self._parse(block, fast)
         batch = pa.RecordBatch.from_arrays([c.combine_chunks() for c in table.columns], schema=table.schema)
         values = np.empty((batch.num_rows, len(self.cols)))
         bad: dict[int, str] = {}
@@ -287,18 +288,41 @@ class ArrowCsvReader(_CsvReader):
                 values[:, j] = pc.cast(col, pa.float64()).to_numpy()
             except pa.ArrowInvalid:
                 values[:, j] = _floats(col.to_pylist(), name, bad)
-        places = BlockLines(block, line, self.records + 1, batch.num_rows, len(wrong), self.width, breaks)
-        chunk = Chunk(values, batch.select(self.rest_idx), self.rows, bad, wrong, places)
-        self.records += batch.num_rows + len(wrong)
-        self.rows += batch.num_rows
+        breaks = line_breaks(block)
+        places = BlockLines(block, 0, 0, batch.num_rows, len(wrong), self.width, breaks)
+        return Chunk(values, batch.select(self.rest_idx), 0, bad, wrong, places), breaks
+
+    def _number(self, job: Any, block: bytearray) -> Chunk:
+        """The chunk of the next block in the file, with its first row, record and line."""
+        import pyarrow as pa
+
+        try:
+            chunk, breaks = job.result()
+        except pa.ArrowInvalid as exc:
+            if where := undecodable(block, self.line):
+                raise InputError(f"{self.path}: {where}not UTF-8 text") from None
+            where = Place(None, span=(self.line, self.line + max(line_breaks(block) - 1, 0)))
+            raise InputError(f"{self.path}: {where}: {' '.join(str(exc).split())}") from None
+        chunk.start, chunk.places.first_line, chunk.places.first_row = self.rows, self.line, self.records + 1
+        self.rows += len(chunk.values)
+        self.records += len(chunk.values) + len(chunk.skipped)
+        self.line += breaks
         return chunk
 
     def __iter__(self) -> Iterator[Chunk]:
-        # the blocks are parsed in order in one thread, which alone counts the records
-        blocks = _blocks(self.file, record_end, self._done)
-        for chunk, done in _ahead((self._chunk(*block), offset) for *block, offset in blocks):
-            self._done = done
-            yield chunk
+        from concurrent.futures import ThreadPoolExecutor
+
+        # pyarrow parses without the GIL: blocks are cut in one thread and parsed in PARSERS at once
+        pool = ThreadPoolExecutor(PARSERS, thread_name_prefix="orientation-csv")
+        try:
+            blocks = _blocks(self.file, record_end, self._done)
+            jobs = _ahead(((pool.submit(self._chunk, b), b, offset) for b, offset in blocks), depth=PARSERS)
+            for job, block, done in jobs:
+                chunk = self._number(job, block)
+                self._done = done
+                yield chunk
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
 
 
 class PythonCsvReader(_CsvReader):
@@ -319,11 +343,13 @@ class PythonCsvReader(_CsvReader):
         """Where the file stops being UTF-8 (read again; a pipe cannot be, and is not placed)."""
         if self.path == "-":
             return ""
+        line = 2
         with open(self.path, "rb") as f:
             f.readline()
-            for block, line, _, _ in _blocks(f, lambda data: data.rfind(b"\n") + 1, 0):
+            for block, _ in _blocks(f, lambda data: data.rfind(b"\n") + 1, 0):
                 if where := undecodable(block, line):
                     return where
+                line += line_breaks(block)
         return ""
 
     def _chunks(self) -> Iterator[Chunk]:
@@ -361,34 +387,29 @@ class PythonCsvReader(_CsvReader):
         super().close()
 
 
-def _blocks(file: IO[bytes], cut: Callable[[bytes], int], offset: int) -> Iterator[tuple[bytes, int, int, int]]:
+def _blocks(file: IO[bytes], cut: Callable[[bytearray], int], offset: int) -> Iterator[tuple[bytearray, int]]:
     """Blocks of about :data:`BLOCK_BYTES` from ``file`` past its header, each ending where ``cut`` says.
 
-    Each comes with its first line, its line breaks and the bytes read up to its end
-    (``offset``: those read before). Blocks of blank lines alone are left out.
+    Each comes with the bytes read up to its end (``offset``: those read before); blocks
+    of blank lines alone are left out. A block is read into its own buffer, once.
     """
-    line, rest = 2, b""
+    rest = b""
     while True:
-        more = _read(file, BLOCK_BYTES)
-        offset += len(more)
-        data = rest + more if rest else more
-        end = cut(data) if more else len(data)  # at the end, whatever is left
-        block, rest = data[:end], data[end:]
-        breaks = line_breaks(block) if end else 0
-        if block.strip():
-            yield block, line, breaks, offset - len(rest)
-        line += breaks
-        if not more:
+        block = bytearray(len(rest) + BLOCK_BYTES)
+        block[: len(rest)] = rest
+        view, got = memoryview(block)[len(rest) :], 0
+        while got < BLOCK_BYTES and (n := file.readinto(view[got:])):  # a pipe gives what has arrived
+            got += n
+        view.release()
+        del block[len(rest) + got :]
+        offset += got
+        end = cut(block) if got else len(block)  # at the end, whatever is left
+        rest = bytes(block[end:])
+        del block[end:]
+        if block and not block.isspace():
+            yield block, offset - len(rest)
+        if not got:
             return
-
-
-def _read(file: IO[bytes], size: int) -> bytes:
-    """``size`` bytes, fewer only at the end (an unbuffered pipe gives what has arrived)."""
-    parts, got = [], 0
-    while got < size and (part := file.read(size - got)):
-        parts.append(part)
-        got += len(part)
-    return b"".join(parts)
 
 
 def _ahead(items: Iterator[Any], depth: int = 2) -> Iterator[Any]:

@@ -98,7 +98,9 @@ class BlockLines:
     the block's records otherwise than pyarrow did, only the block's lines are given.
     """
 
-    def __init__(self, text: bytes, line: int, row: int, kept: int, left_out: int, width: int, breaks: int) -> None:
+    def __init__(
+        self, text: bytes | bytearray, line: int, row: int, kept: int, left_out: int, width: int, breaks: int
+    ) -> None:
         self.text, self.first_line, self.first_row, self.width = text, line, row, width
         self.kept, self.left_out = kept, left_out
         self.count = breaks + (1 if text[-1:] not in (b"\n", b"\r", b"") else 0)
@@ -131,7 +133,7 @@ class BlockLines:
         return lines.skipped(j) if lines is not None else self._unknown()
 
 
-def line_breaks(text: bytes) -> int:
+def line_breaks(text: bytes | bytearray) -> int:
     """The line breaks in ``text``: ``\\n``, ``\\r\\n`` (once) and a lone ``\\r``."""
     a = np.frombuffer(text, dtype=np.uint8)
     n = int(np.count_nonzero(a == 10))
@@ -141,7 +143,7 @@ def line_breaks(text: bytes) -> int:
     return n
 
 
-def undecodable(data: bytes, line: int) -> str:
+def undecodable(data: bytes | bytearray, line: int) -> str:
     """``line L (byte 0x..): `` at the first bytes of ``data`` that are not UTF-8, else ``""``.
 
     ``line`` is the number of the first line of ``data``.
@@ -153,7 +155,7 @@ def undecodable(data: bytes, line: int) -> str:
     return ""
 
 
-def record_end(data: bytes) -> int:
+def record_end(data: bytes | bytearray) -> int:
     """Where the last whole record in ``data`` ends: after a line break outside quotes (0: none yet).
 
     The count of quotes before a line break tells whether it is inside a quoted field
