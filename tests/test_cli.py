@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import os
 import subprocess
 import sys
+import threading
+from collections.abc import Iterator
 
 import numpy as np
 import pytest
@@ -40,6 +43,31 @@ def fails(*args: str, **kw: object) -> str:
     assert "Traceback" not in err
     assert err.count("\n") == 1 and err.startswith("orientation: error: "), err
     return err
+
+
+@contextlib.contextmanager
+def fed(args: list[str], data: bytes) -> Iterator[subprocess.Popen]:
+    """The command running with ``data`` written to its stdin, which stays open until the block ends."""
+    proc = subprocess.Popen([sys.executable, "-m", "orientation", *args], stdin=subprocess.PIPE, stderr=subprocess.PIPE)
+
+    def feed() -> None:
+        try:
+            proc.stdin.write(data)
+            proc.stdin.flush()
+        except BrokenPipeError:
+            pass
+
+    feeder = threading.Thread(target=feed, daemon=True)
+    feeder.start()
+    try:
+        yield proc
+    finally:
+        proc.kill()
+        feeder.join(timeout=10)
+        try:
+            proc.stdin.close()
+        except BrokenPipeError:
+            pass
 
 
 def read_csv(path: str) -> tuple[list[str], np.ndarray]:

@@ -14,7 +14,7 @@ import pytest
 
 from orientation import ops
 
-from .test_cli import ENGINES, fails, ok, read_csv, run
+from .test_cli import ENGINES, fails, fed, ok, read_csv, run
 
 pa = pytest.importorskip("pyarrow")
 import pyarrow.parquet as pq  # noqa: E402
@@ -214,35 +214,12 @@ def test_gimbal_lock_errors_name_the_line(tmp_path: object) -> None:
     assert f"{at(locked)}: at gimbal lock" in err
 
 
-def test_an_error_while_a_pipe_is_still_open(tmp_path: object) -> None:
+def test_an_error_while_a_pipe_is_still_open() -> None:
     """The next block is being awaited from a pipe that stays open: the error still ends the run cleanly."""
-    import subprocess
-    import sys
-    import threading
-
     from orientation.cli.io import BLOCK_BYTES
 
     body = b"qw,qx,qy,qz\n1,nan,0,0\n" + b"0.5,0.5,0.5,0.5\n" * (2 * BLOCK_BYTES // 16)
-    proc = subprocess.Popen([sys.executable, "-m", "orientation", "convert", "--from", "quat", "-i", "-", "-o",
-                             os.devnull], stdin=subprocess.PIPE, stderr=subprocess.PIPE)  # fmt: skip
-
-    def feed() -> None:
-        try:
-            proc.stdin.write(body)
-            proc.stdin.flush()
-        except BrokenPipeError:
-            pass
-
-    writer = threading.Thread(target=feed, daemon=True)
-    writer.start()
-    try:
+    with fed(["convert", "--from", "quat", "-i", "-", "-o", os.devnull], body) as proc:
         status = proc.wait(timeout=60)  # the pipe is not closed before the command ends
         err = proc.stderr.read().decode()
-    finally:
-        proc.kill()
-        writer.join(timeout=10)
-        try:
-            proc.stdin.close()
-        except BrokenPipeError:
-            pass
     assert status == 2 and err == "orientation: error: -: row 1 (line 2): column qx is nan: expected a finite number\n"

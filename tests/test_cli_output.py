@@ -25,7 +25,7 @@ import pytest
 
 from orientation import ops
 
-from .test_cli import fails, ok, run, unit_quats, write_quat_csv
+from .test_cli import fails, fed, ok, run, unit_quats, write_quat_csv
 
 pa = pytest.importorskip("pyarrow")
 import pyarrow.csv as pcsv  # noqa: E402
@@ -361,31 +361,36 @@ def test_an_unknown_extension_is_refused(tmp_path: object, quats: tuple) -> None
 # -- interrupted ------------------------------------------------------------------------------------
 
 
-def interrupted(folder: str, fmt: str, delay: float) -> tuple[int, str]:
-    """Exit status and stderr of a conversion sent SIGINT ``delay`` s after its output has begun."""
-    src, dst = os.path.join(folder, "in.npy"), os.path.join(folder, f"out.{fmt}")
-    proc = subprocess.Popen(COMMAND + ["-i", src, "-o", dst], stderr=subprocess.PIPE)
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and proc.poll() is None:
-        parts = [os.path.join(folder, n) for n in leftovers(folder)]
-        if any(os.path.getsize(p) > 0 for p in parts if os.path.exists(p)):
-            break
-        time.sleep(0.005)
-    time.sleep(delay)
-    assert proc.poll() is None, "the command ended before it could be interrupted"
-    proc.send_signal(signal.SIGINT)
-    try:
-        _, err = proc.communicate(timeout=60)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        raise
-    return proc.returncode, err.decode()
+def interrupted(folder: str, fmt: str, chunks: int) -> tuple[int, str]:
+    """Exit status and stderr of a conversion sent SIGINT once it has written output.
+
+    Its input is a pipe that still owes rows after ``chunks`` chunks, so the run cannot
+    end before the signal comes, however busy the machine is.
+    """
+    from orientation.cli.io import CHUNK_ROWS
+
+    q = unit_quats((chunks + 1) * CHUNK_ROWS, 13)
+    buf = io.BytesIO()
+    np.save(buf, q)
+    data = buf.getvalue()
+    sent = data[: len(data) - q.nbytes + chunks * CHUNK_ROWS * 32]
+    dst = os.path.join(folder, f"out.{fmt}")
+    with fed(COMMAND[3:] + ["-i", "-", "--input-format", "npy", "-o", dst], sent) as proc:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and proc.poll() is None:
+            if any(os.path.getsize(p) > 0 for p in (os.path.join(folder, n) for n in leftovers(folder)) if os.path.exists(p)):
+                break
+            time.sleep(0.005)
+        assert proc.poll() is None, proc.stderr.read().decode()
+        proc.send_signal(signal.SIGINT)
+        status = proc.wait(timeout=60)
+        err = proc.stderr.read().decode()
+    return status, err
 
 
-@pytest.mark.parametrize("fmt, delays", [("parquet", (0.0, 0.15, 0.3)), ("csv", (0.0,)), ("npy", (0.0,))])
-def test_ctrl_c_while_writing_says_one_line_and_leaves_nothing(tmp_path: object, fmt: str, delays: tuple) -> None:
+@pytest.mark.parametrize("fmt, chunks", [("parquet", (1, 2, 3)), ("csv", (2,)), ("npy", (2,))])
+def test_ctrl_c_while_writing_says_one_line_and_leaves_nothing(tmp_path: object, fmt: str, chunks: tuple) -> None:
     """At several moments for Parquet, whose writer, once collected, used to report the file it lost."""
-    np.save(os.path.join(tmp_path, "in.npy"), unit_quats(2_000_000, 13))
-    for delay in delays:
-        assert interrupted(tmp_path, fmt, delay) == (130, "orientation: interrupted\n")
-        assert sorted(os.listdir(tmp_path)) == ["in.npy"]
+    for n in chunks:
+        assert interrupted(tmp_path, fmt, n) == (130, "orientation: interrupted\n")
+        assert os.listdir(tmp_path) == []
