@@ -10,6 +10,7 @@ row count in the header once the last chunk is written.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import errno
 import functools
@@ -21,6 +22,7 @@ import stat
 import sys
 import tempfile
 import threading
+from collections.abc import Iterator
 from typing import IO, Any
 
 import numpy as np
@@ -169,9 +171,7 @@ class Sink:
             self.tmp = None
             _sync_folder(os.path.dirname(self.target))
         except OSError as exc:
-            if exc.errno == errno.EPIPE:
-                raise
-            raise InputError(f"cannot write {self.path}: {_errno_text(exc)}") from None
+            raise _write_error(self.path, exc) from None
 
     def _mode(self, fd: int) -> int:
         """The mode for the new file: the replaced one's (owner kept where permitted), else 0666 less the umask."""
@@ -212,23 +212,22 @@ class Sink:
             except FileNotFoundError:
                 pass
 
-    def errors(self) -> Any:
+    @contextlib.contextmanager
+    def errors(self) -> Iterator[None]:
         """A context in which an error of the operating system names the output as the user gave it."""
-        return _NamedErrors(self.path)
+        try:
+            yield
+        except OSError as exc:
+            raise _write_error(self.path, exc) from None
 
 
-class _NamedErrors:
-    def __init__(self, path: str) -> None:
-        self.path = path
+def _write_error(path: str, exc: OSError) -> BaseException:
+    """What to raise for ``exc`` while writing ``path``: an error naming it.
 
-    def __enter__(self) -> None:
-        return None
-
-    def __exit__(self, kind: Any, exc: Any, tb: Any) -> bool:
-        # a reader gone (| head) ends the run quietly, as click and the shell's tools do
-        if isinstance(exc, OSError) and not exc.filename and exc.errno != errno.EPIPE:
-            raise InputError(f"cannot write {self.path}: {_errno_text(exc)}") from None
-        return False
+    A reader gone (``| head``) raises as it is, which ends the run quietly with status 1,
+    as click and the shell's tools do.
+    """
+    return exc if exc.errno == errno.EPIPE else InputError(f"cannot write {path}: {_errno_text(exc)}")
 
 
 def _sync_folder(folder: str) -> None:
