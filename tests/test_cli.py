@@ -46,9 +46,11 @@ def fails(*args: str, **kw: object) -> str:
 
 
 @contextlib.contextmanager
-def fed(args: list[str], data: bytes) -> Iterator[subprocess.Popen]:
+def fed(args: list[str], data: bytes, stdout: int | None = None) -> Iterator[subprocess.Popen]:
     """The command running with ``data`` written to its stdin, which stays open until the block ends."""
-    proc = subprocess.Popen([sys.executable, "-m", "orientation", *args], stdin=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "orientation", *args], stdin=subprocess.PIPE, stdout=stdout, stderr=subprocess.PIPE
+    )
 
     def feed() -> None:
         try:

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import csv
 import os
+import subprocess
+import time
 
 import numpy as np
 import pytest
@@ -223,3 +225,20 @@ def test_an_error_while_a_pipe_is_still_open() -> None:
         status = proc.wait(timeout=60)  # the pipe is not closed before the command ends
         err = proc.stderr.read().decode()
     assert status == 2 and err == "orientation: error: -: row 1 (line 2): column qx is nan: expected a finite number\n"
+
+
+def test_rows_from_a_pipe_come_out_while_it_is_still_open() -> None:
+    """A block is converted once it has arrived, not once more blocks have: output keeps up with a slow pipe."""
+    from orientation.cli.io import BLOCK_BYTES
+
+    body = b"qw,qx,qy,qz\n" + b"0.5,0.5,0.5,0.5\n" * (BLOCK_BYTES // 16 + 1000)
+    with fed(["convert", "--from", "quat", "--to", "rotvec", "-i", "-", "-o", "-"], body, subprocess.PIPE) as proc:
+        os.set_blocking(proc.stdout.fileno(), False)
+        deadline, out = time.monotonic() + 60, b""
+        while time.monotonic() < deadline and out.count(b"\n") < 1000 and proc.poll() is None:
+            out += proc.stdout.read() or b""
+            time.sleep(0.01)
+        assert proc.poll() is None  # still waiting for the rest of its input
+    lines = out.decode().splitlines()
+    assert len(lines) >= 1000 and lines[0] == "rx,ry,rz"
+    assert [float(v) for v in lines[1].split(",")] == ops.rotvec_from_quat(np.full((1, 4), 0.5))[0].tolist()
