@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import os
 import subprocess
 import sys
+import threading
+from collections.abc import Iterator
 
 import numpy as np
 import pytest
@@ -40,6 +43,33 @@ def fails(*args: str, **kw: object) -> str:
     assert "Traceback" not in err
     assert err.count("\n") == 1 and err.startswith("orientation: error: "), err
     return err
+
+
+@contextlib.contextmanager
+def fed(args: list[str], data: bytes, stdout: int | None = None) -> Iterator[subprocess.Popen]:
+    """The command running with ``data`` written to its stdin, which stays open until the block ends."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "orientation", *args], stdin=subprocess.PIPE, stdout=stdout, stderr=subprocess.PIPE
+    )
+
+    def feed() -> None:
+        try:
+            proc.stdin.write(data)
+            proc.stdin.flush()
+        except BrokenPipeError:
+            pass
+
+    feeder = threading.Thread(target=feed, daemon=True)
+    feeder.start()
+    try:
+        yield proc
+    finally:
+        proc.kill()
+        feeder.join(timeout=10)
+        try:
+            proc.stdin.close()
+        except BrokenPipeError:
+            pass
 
 
 def read_csv(path: str) -> tuple[list[str], np.ndarray]:
@@ -230,7 +260,7 @@ def test_skip_invalid_counts_the_bad_rows(tmp_path: object, engine: str) -> None
     "body, needle",
     [
         ("qw,qx,qy,qz\n1,0,0,0\n1,zz,0,0\n", "row 2 (line 3): column qx: 'zz' is not a number"),
-        ("qw,qx,qy,qz\n1,0,0,0\n1,0,0\n", "line 3: a row with 3 fields where the header has 4"),
+        ("qw,qx,qy,qz\n1,0,0,0\n1,0,0\n", "row 2 (line 3): 3 fields where the header has 4"),
         ("qw,qx,qy,qz\n1,0,0,0\n0,0,0,0\n", "row 2 (line 3): quat: quaternion is zero"),
         ("a,b\n1,2\n", "lacks the quat columns qw,qx,qy,qz"),
         ("", "empty file"),
@@ -386,7 +416,7 @@ def test_a_bad_value_past_the_first_block(tmp_path: object) -> None:
     lines.insert(50_000, "1,2,3")
     with open(src, "w") as f:
         f.write("\n".join(lines) + "\n")
-    assert "line 50001: a row with 3 fields" in fails("convert", "--from", "quat", "-i", src, "-o", dst)
+    assert "row 50000 (line 50001): 3 fields" in fails("convert", "--from", "quat", "-i", src, "-o", dst)
     p = run("convert", "--from", "quat", "--to", "rotvec", "-i", src, "-o", dst, "--skip-invalid")
     assert p.returncode == 0, p.stderr
     assert f"skipped 2 invalid rows of {n + 1}" in p.stderr.decode()

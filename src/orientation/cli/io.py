@@ -15,14 +15,17 @@ from __future__ import annotations
 import csv
 import io
 import os
+import queue
 import sys
-from collections.abc import Iterator
+import threading
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import IO, Any
 
 import numpy as np
 
 from .errors import InputError
+from .places import BlockLines, Lines, Place, Rows, line_breaks, numbered, record_end, undecodable
 
 __all__ = ["Chunk", "have_arrow", "need_arrow", "file_format", "open_reader"]
 
@@ -30,16 +33,30 @@ CHUNK_ROWS = 1 << 17
 """Rows per chunk for the Python CSV engine, ``.npy`` and Parquet."""
 BLOCK_BYTES = 1 << 21
 """Bytes per block for the pyarrow CSV engine (about 26 000 rows of quaternions)."""
+PARSERS = 2
+"""Blocks the pyarrow CSV engine parses at once (each with pyarrow's own threads too)."""
 
 
 @dataclass
 class Chunk:
-    """One block of rows: ``values (m, k)``, the other columns, and unparsed numbers."""
+    """One block of rows: ``values (m, k)``, the other columns, unparsed numbers, and where the rows are.
+
+    ``start`` counts the rows read before (those with the header's number of fields);
+    ``skipped`` says why each record of the block with another number of fields was
+    left out, in file order; ``places`` gives the :class:`~.places.Place` of a row
+    (``places.row(i)``) and of a record left out (``places.skipped(j)``).
+    """
 
     values: np.ndarray
     rest: Any
     start: int
     bad: dict[int, str] = field(default_factory=dict)
+    skipped: list[str] = field(default_factory=list)
+    places: Any = None
+
+    def __post_init__(self) -> None:
+        if self.places is None:
+            self.places = Rows(self.start)
 
 
 def have_arrow() -> bool:
@@ -48,12 +65,27 @@ def have_arrow() -> bool:
     return importlib.util.find_spec("pyarrow") is not None
 
 
-def file_format(path: str, given: str | None) -> str:
-    """``given``, or the format named by the file's extension (CSV for ``-`` and unknown ones)."""
+FORMATS = {".csv": "csv", ".npy": "npy", ".parquet": "parquet", ".pq": "parquet"}
+"""The extensions that name a format."""
+
+
+def file_format(path: str, given: str | None, option: str | None = None) -> str:
+    """``given``, or the format named by the file's extension: CSV for ``-`` and names without one.
+
+    With ``option`` (an output's), an extension that names no format is refused rather
+    than written as CSV under a misleading name; an input's is read as CSV.
+    """
     if given:
         return given
     ext = os.path.splitext(path)[1].lower()
-    return {".npy": "npy", ".parquet": "parquet", ".pq": "parquet"}.get(ext, "csv")
+    if ext in FORMATS:
+        return FORMATS[ext]
+    if ext and option and path != "-":
+        raise InputError(
+            f"cannot tell the format of {path} from its extension {ext}: expected {', '.join(FORMATS)}, "
+            f"or name it with {option} csv|npy|parquet"
+        )
+    return "csv"
 
 
 def need_arrow(what: str) -> None:
@@ -61,13 +93,38 @@ def need_arrow(what: str) -> None:
         raise InputError(f"{what} needs pyarrow: pip install 'orientation[parquet]'")
 
 
+def _key(name: str) -> str:
+    return name.strip().casefold()
+
+
+def _find(header: list[str], name: str, exact: bool) -> int | None:
+    """The index of the column called ``name`` whatever its case and surrounding spaces.
+
+    Two such columns are an error, unless ``exact`` (a name given with --columns) and
+    one of them is spelled exactly so.
+    """
+    if exact and header.count(name) == 1:
+        return header.index(name)
+    found = [i for i, h in enumerate(header) if _key(h) == _key(name)]
+    if len(found) > 1:
+        raise InputError(
+            f"the header has {len(found)} columns that could be {name}: "
+            f"{', '.join(repr(header[i]) for i in found)}; name the ones to read with --columns"
+        )
+    return found[0] if found else None
+
+
 def _pick(header: list[str], rep: Any, names: list[str] | None) -> list[int]:
-    """Indices of the representation's columns in ``header``."""
+    """Indices of the representation's columns in ``header`` (``names``, or its columns, or their aliases)."""
     for cand in ([names] if names else [list(rep.columns), list(rep.aliases)]):
-        if cand and all(c in header for c in cand):
-            if len(cand) != rep.width:
-                raise InputError(f"{rep.name} needs {rep.width} columns, --columns named {len(cand)}")
-            return [header.index(c) for c in cand]
+        found = [_find(header, c, cand is names) for c in cand] if cand else [None]
+        if None in found:
+            continue
+        if len(cand) != rep.width:
+            raise InputError(f"{rep.name} needs {rep.width} columns, --columns named {len(cand)}")
+        if len(set(found)) != len(found):
+            raise InputError(f"--columns {','.join(cand)} names a column of the header twice: {','.join(header)}")
+        return found
     wanted = ",".join(names or rep.columns)
     raise InputError(
         f"the header ({','.join(header)}) lacks the {rep.name} columns {wanted}; name them with --columns"
@@ -87,15 +144,25 @@ def _floats(texts: list[Any], column: str, bad: dict[int, str]) -> np.ndarray:
     return out
 
 
+def _fstat(file: Any) -> os.stat_result | None:
+    try:
+        return os.fstat(file.fileno())
+    except (OSError, ValueError, io.UnsupportedOperation):  # a stand-in for stdin, without a descriptor
+        return None
+
+
 class _Reader:
     """Common parts: the byte source, its size, and how far reading has got."""
 
     unit = "B"
+    raw_stdin = False
+    """Read standard input unbuffered: a thread may then wait on a pipe without holding
+    the lock of ``sys.stdin.buffer``, which the interpreter takes when it shuts down."""
 
-    def __init__(self, path: str, binary: bool = True) -> None:
+    def __init__(self, path: str) -> None:
         self.path = path
         if path == "-":
-            self.file: IO[Any] = sys.stdin.buffer
+            self.file: IO[Any] = io.FileIO(sys.stdin.fileno(), "rb", closefd=False) if self.raw_stdin else sys.stdin.buffer
             self.total: int | None = None
         else:
             try:
@@ -103,19 +170,15 @@ class _Reader:
             except OSError as exc:
                 raise InputError(f"cannot read {path}: {exc.strerror}") from None
             self.total = os.fstat(self.file.fileno()).st_size
+        self.stat = _fstat(self.file)
+        """The input's file status, so that the output is not written over it unawares."""
         self.rest_names: list[str] = []
-        self.texts: list[str] = []
-        self.invalid: list[tuple[int | None, str]] = []
-        """Rows with the wrong number of fields: (line number if known, message); all skipped."""
 
     def done(self) -> int:
         try:
             return self.file.tell()
-        except (OSError, ValueError):  # a pipe, or already closed (pyarrow raises OSError too)
+        except (OSError, ValueError):  # a pipe, or already closed
             return 0
-
-    def where(self, row: int) -> str:
-        return f"row {row + 1}"
 
     def close(self) -> None:
         if self.file is not sys.stdin.buffer:
@@ -123,113 +186,99 @@ class _Reader:
 
 
 class _CsvReader(_Reader):
+    def __init__(self, path: str, rep: Any, names: list[str] | None) -> None:
+        super().__init__(path)
+        self.header = self._header()
+        self.width = len(self.header)
+        self.cols = _pick(self.header, rep, names)
+        self.names = [self.header[i] for i in self.cols]
+        self.rest_idx = [i for i in range(self.width) if i not in self.cols]
+        self.rest_names = [self.header[i] for i in self.rest_idx]
+        self.records = 0
+        """Records read so far (rows, and records left out for their number of fields)."""
+
     def _header(self) -> list[str]:
         line = self.file.readline()
         if not line.strip():
             raise InputError(f"{self.path}: empty file, expected a header line naming the columns")
-        header = next(csv.reader([line.decode("utf-8-sig")]))
+        try:
+            header = next(csv.reader([line.decode("utf-8-sig")]))
+        except UnicodeDecodeError:
+            raise InputError(f"{self.path}: {undecodable(line, 1)}the header is not UTF-8 text") from None
         if len(set(header)) != len(header):
             raise InputError(f"{self.path}: the header names a column twice: {','.join(header)}")
         return header
 
-    def where(self, row: int) -> str:
-        return f"row {row + 1} (line {row + 2})"
-
-    def line_of(self, entry: tuple[int | None, str], text: str = "") -> int | None:
-        """The line number of an invalid row, searching the file for its text if need be."""
-        if entry[0] is not None or self.path == "-" or not text:
-            return entry[0]
-        target = text.encode()
-        with open(self.path, "rb") as f:
-            for number, line in enumerate(f, 1):
-                if line.rstrip(b"\r\n") == target:
-                    return number
-        return None
+    def _wrong_width(self, fields: int) -> str:
+        return f"{fields} fields where the header has {self.width}"
 
 
 class ArrowCsvReader(_CsvReader):
-    """CSV through ``pyarrow.csv``'s streaming reader.
+    """CSV through ``pyarrow.csv``, in blocks of whole records parsed ahead in threads.
 
-    The representation's columns are parsed as float64 by pyarrow's own threads and the
-    others are read as text. A value that does not parse stops pyarrow's reader; a file
-    is then read again with every column as text, from the start (so the rows skipped
-    for a wrong field count are counted once) but converting only from the failed block
-    on, where the bad values are found one by one. A pipe is read as text throughout.
+    Each block (about :data:`BLOCK_BYTES`, ending after a line break outside quotes)
+    is parsed by pyarrow with the representation's columns as float64 and the others as
+    text; a value that does not parse makes pyarrow stop, and that block alone is parsed
+    again as text, where the bad values are found one by one. A block keeps its bytes
+    for the messages that need a line number. Files and pipes are read alike.
     """
 
+    raw_stdin = True
+
     def __init__(self, path: str, rep: Any, names: list[str] | None) -> None:
-        super().__init__(path)
-        self.header = self._header()
-        self.cols = _pick(self.header, rep, names)
-        self.names = [self.header[i] for i in self.cols]
-        self.rest_idx = [i for i in range(len(self.header)) if i not in self.cols]
-        self.rest_names = [self.header[i] for i in self.rest_idx]
+        super().__init__(path, rep, names)
         import pyarrow as pa
 
         self.rest_types = [pa.string()] * len(self.rest_idx)
-        self.fast = path != "-"
-        if self.fast:
-            self._native()
-        try:
-            self.reader = self._open(self.fast)
-        except pa.ArrowInvalid:
-            self._restart()
+        self._done = self.file.tell() if self.total is not None else 0
+        self.rows, self.line = 0, 2
+        """Rows numbered so far, and the line the next block starts on."""
 
-    def _native(self) -> None:
-        """Read the file natively past its header, so pyarrow's threads never wait for the GIL."""
-        import pyarrow as pa
+    def done(self) -> int:
+        return self._done
 
-        offset = self.file.tell()
-        self.file.close()
-        self.file = pa.OSFile(self.path, "rb")
-        self.file.seek(offset)
-
-    def _open(self, fast: bool) -> Any:
+    def _parse(self, block: bytearray, fast: bool) -> tuple[Any, list[str]]:
         import pyarrow as pa
         import pyarrow.csv as pcsv
 
-        def invalid_row(row: Any) -> str:
-            message = f"{row.actual_columns} fields where the header has {row.expected_columns}: {row.text!r}"
-            self.invalid.append((row.number, message))
-            self.texts.append(row.text)
+        wrong: list[str] = []
+
+        def wrong_width(row: Any) -> str:
+            wrong.append(self._wrong_width(row.actual_columns))
             return "skip"
 
         types = {h: pa.string() for h in self.header}
         if fast:
             types.update({n: pa.float64() for n in self.names})
-        try:
-            return pcsv.open_csv(
-                self.file,
-                read_options=pcsv.ReadOptions(column_names=self.header, block_size=BLOCK_BYTES),
-                parse_options=pcsv.ParseOptions(invalid_row_handler=invalid_row),
-                convert_options=pcsv.ConvertOptions(column_types=types, null_values=[""]),
-            )
-        except pa.ArrowInvalid as exc:
-            if "Empty CSV file" in str(exc):
-                return iter(())  # a header and no rows: nothing to read, a header to write
-            if fast:
-                raise
-            raise InputError(f"{self.path}: {' '.join(str(exc).split())}") from None
+        table = pcsv.read_csv(
+            pa.py_buffer(block),
+            read_options=pcsv.ReadOptions(column_names=self.header, block_size=len(block) + 1),
+            parse_options=pcsv.ParseOptions(invalid_row_handler=wrong_width, newlines_in_values=b'"' in block),
+            convert_options=pcsv.ConvertOptions(column_types=types, null_values=[""]),
+        )
+        return table, wrong
 
-    def _restart(self) -> None:
-        self.file.close()
-        self.file = open(self.path, "rb")
-        self.file.readline()
-        self._native()
-        self.invalid.clear()
-        self.texts.clear()
-        self.fast = False
-        self.reader = self._open(False)
+    def _chunk(self, block: bytearray) -> tuple[Chunk, int]:
+        """The chunk of one block, not yet numbered, and the block's line breaks.
 
-    def _chunk(self, batch: Any, start: int) -> Chunk:
+        Parsed again as text if a value stopped pyarrow; ArrowInvalid if even that fails.
+        Blocks are made in several threads at once, and numbered in order by :meth:`_number`.
+        """
         import pyarrow as pa
         import pyarrow.compute as pc
 
+        fast = True
+        try:
+            table, wrong = self._parse(block, fast)
+        except pa.ArrowInvalid:
+            fast = False
+            table, wrong = self._parse(block, fast)
+        batch = pa.RecordBatch.from_arrays([c.combine_chunks() for c in table.columns], schema=table.schema)
         values = np.empty((batch.num_rows, len(self.cols)))
         bad: dict[int, str] = {}
         for j, (i, name) in enumerate(zip(self.cols, self.names)):
             col = batch.column(i)
-            if self.fast:
+            if fast:
                 values[:, j] = col.to_numpy(zero_copy_only=False)
                 if col.null_count:
                     for r in np.flatnonzero(col.is_null().to_numpy(zero_copy_only=False)).tolist():
@@ -239,57 +288,87 @@ class ArrowCsvReader(_CsvReader):
                 values[:, j] = pc.cast(col, pa.float64()).to_numpy()
             except pa.ArrowInvalid:
                 values[:, j] = _floats(col.to_pylist(), name, bad)
-        return Chunk(values, batch.select(self.rest_idx), start, bad)
+        breaks = line_breaks(block)
+        places = BlockLines(block, 0, 0, batch.num_rows, len(wrong), self.width, breaks)
+        return Chunk(values, batch.select(self.rest_idx), 0, bad, wrong, places), breaks
 
-    def __iter__(self) -> Iterator[Chunk]:
+    def _number(self, job: Any, block: bytearray) -> Chunk:
+        """The chunk of the next block in the file, with its first row, record and line."""
         import pyarrow as pa
 
-        start = 0
         try:
-            for batch in self.reader:
-                yield self._chunk(batch, start)
-                start += batch.num_rows
-            return
+            chunk, breaks = job.result()
         except pa.ArrowInvalid as exc:
-            if not self.fast:
-                raise InputError(f"{self.path}: {' '.join(str(exc).split())}") from None
-        self._restart()
-        skip = start
-        for batch in self.reader:
-            if skip >= batch.num_rows:
-                skip -= batch.num_rows
-                continue
-            batch, skip = batch.slice(skip), 0
-            yield self._chunk(batch, start)
-            start += batch.num_rows
+            if where := undecodable(block, self.line):
+                raise InputError(f"{self.path}: {where}not UTF-8 text") from None
+            where = Place(None, span=(self.line, self.line + max(line_breaks(block) - 1, 0)))
+            raise InputError(f"{self.path}: {where}: {' '.join(str(exc).split())}") from None
+        chunk.start, chunk.places.first_line, chunk.places.first_row = self.rows, self.line, self.records + 1
+        self.rows += len(chunk.values)
+        self.records += len(chunk.values) + len(chunk.skipped)
+        self.line += breaks
+        return chunk
+
+    def __iter__(self) -> Iterator[Chunk]:
+        from concurrent.futures import ThreadPoolExecutor
+
+        # pyarrow parses without the GIL: blocks are cut in one thread and parsed in PARSERS at once
+        pool = ThreadPoolExecutor(PARSERS, thread_name_prefix="orientation-csv")
+        try:
+            blocks = _blocks(self.file, record_end, self._done)
+            jobs = _ahead(((pool.submit(self._chunk, b), b, offset) for b, offset in blocks), depth=PARSERS)
+            for job, block, done in jobs:
+                chunk = self._number(job, block)
+                self._done = done
+                yield chunk
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
 
 
 class PythonCsvReader(_CsvReader):
     """CSV through the standard ``csv`` module, for machines without pyarrow."""
 
     def __init__(self, path: str, rep: Any, names: list[str] | None) -> None:
-        super().__init__(path)
-        header = self._header()
-        self.width = len(header)
-        self.cols = _pick(header, rep, names)
-        self.names = [header[i] for i in self.cols]
-        self.rest_idx = [i for i in range(len(header)) if i not in self.cols]
-        self.rest_names = [header[i] for i in self.rest_idx]
+        super().__init__(path, rep, names)
         self.text = io.TextIOWrapper(self.file, encoding="utf-8", newline="")
-        self.rows = csv.reader(self.text)
+        self.records_of = numbered(csv.reader(self.text), 2)
 
     def __iter__(self) -> Iterator[Chunk]:
+        try:
+            yield from self._chunks()
+        except UnicodeDecodeError:
+            raise InputError(f"{self.path}: {self._undecodable()}not UTF-8 text") from None
+
+    def _undecodable(self) -> str:
+        """Where the file stops being UTF-8 (read again; a pipe cannot be, and is not placed)."""
+        if self.path == "-":
+            return ""
+        line = 2
+        with open(self.path, "rb") as f:
+            f.readline()
+            for block, _ in _blocks(f, lambda data: data.rfind(b"\n") + 1, 0):
+                if where := undecodable(block, line):
+                    return where
+                line += line_breaks(block)
+        return ""
+
+    def _chunks(self) -> Iterator[Chunk]:
         start = 0
         while True:
-            rows = []
-            for row in self.rows:
-                if len(row) == self.width:
+            rows: list[list[str]] = []
+            skipped: list[str] = []
+            places = Lines()
+            for row, line in self.records_of:
+                self.records += 1
+                kept = len(row) == self.width
+                places.add(self.records, line, kept)
+                if kept:
                     rows.append(row)
-                elif row:
-                    self.invalid.append((self.rows.line_num + 1, f"{len(row)} fields where the header has {self.width}"))
-                if len(rows) == CHUNK_ROWS:
-                    break
-            if not rows:
+                    if len(rows) == CHUNK_ROWS:
+                        break
+                else:
+                    skipped.append(self._wrong_width(len(row)))
+            if not rows and not skipped:
                 return
             bad: dict[int, str] = {}
             values = np.empty((len(rows), len(self.cols)))
@@ -300,12 +379,73 @@ class PythonCsvReader(_CsvReader):
                 except ValueError:
                     values[:, j] = _floats(texts, name, bad)
             rest = [[r[i] for i in self.rest_idx] for r in rows]
-            yield Chunk(values, rest, start, bad)
+            yield Chunk(values, rest, start, bad, skipped, places)
             start += len(rows)
 
     def close(self) -> None:
         self.text.detach()
         super().close()
+
+
+def _blocks(file: IO[bytes], cut: Callable[[bytearray], int], offset: int) -> Iterator[tuple[bytearray, int]]:
+    """Blocks of about :data:`BLOCK_BYTES` from ``file`` past its header, each ending where ``cut`` says.
+
+    Each comes with the bytes read up to its end (``offset``: those read before); blocks
+    of blank lines alone are left out. A block is read into its own buffer, once.
+    """
+    rest = b""
+    while True:
+        block = bytearray(len(rest) + BLOCK_BYTES)
+        block[: len(rest)] = rest
+        view, got = memoryview(block)[len(rest) :], 0
+        while got < BLOCK_BYTES and (n := file.readinto(view[got:])):  # a pipe gives what has arrived
+            got += n
+        view.release()
+        del block[len(rest) + got :]
+        offset += got
+        end = cut(block) if got else len(block)  # at the end, whatever is left
+        rest = bytes(block[end:])
+        del block[end:]
+        if block and not block.isspace():
+            yield block, offset - len(rest)
+        if not got:
+            return
+
+
+def _ahead(items: Iterator[Any], depth: int = 2) -> Iterator[Any]:
+    """``items``, made in a thread up to ``depth`` ahead of their use (pyarrow parses without the GIL)."""
+    made: queue.Queue[tuple[bool, Any]] = queue.Queue(depth)
+    stop = threading.Event()
+
+    def put(item: tuple[bool, Any]) -> bool:
+        while not stop.is_set():
+            try:
+                made.put(item, timeout=0.1)
+                return True
+            except queue.Full:
+                continue
+        return False
+
+    def make() -> None:
+        try:
+            for item in items:
+                if not put((True, item)):
+                    return
+            put((False, None))
+        except BaseException as exc:  # handed to the reading thread
+            put((False, exc))
+
+    threading.Thread(target=make, daemon=True).start()
+    try:
+        while True:
+            more, item = made.get()
+            if not more:
+                if item is not None:
+                    raise item
+                return
+            yield item
+    finally:
+        stop.set()
 
 
 class NpyReader(_Reader):
