@@ -1,0 +1,515 @@
+"""Rigid transform kernels: a pose is a unit quaternion ``(w, x, y, z)`` and a translation
+``(tx, ty, tz)``, acting on column vectors as ``p' = R p + t``.
+
+Every rotation formula here is one of the rotation kernels (:mod:`.quaternion`,
+:mod:`.matrix`, :mod:`.rotvec`, :mod:`.interpolation`) and every Jacobian one of
+:mod:`.calculus`; this module only puts rotations and translations together:
+
+* composition ``(q1, t1)(q2, t2) = (q1 q2, R1 t2 + t1)``, inverse ``(q*, -R^T t)``;
+* the homogeneous matrix ``[[R, t], [0, 0, 0, 1]]``, row-major as 16 floats;
+* the se(3) exponential, ``(phi, rho) -> (Exp(phi), J_l(phi) rho)``, and its principal
+  logarithm ``rho = J_l(phi)^-1 t`` (Sola, Deray & Atchuthan, "A micro Lie theory for
+  state estimation in robotics", arXiv:1812.01537, eqs. 172-173; scipy's order, rotation
+  vector first). ``J_l`` and ``J_l^-1`` are :func:`.calculus.left_jacobian` and
+  :func:`.calculus.left_jacobian_inv`: closed forms in the half angle, exact at
+  ``theta = pi``, with Taylor series below ``theta = 0.5`` where the closed forms would
+  cancel (the threshold's derivation is beside :data:`.calculus.THETA_SERIES`);
+* unit dual quaternions ``r + e d`` with ``r = q`` and ``d = (0, t) q / 2`` (Kavan et al.,
+  "Dual quaternions for rigid transformation blending", tech. report TCD-CS-2006-46,
+  Trinity College Dublin, 2006), so
+  ``t = 2 vec(d r*)``;
+* the screw path ``a (a^-1 b)^s``: the rotation by :func:`.interpolation.slerp` (the
+  same bits as the rotation slerp), the translation along the constant twist of
+  ``a^-1 b``. This is ScLERP, the dual quaternion power ``q0 (q0* q1)^s`` of Kavan et al.,
+  computed through the twist instead of the screw parameters.
+
+Scalar functions whose input can be invalid take that input first and return a status
+last, so the functional layer's error names the right array.
+"""
+
+from __future__ import annotations
+
+import math
+
+from . import kernel, scalar
+from .calculus import left_jacobian, left_jacobian_inv
+from .interpolation import SHORT, locate, slerp
+from .matrix import matrix_from_quat, quat_from_matrix
+from .quaternion import multiply, norm3, norm4, normalize, rotate, rotation_angle, unit_fast
+from .rotvec import quat_from_rotvec, rotvec_from_quat
+from .status import LAST_ROW, NONFINITE, OK
+
+DECOUPLED, SCREW = 0, 1
+"""Paths of :func:`pose_slerp`: slerp and a straight line, or the screw."""
+
+APPLY, ROTATE, APPLY_INVERSE, ROTATE_INVERSE = 0, 1, 2, 3
+"""Modes of :func:`pose_apply`: ``R p + t``, ``R p``, ``R^T (p - t)``, ``R^T p``."""
+
+# A product of two stored unit quaternions has |q|^2 within a few eps of 1; a long chain
+# of products drifts (|p q| = |p| |q|, so the errors multiply). Past this bound (16 eps)
+# the product is renormalised, so compositions never drift, while products of fresh
+# quaternions are left as they are (then the rotation of a composition is exactly the
+# product of the rotations, as Rotation composes them).
+_DRIFT = 16.0 * 2.220446049250313e-16
+
+_WIDTH_ERROR = "expected rows of 4 quaternion components, 3 translation components and 16 matrix entries"
+
+
+@scalar(inline=True)
+def _matvec(m, x, y, z):
+    """``M v`` for a row-major 3x3 ``m`` (9 floats)."""
+    return (
+        m[0] * x + m[1] * y + m[2] * z,
+        m[3] * x + m[4] * y + m[5] * z,
+        m[6] * x + m[7] * y + m[8] * z,
+    )
+
+
+@scalar(inline=True)
+def _undrifted(w, x, y, z):
+    """``q`` unchanged, or normalised if its squared norm is more than :data:`_DRIFT` from 1."""
+    n2 = w * w + x * x + y * y + z * z
+    if abs(n2 - 1.0) <= _DRIFT:
+        return w, x, y, z
+    a, b, c, d, _ = unit_fast(w, x, y, z)
+    return a, b, c, d
+
+
+# -- matrices ----------------------------------------------------------------------------
+
+
+@scalar
+def pose_from_matrix(
+    m00, m01, m02, m03, m10, m11, m12, m13, m20, m21, m22, m23, m30, m31, m32, m33
+):  # fmt: skip
+    """Quaternion, translation, the rotation block's orthonormality residual and a status
+    of a 4x4 homogeneous matrix: NONFINITE, LAST_ROW (not exactly ``[0, 0, 0, 1]``) or a
+    status of :func:`.matrix.quat_from_matrix` (REFLECTION, SINGULAR)."""
+    if not (
+        math.isfinite(m03) and math.isfinite(m13) and math.isfinite(m23)
+        and math.isfinite(m30) and math.isfinite(m31) and math.isfinite(m32) and math.isfinite(m33)
+    ):  # fmt: skip
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, math.inf, NONFINITE
+    if not (m30 == 0.0 and m31 == 0.0 and m32 == 0.0 and m33 == 1.0):
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, math.inf, LAST_ROW
+    w, x, y, z, res, status = quat_from_matrix(m00, m01, m02, m10, m11, m12, m20, m21, m22)
+    return w, x, y, z, m03, m13, m23, res, status
+
+
+@scalar
+def matrix_from_pose(w, x, y, z, tx, ty, tz):
+    """``[[R, t], [0, 0, 0, 1]]`` row-major, ``R`` by :func:`.matrix.matrix_from_quat`."""
+    a, b, c, d, e, f, g, h, k = matrix_from_quat(w, x, y, z)
+    return a, b, c, tx, d, e, f, ty, g, h, k, tz, 0.0, 0.0, 0.0, 1.0
+
+
+# -- the group -----------------------------------------------------------------------------
+
+
+@scalar
+def pose_multiply(aw, ax, ay, az, atx, aty, atz, bw, bx, by, bz, btx, bty, btz):
+    """``a b``: ``b`` applied first, ``(qa qb, Ra tb + ta)``."""
+    w, x, y, z = multiply(aw, ax, ay, az, bw, bx, by, bz)
+    w, x, y, z = _undrifted(w, x, y, z)
+    px, py, pz = rotate(aw, ax, ay, az, btx, bty, btz)
+    return w, x, y, z, px + atx, py + aty, pz + atz
+
+
+@scalar
+def pose_inverse(w, x, y, z, tx, ty, tz):
+    """``(q*, -R^T t)``."""
+    px, py, pz = rotate(w, -x, -y, -z, tx, ty, tz)
+    return w, -x, -y, -z, -px, -py, -pz
+
+
+@scalar
+def pose_apply(px, py, pz, w, x, y, z, tx, ty, tz, mode):
+    """A point or vector moved by the pose (``mode``: :data:`APPLY` and its relatives),
+    and a status (NONFINITE for a NaN or infinite ``p``)."""
+    if not (math.isfinite(px) and math.isfinite(py) and math.isfinite(pz)):
+        return 0.0, 0.0, 0.0, NONFINITE
+    if mode == APPLY:
+        a, b, c = rotate(w, x, y, z, px, py, pz)
+        return a + tx, b + ty, c + tz, OK
+    if mode == ROTATE:
+        a, b, c = rotate(w, x, y, z, px, py, pz)
+        return a, b, c, OK
+    if mode == APPLY_INVERSE:
+        px, py, pz = px - tx, py - ty, pz - tz
+    a, b, c = rotate(w, -x, -y, -z, px, py, pz)
+    return a, b, c, OK
+
+
+@scalar
+def pose_from_translation(tx, ty, tz, w, x, y, z):
+    """A translation checked to be finite, and a status; the rotation passes through."""
+    if not (math.isfinite(tx) and math.isfinite(ty) and math.isfinite(tz)):
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, NONFINITE
+    return w, x, y, z, tx, ty, tz, OK
+
+
+# -- exponential coordinates ---------------------------------------------------------------
+
+
+@scalar
+def pose_from_exp_coords(px, py, pz, rx, ry, rz):
+    """``Exp`` of the twist ``(phi, rho)``: ``(Exp(phi), J_l(phi) rho)`` and a status."""
+    if not (math.isfinite(rx) and math.isfinite(ry) and math.isfinite(rz)):
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, NONFINITE
+    w, x, y, z, status = quat_from_rotvec(px, py, pz)
+    if status != OK:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, status
+    tx, ty, tz = _matvec(left_jacobian(px, py, pz), rx, ry, rz)
+    return w, x, y, z, tx, ty, tz, OK
+
+
+@scalar
+def exp_coords_from_pose(w, x, y, z, tx, ty, tz):
+    """The principal ``Log``: ``phi`` (angle in [0, pi]) and ``rho = J_l(phi)^-1 t``."""
+    px, py, pz = rotvec_from_quat(w, x, y, z)
+    rx, ry, rz = _matvec(left_jacobian_inv(px, py, pz), tx, ty, tz)
+    return px, py, pz, rx, ry, rz
+
+
+# -- dual quaternions ------------------------------------------------------------------------
+
+
+@scalar
+def dual_quat_from_pose(w, x, y, z, tx, ty, tz, scalar_first):
+    """``(r, d)`` with ``r = q`` and ``d = (0, t) q / 2``, both halves ``(w, x, y, z)``
+    if ``scalar_first`` else ``(x, y, z, w)``."""
+    dw, dx, dy, dz = multiply(0.0, tx, ty, tz, w, x, y, z)
+    dw, dx, dy, dz = 0.5 * dw, 0.5 * dx, 0.5 * dy, 0.5 * dz
+    if scalar_first:
+        return w, x, y, z, dw, dx, dy, dz
+    return x, y, z, w, dx, dy, dz, dw
+
+
+@scalar(inline=True)
+def _dual_parts(a0, a1, a2, a3, b0, b1, b2, b3, scalar_first):
+    """A dual quaternion's halves as ``(w, x, y, z)``, and a status: NONFINITE, or ZERO
+    (from :func:`.quaternion.normalize`) for a zero real part. The real part comes back
+    normalised, with its norm; the dual part divided by that norm."""
+    r0, r1, r2, r3, d0, d1, d2, d3 = a0, a1, a2, a3, b0, b1, b2, b3
+    if not scalar_first:
+        r0, r1, r2, r3, d0, d1, d2, d3 = a3, a0, a1, a2, b3, b0, b1, b2
+    if not (math.isfinite(d0) and math.isfinite(d1) and math.isfinite(d2) and math.isfinite(d3)):
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, NONFINITE
+    w, x, y, z, status = normalize(r0, r1, r2, r3)
+    if status != OK:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, status
+    n = norm4(r0, r1, r2, r3)
+    return w, x, y, z, d0 / n, d1 / n, d2 / n, d3 / n, n, OK
+
+
+@scalar
+def pose_from_dual_quat(a0, a1, a2, a3, b0, b1, b2, b3, scalar_first):
+    """Quaternion, translation ``2 vec(d r*) / |r|^2``, how far the input is from a unit
+    dual quaternion (``|r| - 1``, and ``<r, d> / (|r| |d|)``, 0 for ``d = 0``) and a status.
+
+    Taking the vector part drops the component of ``d`` along ``r`` (``<r, d> r r*`` is
+    real), so the pose is the one of the nearest unit dual quaternion
+    (:func:`normalize_dual_quat`).
+    """
+    w, x, y, z, dw, dx, dy, dz, n, status = _dual_parts(a0, a1, a2, a3, b0, b1, b2, b3, scalar_first)
+    if status != OK:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, status
+    _, tx, ty, tz = multiply(dw, dx, dy, dz, w, -x, -y, -z)
+    size = norm4(dw, dx, dy, dz)
+    cosine = (w * dw + x * dx + y * dy + z * dz) / size if size > 0.0 else 0.0
+    return w, x, y, z, 2.0 * tx, 2.0 * ty, 2.0 * tz, n - 1.0, cosine, OK
+
+
+@scalar
+def normalize_dual_quat(a0, a1, a2, a3, b0, b1, b2, b3, scalar_first):
+    """The unit dual quaternion nearest to ``r + e d``: ``r / |r|`` and
+    ``d / |r| - <r, d> r / |r|^3`` (the dual part made orthogonal to the real part), in
+    the input's layout; and a status."""
+    w, x, y, z, dw, dx, dy, dz, n, status = _dual_parts(a0, a1, a2, a3, b0, b1, b2, b3, scalar_first)
+    if status != OK:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, status
+    k = w * dw + x * dx + y * dy + z * dz
+    dw, dx, dy, dz = dw - k * w, dx - k * x, dy - k * y, dz - k * z
+    if scalar_first:
+        return w, x, y, z, dw, dx, dy, dz, OK
+    return x, y, z, w, dx, dy, dz, dw, OK
+
+
+# -- interpolation -----------------------------------------------------------------------------
+
+
+@scalar
+def pose_slerp(aw, ax, ay, az, atx, aty, atz, bw, bx, by, bz, btx, bty, btz, s, path):
+    """The pose a fraction ``s`` of the way from ``a`` to ``b``.
+
+    The rotation is :func:`.interpolation.slerp` on the short arc. The translation goes
+    along a straight line (``DECOUPLED``: exact at both ends, ``ta + s (tb - ta)`` for
+    ``s <= 1/2`` and ``tb - (1 - s) (tb - ta)`` beyond), or along the screw of
+    ``a^-1 b`` (``SCREW``): ``ta + Ra J_l(s phi) s rho`` with ``(phi, rho)`` the principal
+    twist of ``a^-1 b``, whose rotation vector is on the same side of a half turn as
+    slerp's arc (both negate ``qa* qb`` when its ``w``, the dot product ``qa . qb``, is
+    negative).
+    """
+    w, x, y, z = slerp(aw, ax, ay, az, bw, bx, by, bz, s, SHORT)
+    dx, dy, dz = btx - atx, bty - aty, btz - atz
+    if path == DECOUPLED:
+        if s <= 0.5:
+            return w, x, y, z, atx + s * dx, aty + s * dy, atz + s * dz
+        u = 1.0 - s
+        return w, x, y, z, btx - u * dx, bty - u * dy, btz - u * dz
+    rw, rx, ry, rz = multiply(aw, -ax, -ay, -az, bw, bx, by, bz)
+    vx, vy, vz = rotate(aw, -ax, -ay, -az, dx, dy, dz)
+    px, py, pz, hx, hy, hz = exp_coords_from_pose(rw, rx, ry, rz, vx, vy, vz)
+    ux, uy, uz = _matvec(left_jacobian(s * px, s * py, s * pz), s * hx, s * hy, s * hz)
+    ux, uy, uz = rotate(aw, ax, ay, az, ux, uy, uz)
+    return w, x, y, z, atx + ux, aty + uy, atz + uz
+
+
+@scalar
+def pose_power(w, x, y, z, tx, ty, tz, s):
+    """``T^s = Exp(s Log T)``: the screw from the identity, :func:`pose_slerp`."""
+    return pose_slerp(1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, w, x, y, z, tx, ty, tz, s, SCREW)
+
+
+# -- distances -------------------------------------------------------------------------------
+
+
+@scalar
+def pose_distance(aw, ax, ay, az, atx, aty, atz, bw, bx, by, bz, btx, bty, btz, length_scale):
+    """``(angle, |tb - ta|, hypot(|tb - ta|, length_scale * angle))``: the rotation angle of
+    ``qa* qb`` in [0, pi] (as ``Rotation.angle_to``), the translation distance (the norm of
+    the translation of ``a^-1 b`` too), and the two combined with a length per radian."""
+    rw, rx, ry, rz = multiply(aw, -ax, -ay, -az, bw, bx, by, bz)
+    a = rotation_angle(rw, rx, ry, rz)
+    d = norm3(btx - atx, bty - aty, btz - atz)
+    return a, d, norm3(d, length_scale * a, 0.0)
+
+
+# -- loops -------------------------------------------------------------------------------------
+
+
+@scalar(inline=True)
+def _store(q, t, i, w, x, y, z, a, b, c):
+    """Row ``i`` of the output arrays ``q`` ``(n, 4)`` and ``t`` ``(n, 3)``."""
+    q[i, 0] = w
+    q[i, 1] = x
+    q[i, 2] = y
+    q[i, 3] = z
+    t[i, 0] = a
+    t[i, 1] = b
+    t[i, 2] = c
+
+
+@kernel
+def pose_from_matrix_rows(m, q, t, res):
+    """Index of the first invalid row, or -1."""
+    for i in range(m.shape[0]):
+        w, x, y, z, a, b, c, r, status = pose_from_matrix(
+            m[i, 0], m[i, 1], m[i, 2], m[i, 3], m[i, 4], m[i, 5], m[i, 6], m[i, 7],
+            m[i, 8], m[i, 9], m[i, 10], m[i, 11], m[i, 12], m[i, 13], m[i, 14], m[i, 15],
+        )  # fmt: skip
+        if status != OK:
+            return i
+        _store(q, t, i, w, x, y, z, a, b, c)
+        res[i] = r
+    return -1
+
+
+@kernel
+def matrix_from_pose_rows(q, t, out):
+    if q.shape[1] != 4 or t.shape[1] != 3 or out.shape[1] != 16:
+        raise ValueError(_WIDTH_ERROR)
+    for i in range(q.shape[0]):
+        m = matrix_from_pose(q[i, 0], q[i, 1], q[i, 2], q[i, 3], t[i, 0], t[i, 1], t[i, 2])
+        for j in range(16):
+            out[i, j] = m[j]
+
+
+@kernel
+def pose_multiply_rows(qa, ta, qb, tb, q, t):
+    if qa.shape[1] != 4 or qb.shape[1] != 4 or q.shape[1] != 4:
+        raise ValueError(_WIDTH_ERROR)
+    if ta.shape[1] != 3 or tb.shape[1] != 3 or t.shape[1] != 3:
+        raise ValueError(_WIDTH_ERROR)
+    for i in range(q.shape[0]):
+        w, x, y, z, a, b, c = pose_multiply(
+            qa[i, 0], qa[i, 1], qa[i, 2], qa[i, 3], ta[i, 0], ta[i, 1], ta[i, 2],
+            qb[i, 0], qb[i, 1], qb[i, 2], qb[i, 3], tb[i, 0], tb[i, 1], tb[i, 2],
+        )  # fmt: skip
+        _store(q, t, i, w, x, y, z, a, b, c)
+
+
+@kernel
+def pose_inverse_rows(qa, ta, q, t):
+    if qa.shape[1] != 4 or q.shape[1] != 4 or ta.shape[1] != 3 or t.shape[1] != 3:
+        raise ValueError(_WIDTH_ERROR)
+    for i in range(q.shape[0]):
+        w, x, y, z, a, b, c = pose_inverse(qa[i, 0], qa[i, 1], qa[i, 2], qa[i, 3], ta[i, 0], ta[i, 1], ta[i, 2])
+        _store(q, t, i, w, x, y, z, a, b, c)
+
+
+@kernel
+def pose_apply_rows(p, q, t, mode, out):
+    """Index of the first non-finite point, or -1."""
+    if p.shape[1] != 3 or q.shape[1] != 4 or t.shape[1] != 3 or out.shape[1] != 3:
+        raise ValueError(_WIDTH_ERROR)
+    for i in range(out.shape[0]):
+        a, b, c, status = pose_apply(
+            p[i, 0], p[i, 1], p[i, 2], q[i, 0], q[i, 1], q[i, 2], q[i, 3], t[i, 0], t[i, 1], t[i, 2], mode
+        )
+        if status != OK:
+            return i
+        out[i, 0] = a
+        out[i, 1] = b
+        out[i, 2] = c
+    return -1
+
+
+@kernel
+def pose_from_translation_rows(ta, qa, q, t):
+    """Index of the first non-finite translation, or -1."""
+    for i in range(q.shape[0]):
+        w, x, y, z, a, b, c, status = pose_from_translation(
+            ta[i, 0], ta[i, 1], ta[i, 2], qa[i, 0], qa[i, 1], qa[i, 2], qa[i, 3]
+        )
+        if status != OK:
+            return i
+        _store(q, t, i, w, x, y, z, a, b, c)
+    return -1
+
+
+@kernel
+def pose_from_exp_coords_rows(e, q, t):
+    """Index of the first invalid row, or -1."""
+    for i in range(e.shape[0]):
+        w, x, y, z, a, b, c, status = pose_from_exp_coords(e[i, 0], e[i, 1], e[i, 2], e[i, 3], e[i, 4], e[i, 5])
+        if status != OK:
+            return i
+        _store(q, t, i, w, x, y, z, a, b, c)
+    return -1
+
+
+@kernel
+def exp_coords_from_pose_rows(q, t, out):
+    if q.shape[1] != 4 or t.shape[1] != 3 or out.shape[1] != 6:
+        raise ValueError(_WIDTH_ERROR)
+    for i in range(q.shape[0]):
+        e = exp_coords_from_pose(q[i, 0], q[i, 1], q[i, 2], q[i, 3], t[i, 0], t[i, 1], t[i, 2])
+        for j in range(6):
+            out[i, j] = e[j]
+
+
+@kernel
+def dual_quat_from_pose_rows(q, t, scalar_first, out):
+    if q.shape[1] != 4 or t.shape[1] != 3 or out.shape[1] != 8:
+        raise ValueError(_WIDTH_ERROR)
+    for i in range(q.shape[0]):
+        d = dual_quat_from_pose(q[i, 0], q[i, 1], q[i, 2], q[i, 3], t[i, 0], t[i, 1], t[i, 2], scalar_first)
+        for j in range(8):
+            out[i, j] = d[j]
+
+
+@kernel
+def pose_from_dual_quat_rows(d, scalar_first, q, t, norm_res, cos_res):
+    """Index of the first invalid row, or -1."""
+    for i in range(d.shape[0]):
+        w, x, y, z, a, b, c, n, k, status = pose_from_dual_quat(
+            d[i, 0], d[i, 1], d[i, 2], d[i, 3], d[i, 4], d[i, 5], d[i, 6], d[i, 7], scalar_first
+        )
+        if status != OK:
+            return i
+        _store(q, t, i, w, x, y, z, a, b, c)
+        norm_res[i] = n
+        cos_res[i] = k
+    return -1
+
+
+@kernel
+def normalize_dual_quat_rows(d, scalar_first, out):
+    """Index of the first invalid row, or -1."""
+    for i in range(d.shape[0]):
+        a0, a1, a2, a3, b0, b1, b2, b3, status = normalize_dual_quat(
+            d[i, 0], d[i, 1], d[i, 2], d[i, 3], d[i, 4], d[i, 5], d[i, 6], d[i, 7], scalar_first
+        )
+        if status != OK:
+            return i
+        out[i, 0] = a0
+        out[i, 1] = a1
+        out[i, 2] = a2
+        out[i, 3] = a3
+        out[i, 4] = b0
+        out[i, 5] = b1
+        out[i, 6] = b2
+        out[i, 7] = b3
+    return -1
+
+
+@kernel
+def pose_slerp_rows(qa, ta, qb, tb, s, path, q, t):
+    for i in range(q.shape[0]):
+        w, x, y, z, a, b, c = pose_slerp(
+            qa[i, 0], qa[i, 1], qa[i, 2], qa[i, 3], ta[i, 0], ta[i, 1], ta[i, 2],
+            qb[i, 0], qb[i, 1], qb[i, 2], qb[i, 3], tb[i, 0], tb[i, 1], tb[i, 2], s[i], path,
+        )  # fmt: skip
+        _store(q, t, i, w, x, y, z, a, b, c)
+
+
+@kernel
+def pose_power_rows(qa, ta, s, q, t):
+    for i in range(q.shape[0]):
+        w, x, y, z, a, b, c = pose_power(qa[i, 0], qa[i, 1], qa[i, 2], qa[i, 3], ta[i, 0], ta[i, 1], ta[i, 2], s[i])
+        _store(q, t, i, w, x, y, z, a, b, c)
+
+
+@kernel
+def pose_distance_rows(qa, ta, qb, tb, length_scale, angle, distance, combined):
+    for i in range(angle.shape[0]):
+        a, d, c = pose_distance(
+            qa[i, 0], qa[i, 1], qa[i, 2], qa[i, 3], ta[i, 0], ta[i, 1], ta[i, 2],
+            qb[i, 0], qb[i, 1], qb[i, 2], qb[i, 3], tb[i, 0], tb[i, 1], tb[i, 2], length_scale[i],
+        )  # fmt: skip
+        angle[i] = a
+        distance[i] = d
+        combined[i] = c
+
+
+@kernel
+def mean_translation_rows(t, w, n, out):
+    """Weighted means of ``P = len(t) / n`` sets of ``n`` consecutive translations, the
+    weights of each set scaled by its largest first (so no sum leaves the float range)."""
+    for p in range(out.shape[0]):
+        top = 0.0
+        for k in range(p * n, (p + 1) * n):
+            top = max(top, w[k])
+        total, sx, sy, sz = 0.0, 0.0, 0.0, 0.0
+        for k in range(p * n, (p + 1) * n):
+            v = w[k] / top
+            total += v
+            sx += v * t[k, 0]
+            sy += v * t[k, 1]
+            sz += v * t[k, 2]
+        out[p, 0] = sx / total
+        out[p, 1] = sy / total
+        out[p, 2] = sz / total
+
+
+@kernel
+def pose_slerp_keys_rows(q, t, times, x, path, out_q, out_t):
+    """Piecewise :func:`pose_slerp` through key poses ``(q, t)`` at ``times``, at ``x``;
+    before the first key and after the last, the end segments extend."""
+    k = 0
+    last = times.shape[0] - 2
+    for i in range(x.shape[0]):
+        s = x[i]
+        if s < times[0]:
+            k = 0
+        elif s > times[last + 1]:
+            k = last
+        else:
+            k = locate(times, s, k)
+        u = (s - times[k]) / (times[k + 1] - times[k])
+        w, a, b, c, tx, ty, tz = pose_slerp(
+            q[k, 0], q[k, 1], q[k, 2], q[k, 3], t[k, 0], t[k, 1], t[k, 2],
+            q[k + 1, 0], q[k + 1, 1], q[k + 1, 2], q[k + 1, 3], t[k + 1, 0], t[k + 1, 1], t[k + 1, 2], u, path,
+        )  # fmt: skip
+        _store(out_q, out_t, i, w, a, b, c, tx, ty, tz)
