@@ -30,6 +30,9 @@ module              functions                                       kernels
 ``statistics``      ``mean``, ``sample``                            ``_kernels.geometry``
 ``calculus``        ``hat``, ``vee``, Jacobians, angular velocity,  ``_kernels.calculus``
                     integration, Euler-rate kinematics
+``pose``            rigid transforms as ``(q, t)`` pairs: matrices, ``_kernels.pose``
+                    composition, exp coordinates, dual
+                    quaternions, ScLERP, means, distances
 ``_plumbing``       single item to the scalar kernel, batch to the  (none: no formula)
                     loop; error messages for bad rows; C twins
 ==================  ==============================================  =========================
@@ -40,19 +43,20 @@ item) are served by C twins in ``orientation._single``, which write out the same
 kernels in the same order.
 """
 
-from . import calculus, euler, geometry, interpolation, matrix, quaternion, rotvec, statistics
+from . import calculus, euler, geometry, interpolation, matrix, pose, quaternion, rotvec, statistics
 from ._plumbing import DEG_PER_RAD, RAD_PER_DEG
 from .calculus import *  # noqa: F403
 from .euler import *  # noqa: F403
 from .geometry import *  # noqa: F403
 from .interpolation import *  # noqa: F403
 from .matrix import *  # noqa: F403
+from .pose import *  # noqa: F403
 from .quaternion import *  # noqa: F403
 from .rotvec import *  # noqa: F403
 from .statistics import *  # noqa: F403
 
 __all__ = ["RAD_PER_DEG", "DEG_PER_RAD"] + [
     name
-    for module in (quaternion, matrix, rotvec, euler, interpolation, geometry, statistics, calculus)
+    for module in (quaternion, matrix, rotvec, euler, interpolation, geometry, statistics, calculus, pose)
     for name in module.__all__
 ]

@@ -1,0 +1,225 @@
+"""Rigid transforms (poses) on arrays. A pose is a pair of arrays: unit quaternions ``q``
+``(..., 4)`` scalar-first ``(w, x, y, z)`` and translations ``t`` ``(..., 3)``, of one batch
+shape, acting on column vectors as ``p' = R p + t``; ``a b`` applies ``b`` first. Formulas:
+``orientation._kernels.pose``, built on the rotation kernels.
+
+Layouts: homogeneous matrices ``(..., 4, 4)`` ``[[R, t], [0, 0, 0, 1]]``; exponential
+coordinates ``(..., 6)``, the twist ``(phi, rho)``: rotation vector first, then the
+translational part ``rho = J_l(phi)^-1 t`` (not the translation), as scipy orders them;
+dual quaternions ``(..., 8)``, the real part ``q`` then the dual part ``(0, t) q / 2``.
+
+Inputs are float32 or float64 numpy arrays with the trailing axes named (the facades
+validate shapes); results are float32 only if every input is. Bad items (NaN or infinity,
+a last row other than ``[0, 0, 0, 1]``, a reflection, a zero dual quaternion) are one
+ValueError naming the first of them.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Literal
+
+import numpy as np
+
+from .._kernels import pose as _kp
+from .._validate import as_array, choice
+from ._plumbing import F32, F64, OK, as_rows, fail, map_rows, out_dtype, shaped
+from .statistics import _axes, mean
+
+__all__ = [
+    "pose_from_matrix", "matrix_from_pose", "pose_from_components", "pose_multiply", "pose_inverse", "pose_apply",
+    "pose_from_exp_coords", "exp_coords_from_pose", "pose_from_dual_quat", "dual_quat_from_pose",
+    "normalize_dual_quat", "pose_power", "pose_slerp", "pose_slerp_keys", "pose_mean", "pose_distance",
+]  # fmt: skip
+
+Path = Literal["decoupled", "screw"]
+_PATHS = {"decoupled": _kp.DECOUPLED, "screw": _kp.SCREW}
+
+
+def _coded(fn: Any, loop: Any, code: int, inputs: int) -> tuple[Any, Any]:
+    """``fn`` and its ``loop`` with the integer option ``code`` bound: the scalar function
+    takes it last, the loop after its ``inputs`` input arrays."""
+    return (lambda *v: fn(*v, code)), (lambda *a: loop(*a[:inputs], code, *a[inputs:]))
+
+
+def pose_from_matrix(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Poses ``(q, t)`` of homogeneous matrices ``(..., 4, 4)``, and the orthonormality
+    residual ``|M^T M - I|_F`` ``(...)`` of each rotation block.
+
+    The rotation is that of :func:`.matrix.quat_from_matrix` (the nearest rotation,
+    Frobenius); ValueError for a matrix with NaN or infinity, a last row other than
+    exactly ``[0, 0, 0, 1]``, or a singular or reflecting rotation block.
+    """
+    dtype = F32 if m.dtype == F32 else F64
+    if m.ndim == 2:
+        values = _kp.pose_from_matrix(*m.ravel().tolist())
+        if values[-1] != OK:
+            raise fail("transformation matrix", (), 0, m, values[-1])
+        return np.array(values[:4], dtype), np.array(values[4:7], dtype), dtype.type(values[7])
+    batch = m.shape[:-2]
+    rows = as_rows(m, 2)
+    n = rows.shape[0]
+    q, t, res = np.empty((n, 4)), np.empty((n, 3)), np.empty(n)
+    bad = _kp.pose_from_matrix_rows(rows, q, t, res)
+    if bad >= 0:
+        status = _kp.pose_from_matrix(*rows[bad].tolist())[-1]
+        raise fail("transformation matrix", batch, bad, rows[bad].reshape(4, 4), status)
+    return shaped(q, batch, (4,), dtype), shaped(t, batch, (3,), dtype), shaped(res, batch, (), dtype)
+
+
+def matrix_from_pose(q: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Homogeneous matrices ``(..., 4, 4)`` ``[[R, t], [0, 0, 0, 1]]`` of poses."""
+    return map_rows(_kp.matrix_from_pose, _kp.matrix_from_pose_rows, [(q, 1), (t, 1)], [(4, 4)])[0]
+
+
+def pose_from_components(t: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Poses ``(q, t)`` of translations ``(..., 3)`` and unit quaternions ``(..., 4)``,
+    broadcast to one batch shape (copies); ValueError naming a NaN or infinite translation."""
+    return tuple(
+        map_rows(_kp.pose_from_translation, _kp.pose_from_translation_rows, [(t, 1), (q, 1)], [(4,), (3,)],
+                 "translation", status=True)  # fmt: skip
+    )
+
+
+def pose_multiply(qa: np.ndarray, ta: np.ndarray, qb: np.ndarray, tb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The composition ``a b`` (``b`` applied first): ``(qa qb, Ra tb + ta)``, broadcasting."""
+    return tuple(
+        map_rows(_kp.pose_multiply, _kp.pose_multiply_rows, [(qa, 1), (ta, 1), (qb, 1), (tb, 1)], [(4,), (3,)])
+    )
+
+
+def pose_inverse(q: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The inverse poses ``(q*, -R^T t)``."""
+    return tuple(map_rows(_kp.pose_inverse, _kp.pose_inverse_rows, [(q, 1), (t, 1)], [(4,), (3,)]))
+
+
+def pose_apply(
+    q: np.ndarray, t: np.ndarray, p: np.ndarray, *, translate: bool = True, inverse: bool = False
+) -> np.ndarray:
+    """Points ``p`` ``(..., 3)`` moved by the poses: ``R p + t``, or ``R^T (p - t)`` with
+    ``inverse``; with ``translate=False``, free vectors, ``R p`` or ``R^T p``.
+    Broadcasting; ValueError naming a NaN or infinite point."""
+    mode = (_kp.APPLY_INVERSE if inverse else _kp.APPLY) if translate else (_kp.ROTATE_INVERSE if inverse else _kp.ROTATE)
+    fn, loop = _coded(_kp.pose_apply, _kp.pose_apply_rows, mode, 3)
+    return map_rows(fn, loop, [(p, 1), (q, 1), (t, 1)], [(3,)], "point" if translate else "vector", status=True)[0]
+
+
+def pose_from_exp_coords(e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Poses ``Exp(phi, rho) = (Exp(phi), J_l(phi) rho)`` of twists ``(..., 6)``, rotation
+    vector first; ValueError for a non-finite twist."""
+    return tuple(
+        map_rows(_kp.pose_from_exp_coords, _kp.pose_from_exp_coords_rows, [(e, 1)], [(4,), (3,)],
+                 "exponential coordinates", status=True)  # fmt: skip
+    )
+
+
+def exp_coords_from_pose(q: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """The principal logarithm ``(..., 6)``: rotation vector ``phi`` (angle in [0, pi],
+    from the ``w >= 0`` quaternion) then ``rho = J_l(phi)^-1 t``."""
+    return map_rows(_kp.exp_coords_from_pose, _kp.exp_coords_from_pose_rows, [(q, 1), (t, 1)], [(6,)])[0]
+
+
+def dual_quat_from_pose(q: np.ndarray, t: np.ndarray, *, scalar_first: bool = True) -> np.ndarray:
+    """Unit dual quaternions ``(..., 8)``: the real part ``q``, then the dual part
+    ``(0, t) q / 2``; each half ``(w, x, y, z)``, or ``(x, y, z, w)`` (scipy's layout)
+    with ``scalar_first=False``. The sign is the stored quaternion's."""
+    fn, loop = _coded(_kp.dual_quat_from_pose, _kp.dual_quat_from_pose_rows, int(scalar_first), 2)
+    return map_rows(fn, loop, [(q, 1), (t, 1)], [(8,)])[0]
+
+
+def pose_from_dual_quat(
+    d: np.ndarray, *, scalar_first: bool = True
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Poses ``(q, t)`` of dual quaternions ``(..., 8)``, and how far each is from unit:
+    ``|r| - 1`` and the cosine of the angle between the real and dual parts (0 for a
+    unit one, whose parts are orthogonal).
+
+    The pose is that of the nearest unit dual quaternion (:func:`normalize_dual_quat`).
+    ValueError for a zero real part or NaN or infinity.
+    """
+    fn, loop = _coded(_kp.pose_from_dual_quat, _kp.pose_from_dual_quat_rows, int(scalar_first), 1)
+    return tuple(map_rows(fn, loop, [(d, 1)], [(4,), (3,), (), ()], "dual quaternion", status=True))
+
+
+def normalize_dual_quat(d: np.ndarray, *, scalar_first: bool = True) -> np.ndarray:
+    """The unit dual quaternions ``(..., 8)`` nearest to ``d``: both parts divided by the
+    real part's norm, then the dual part's component along the real part removed (scipy's
+    normalisation), in the input's layout. ValueError for a zero real part or NaN or
+    infinity (scipy silently returns the identity for a zero real part)."""
+    fn, loop = _coded(_kp.normalize_dual_quat, _kp.normalize_dual_quat_rows, int(scalar_first), 1)
+    return map_rows(fn, loop, [(d, 1)], [(8,)], "dual quaternion", status=True)[0]
+
+
+def pose_power(q: np.ndarray, t: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``T^s = Exp(s Log T)`` for real ``s`` ``(...)``, broadcasting: the screw motion from
+    the identity. The rotation part is :func:`.interpolation.quat_power` (the principal,
+    at most pi, arc; an exact half turn keeps the axis of its stored quaternion)."""
+    return tuple(map_rows(_kp.pose_power, _kp.pose_power_rows, [(q, 1), (t, 1), (s, 0)], [(4,), (3,)]))
+
+
+def pose_slerp(
+    qa: np.ndarray, ta: np.ndarray, qb: np.ndarray, tb: np.ndarray, s: np.ndarray, path: Path = "decoupled"
+) -> tuple[np.ndarray, np.ndarray]:
+    """Poses a fraction ``s`` ``(...)`` of the way from ``a`` to ``b``, broadcasting.
+
+    The rotation is :func:`.interpolation.quat_slerp` on the short arc either way. With
+    ``path="decoupled"`` the translation moves on the straight line from ``ta`` to ``tb``
+    (exactly ``ta`` and ``tb`` at ``s = 0`` and 1); with ``path="screw"`` the pose moves
+    along the constant twist of ``a^-1 b``, ``a (a^-1 b)^s`` (ScLERP: the dual quaternion
+    interpolation ``q0 (q0* q1)^s``), a helix about the screw axis. Values of ``s`` outside
+    [0, 1] extrapolate along the same path.
+    """
+    fn, loop = _coded(_kp.pose_slerp, _kp.pose_slerp_rows, _PATHS[choice(path, "path", tuple(_PATHS))], 5)
+    return tuple(map_rows(fn, loop, [(qa, 1), (ta, 1), (qb, 1), (tb, 1), (s, 0)], [(4,), (3,)]))
+
+
+def pose_slerp_keys(
+    q: np.ndarray, t: np.ndarray, times: np.ndarray, x: np.ndarray, path: Path = "decoupled"
+) -> tuple[np.ndarray, np.ndarray]:
+    """Piecewise :func:`pose_slerp` through key poses ``q`` ``(n, 4)``, ``t`` ``(n, 3)``
+    (float64, contiguous) at strictly increasing ``times`` ``(n,)``, evaluated at ``x``
+    ``(...)``: ``x.shape + (4,)`` and ``x.shape + (3,)``, float64. Before the first key and
+    after the last the end segments extend (the facade decides whether that is asked for)."""
+    code = _PATHS[choice(path, "path", tuple(_PATHS))]
+    flat = np.ascontiguousarray(x.reshape(-1), dtype=np.float64)
+    oq, ot = np.empty((flat.shape[0], 4)), np.empty((flat.shape[0], 3))
+    if flat.shape[0]:
+        _kp.pose_slerp_keys_rows(q, t, times, flat, code, oq, ot)
+    return oq.reshape(x.shape + (4,)), ot.reshape(x.shape + (3,))
+
+
+def pose_mean(
+    q: np.ndarray, t: np.ndarray, weights: Any = None, *, axis: int | tuple[int, ...] | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Mean poses over the batch axes ``axis`` (all by default), weights broadcastable to
+    the batch shape: the rotation is the chordal mean :func:`.statistics.mean` (its
+    checks of the weights and of a unique mean apply), the translation the weighted
+    arithmetic mean."""
+    qm = mean(q, weights, axis=axis)
+    batch = q.shape[:-1]
+    axes = _axes(axis, len(batch))
+    out_batch = tuple(batch[i] for i in range(len(batch)) if i not in axes)
+    n = math.prod(batch[i] for i in axes)
+    last = tuple(range(len(batch) - len(axes), len(batch)))
+    tr = np.ascontiguousarray(np.moveaxis(t, axes, last), dtype=np.float64).reshape(-1, 3)
+    if weights is None:
+        w = np.broadcast_to(1.0, tr.shape[:1])
+    else:
+        wb = np.broadcast_to(as_array(weights, (), "weights"), batch)
+        w = np.ascontiguousarray(np.moveaxis(wb, axes, last), dtype=np.float64).reshape(-1)
+    out = np.empty((tr.shape[0] // n, 3))
+    _kp.mean_translation_rows(tr, w, n, out)
+    return qm, shaped(out, out_batch, (3,), out_dtype(q, t))
+
+
+def pose_distance(
+    qa: np.ndarray, ta: np.ndarray, qb: np.ndarray, tb: np.ndarray, length_scale: Any = 0.0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(angle, translation distance, combined)``, each ``(...)``, broadcasting: the
+    rotation angle in [0, pi] between the poses' rotations, ``|tb - ta|``, and
+    ``sqrt(|tb - ta|^2 + (length_scale * angle)^2)``, ``length_scale`` a length per radian."""
+    s = np.asarray(length_scale, dtype=np.float64 if qa.dtype != F32 else F32)
+    return tuple(
+        map_rows(_kp.pose_distance, _kp.pose_distance_rows, [(qa, 1), (ta, 1), (qb, 1), (tb, 1), (s, 0)],
+                 [(), (), ()])  # fmt: skip
+    )
