@@ -159,6 +159,23 @@ def sign_continuous(quat: Any, axis: int = 0) -> Any:
 # -- key-frame interpolators -------------------------------------------------------------------
 
 
+def key_times(times: ArrayLike, n: int, what: str) -> NDArray[np.float64]:
+    """Key times as float64 ``(n,)``, checked: finite, at least two, one per key (``n``
+    keys, called ``what`` in messages), strictly increasing."""
+    t = np.asarray(finite(times, "key times"), dtype=np.float64)
+    if t.ndim != 1:
+        raise ValueError(f"expected key times of shape (n,), got {t.shape}")
+    if len(t) < 2:
+        raise ValueError(f"expected at least two keys, got {len(t)}")
+    if len(t) != n:
+        raise ValueError(f"expected as many key times as {what}, got {len(t)} times and {n} {what}")
+    dt = np.diff(t)
+    if np.any(dt <= 0):
+        i = int(np.argmax(dt <= 0))
+        raise ValueError(f"expected strictly increasing key times, got times[{i + 1}] = {t[i + 1]} after times[{i}] = {t[i]}")
+    return t
+
+
 class _Keys:
     """Validated key times ``(n,)`` and sign-continuous key quaternions ``(n, 4)``."""
 
@@ -170,18 +187,7 @@ class _Keys:
             raise TypeError(f"expected rotations as a Rotation of shape (n,), got {type(rotations).__name__}")
         if rotations.ndim != 1:
             raise ValueError(f"expected rotations of shape (n,), got shape {rotations.shape}")
-        t = np.asarray(finite(times, "key times"), dtype=np.float64)
-        if t.ndim != 1:
-            raise ValueError(f"expected key times of shape (n,), got {t.shape}")
-        if len(t) < 2:
-            raise ValueError(f"expected at least two keys, got {len(t)}")
-        if len(t) != len(rotations):
-            raise ValueError(f"expected as many key times as rotations, got {len(t)} times and {len(rotations)} rotations")
-        dt = np.diff(t)
-        if np.any(dt <= 0):
-            i = int(np.argmax(dt <= 0))
-            raise ValueError(f"expected strictly increasing key times, got times[{i + 1}] = {t[i + 1]} after times[{i}] = {t[i]}")
-        self.times = t
+        self.times = key_times(times, len(rotations), "rotations")
         self.quats = F.key_quats(rotations._q)
 
     def queries(self, times: ArrayLike) -> NDArray[np.float64]:

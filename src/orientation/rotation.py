@@ -52,6 +52,27 @@ def _default_tol(dtype: np.dtype) -> float:
     return float(np.sqrt(np.finfo(dtype).eps))
 
 
+def orthonormality_policy(res: Any, dtype: np.dtype, non_orthonormal: str, tol: float | None) -> None:
+    """What :meth:`Rotation.from_matrix` does about matrices that are not orthonormal,
+    given their residuals ``|M^T M - I|_F``, once they are replaced by the nearest
+    rotations: nothing (``"project"``), or a warning (``"warn"``) or ValueError
+    (``"raise"``) when some residual exceeds ``tol`` (the square root of ``dtype``'s eps
+    by default). Also the policy of the rotation blocks of rigid transforms."""
+    if non_orthonormal == "project":
+        return
+    limit = _default_tol(dtype) if tol is None else float(tol)
+    over = res > limit
+    n = int(np.count_nonzero(over))
+    if n:
+        message = (
+            f"{n} of {over.size} matrices are not orthonormal (|M^T M - I| up to "
+            f"{float(np.max(res)):.3g} > tol {limit:.3g})"
+        )
+        if non_orthonormal == "raise":
+            raise ValueError(message + "; non_orthonormal='project' uses the nearest rotations")
+        warn(message + "; the nearest rotations were used")
+
+
 def as_unit_quats(x: Any, name: str = "quaternions") -> NDArray[np.floating]:
     """The unit quaternions ``(..., 4)`` of a :class:`Rotation` (as stored), or of
     array_like quaternions (validated and normalised): how the facade modules
@@ -124,18 +145,7 @@ class Rotation:
         choice(non_orthonormal, "non_orthonormal", ("project", "warn", "raise"))
         m = as_array(matrix, (3, 3), "matrices")
         q, res = F.quat_from_matrix(m)
-        if non_orthonormal != "project":
-            limit = _default_tol(m.dtype) if tol is None else float(tol)
-            over = res > limit
-            n = int(np.count_nonzero(over))
-            if n:
-                message = (
-                    f"{n} of {over.size} matrices are not orthonormal (|M^T M - I| up to "
-                    f"{float(np.max(res)):.3g} > tol {limit:.3g})"
-                )
-                if non_orthonormal == "raise":
-                    raise ValueError(message + "; non_orthonormal='project' uses the nearest rotations")
-                warn(message + "; the nearest rotations were used")
+        orthonormality_policy(res, m.dtype, non_orthonormal, tol)
         return _wrap(q)
 
     @classmethod
