@@ -10,7 +10,8 @@ Python, and batches compile (or load from numba's disk cache) on first use.
 Layers, each importing only those below it: ``_kernels`` (every formula) <-
 ``functional`` (arrays in, arrays out) <- ``Quaternion`` <- ``Rotation`` <- the modules
 built on it (``interpolation``, ``geometry``, ``statistics``, ``calculus``,
-``conventions``, ``scipy``, ``cli``).
+``conventions``, ``pose``, ``scipy``, ``cli``). ``RigidTransform`` (``orientation.pose``)
+acts on column vectors, ``p' = R p + t``, and ``T1 * T2`` applies ``T2`` first.
 """
 
 from . import functional
@@ -22,6 +23,7 @@ from .rotation import Rotation, orthonormality_residual, orthonormalize
 # modules built on Rotation
 from . import calculus, conventions, euler, geometry, ops, statistics  # noqa: E402  isort: skip
 from .interpolation import RotationSpline, Slerp, Squad, lerp, nlerp, sign_continuous, slerp  # noqa: E402
+from .pose import PoseSlerp, RigidTransform, normalize_dual_quat, pose_slerp  # noqa: E402
 from .statistics import MeanInfo  # noqa: E402
 
 __all__ = [
@@ -29,5 +31,6 @@ __all__ = [
     "EulerSequence", "unwrap_euler", "interpolate_euler",
     "lerp", "nlerp", "slerp", "sign_continuous", "Slerp", "Squad", "RotationSpline",
     "MeanInfo", "functional", "calculus", "conventions", "geometry", "statistics",
+    "RigidTransform", "pose_slerp", "PoseSlerp", "normalize_dual_quat",
 ]  # fmt: skip
 __version__ = "0.1.0"
