@@ -16,7 +16,9 @@ from typing import Any
 
 import numpy as np
 
-from orientation import Quaternion, Rotation, calculus, geometry, slerp, nlerp, lerp
+from orientation import (
+    PoseSlerp, Quaternion, RigidTransform, Rotation, calculus, geometry, lerp, nlerp, normalize_dual_quat, pose_slerp, slerp,
+)
 from orientation.euler import EulerSequence
 
 __all__ = ["Operation", "OPERATIONS", "SEQUENCES"]
@@ -164,3 +166,96 @@ OPERATIONS += [
               lambda a: Rotation.from_davenport(_DAVENPORT_AXES, "extrinsic", a)),  # fmt: skip
     Operation("as_euler_sequence_object", _rot, lambda r: r.as_euler(EulerSequence("ZYX", "intrinsic"), gimbal="ignore")),
 ]
+
+# -- rigid transforms -----------------------------------------------------------------------
+
+
+def _translations(q: np.ndarray) -> np.ndarray:
+    """Translations from 1e-9 to 1e9, one per row, in varied directions."""
+    scale = np.geomspace(1e-9, 1e9, len(q)).astype(q.dtype)
+    return (np.roll(q[:, 1:], 1, axis=0) - 0.5 * q[:, :3]) * scale[:, None]
+
+
+def _pose(q: np.ndarray) -> RigidTransform:
+    return RigidTransform.from_components(_translations(q), Rotation.from_quat(q))
+
+
+def _pose_arrays(p: RigidTransform) -> tuple[np.ndarray, np.ndarray]:
+    """A transform as its stored arrays: (unit quaternions, translations)."""
+    return p.rotation.as_quat(), p.translation
+
+
+def _poses(q: np.ndarray) -> tuple[Any, ...]:
+    return (_pose(q),)
+
+
+def _pose_pair(q: np.ndarray) -> tuple[Any, ...]:
+    a = _pose(q)
+    return a, RigidTransform.from_components(np.roll(_translations(q), 3, axis=0), Rotation.from_quat(np.roll(q, 1, axis=0)))
+
+
+def _pose_matrices(q: np.ndarray) -> tuple[Any, ...]:
+    m = _pose(q).as_matrix()
+    # some rotation blocks off the rotation group, to reach the polar-decomposition path
+    m[:, :3, :3] *= np.linspace(1.0, 1.001, len(q)).astype(q.dtype)[:, None, None]
+    return (m,)
+
+
+def _pose_sets(q: np.ndarray) -> tuple[Any, ...]:
+    """Three transforms a set, one set a row: each row's transform and two near it."""
+    near = RigidTransform.from_exp_coords(np.array([[0.0] * 6, [0.1, -0.2, 0.05, 1.0, 0.0, 2.0],
+                                                    [-0.3, 0.1, 0.2, -0.5, 0.25, 0.0]], q.dtype))  # fmt: skip
+    return (_pose(q)[:, None] * near,)
+
+
+OPERATIONS += [
+    Operation("pose_from_matrix", _pose_matrices, lambda m: _pose_arrays(RigidTransform.from_matrix(m))),
+    Operation("pose_as_matrix", _poses, lambda p: p.as_matrix()),
+    Operation("pose_from_components", lambda q: (_translations(q), Rotation.from_quat(q)),
+              lambda t, r: _pose_arrays(RigidTransform.from_components(t, r))),  # fmt: skip
+    Operation("pose_as_components", _poses, lambda p: p.as_components()),
+    Operation("pose_from_translation", lambda q: (_translations(q),),
+              lambda t: _pose_arrays(RigidTransform.from_translation(t))),  # fmt: skip
+    Operation("pose_from_rotation", _rot, lambda r: _pose_arrays(RigidTransform.from_rotation(r))),
+    Operation("pose_as_dual_quat", _poses, lambda p: p.as_dual_quat()),
+    Operation("pose_as_dual_quat_xyzw_canonical", _poses, lambda p: p.as_dual_quat(scalar_first=False, canonical=True)),
+    Operation("pose_from_dual_quat", lambda q: (_pose(q).as_dual_quat(),),
+              lambda d: _pose_arrays(RigidTransform.from_dual_quat(d))),  # fmt: skip
+    Operation("pose_from_dual_quat_xyzw_drifted", lambda q: (_pose(q).as_dual_quat(scalar_first=False) * 1.01 + 1e-3,),
+              lambda d: _pose_arrays(RigidTransform.from_dual_quat(d, scalar_first=False, non_unit="normalize"))),
+    Operation("normalize_dual_quat", lambda q: (_pose(q).as_dual_quat() * 1.01 + 1e-3,), normalize_dual_quat),
+    Operation("pose_as_exp_coords", _poses, lambda p: p.as_exp_coords()),
+    Operation("pose_from_exp_coords", lambda q: (_pose(q).as_exp_coords(),),
+              lambda e: _pose_arrays(RigidTransform.from_exp_coords(e))),  # fmt: skip
+    Operation("pose_compose", _pose_pair, lambda a, b: _pose_arrays(a * b)),
+    Operation("pose_compose_rotation", lambda q: (_pose(q), Rotation.from_quat(np.roll(q, 1, axis=0))),
+              lambda a, r: (_pose_arrays(a * r), _pose_arrays(r @ a))),  # fmt: skip
+    Operation("pose_inv", _poses, lambda p: _pose_arrays(p.inv())),
+    Operation("pose_power", lambda q: (_pose(q), _times(q) * 3), lambda p, s: _pose_arrays(p ** s)),
+    Operation("pose_apply", lambda q: (_pose(q), _vectors(q)), lambda p, v: p.apply(v)),
+    Operation("pose_apply_inverse", lambda q: (_pose(q), _vectors(q)), lambda p, v: p.apply(v, inverse=True)),
+    Operation("pose_apply_vectors", lambda q: (_pose(q), _vectors(q)), lambda p, v: p.apply(v, translate=False)),
+    Operation("pose_apply_vectors_inverse", lambda q: (_pose(q), _vectors(q)),
+              lambda p, v: p.apply(v, translate=False, inverse=True)),  # fmt: skip
+    Operation("pose_mean", _pose_sets, lambda p: _pose_arrays(p.mean(axis=-1))),
+    Operation("pose_mean_weighted", _pose_sets, lambda p: _pose_arrays(p.mean([1.0, 2.0, 0.5], axis=-1))),
+    Operation("pose_angle_to", _pose_pair, lambda a, b: a.angle_to(b)),
+    Operation("pose_translation_distance", _pose_pair, lambda a, b: a.translation_distance(b)),
+    Operation("pose_distance", _pose_pair, lambda a, b: a.distance(b, 0.25)),
+    Operation("pose_approx_equal", _pose_pair, lambda a, b: (a.approx_equal(b), a.approx_equal(a), a == b)),
+    Operation("pose_slerp", lambda q: (*_pose_pair(q), _times(q)), lambda a, b, t: _pose_arrays(pose_slerp(a, b, t))),
+    Operation("pose_slerp_screw", lambda q: (*_pose_pair(q), _times(q)),
+              lambda a, b, t: _pose_arrays(pose_slerp(a, b, t, path="screw"))),  # fmt: skip
+]
+
+def _key_frames(path: str) -> PoseSlerp:
+    """Five key poses, unevenly spaced, extrapolated beyond both ends."""
+    poses = RigidTransform.from_exp_coords(np.random.default_rng(7).standard_normal((5, 6)) * 2.0)
+    return PoseSlerp([0.0, 0.3, 1.0, 1.1, 2.0], poses, path=path, extrapolate=True)
+
+
+OPERATIONS += [
+    Operation(f"pose_slerp_keys_{path}", lambda q: (np.linspace(-0.5, 2.5, len(q)).astype(q.dtype),),
+              lambda x, path=path: _pose_arrays(_key_frames(path)(x)))
+    for path in ("decoupled", "screw")
+]  # fmt: skip

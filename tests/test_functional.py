@@ -18,7 +18,7 @@ from orientation import Rotation, calculus, euler, functional as F, geometry, in
 PACKAGE = Path(orientation.__file__).parent
 FACADES = {"orientation.rotation", "orientation.quaternion", "orientation.interpolation", "orientation.geometry",
            "orientation.statistics", "orientation.calculus", "orientation.conventions", "orientation.scipy",
-           "orientation.ops", "orientation.euler", "orientation"}  # fmt: skip
+           "orientation.ops", "orientation.euler", "orientation.pose", "orientation"}  # fmt: skip
 
 
 def _module_name(path: Path) -> str:
@@ -129,7 +129,8 @@ def test_every_public_function_is_documented_once():
         obj = getattr(F, name)
         if callable(obj):
             assert inspect.getdoc(obj), name
-    for module in (F.quaternion, F.matrix, F.rotvec, F.euler, F.interpolation, F.geometry, F.statistics, F.calculus):
+    for module in (F.quaternion, F.matrix, F.rotvec, F.euler, F.interpolation, F.geometry, F.statistics, F.calculus,
+                   F.pose):
         assert module.__doc__ and "orientation._kernels." in module.__doc__, module.__name__
         assert all(getattr(F, n) is getattr(module, n) for n in module.__all__)
 
