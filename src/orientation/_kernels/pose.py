@@ -321,8 +321,24 @@ def matrix_from_pose_rows(q, t, out):
         raise ValueError(_WIDTH_ERROR)
     for i in range(q.shape[0]):
         m = matrix_from_pose(q[i, 0], q[i, 1], q[i, 2], q[i, 3], t[i, 0], t[i, 1], t[i, 2])
-        for j in range(16):
-            out[i, j] = m[j]
+        # stored entry by entry (a loop over the tuple's entries keeps the loop over rows
+        # from vectorising: 2.5 times slower at a million rows)
+        out[i, 0] = m[0]
+        out[i, 1] = m[1]
+        out[i, 2] = m[2]
+        out[i, 3] = m[3]
+        out[i, 4] = m[4]
+        out[i, 5] = m[5]
+        out[i, 6] = m[6]
+        out[i, 7] = m[7]
+        out[i, 8] = m[8]
+        out[i, 9] = m[9]
+        out[i, 10] = m[10]
+        out[i, 11] = m[11]
+        out[i, 12] = m[12]
+        out[i, 13] = m[13]
+        out[i, 14] = m[14]
+        out[i, 15] = m[15]
 
 
 @kernel

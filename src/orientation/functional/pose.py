@@ -23,7 +23,10 @@ import numpy as np
 
 from .._kernels import pose as _kp
 from .._validate import as_array, choice
+from .._kernels.status import NONFINITE
 from ._plumbing import F32, F64, OK, as_rows, fail, map_rows, out_dtype, shaped
+from .matrix import matrix_from_quat
+from .quaternion import quat_rotate
 from .statistics import _axes, mean
 
 __all__ = [
@@ -33,7 +36,22 @@ __all__ = [
 ]  # fmt: skip
 
 Path = Literal["decoupled", "screw"]
+_IDENTITY = {F64: np.eye(4), F32: np.eye(4, dtype=F32)}
+_CONJUGATE = np.array([1.0, -1.0, -1.0, -1.0])
 _PATHS = {"decoupled": _kp.DECOUPLED, "screw": _kp.SCREW}
+
+
+def _dtype(a: np.ndarray, b: np.ndarray) -> np.dtype:
+    return F32 if a.dtype == F32 and b.dtype == F32 else F64
+
+
+def _pose(values: tuple[float, ...], dtype: np.dtype) -> tuple[np.ndarray, np.ndarray]:
+    """A single pose's arrays from a scalar kernel's ``(w, x, y, z, tx, ty, tz, ...)``."""
+    return np.array(values[:4], dtype), np.array(values[4:7], dtype)
+
+
+# A single item (every input 1-D) skips map_rows' bookkeeping where that is a large part
+# of its cost: it calls the same scalar function map_rows would.
 
 
 def _coded(fn: Any, loop: Any, code: int, inputs: int) -> tuple[Any, Any]:
@@ -69,6 +87,14 @@ def pose_from_matrix(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]
 
 def matrix_from_pose(q: np.ndarray, t: np.ndarray) -> np.ndarray:
     """Homogeneous matrices ``(..., 4, 4)`` ``[[R, t], [0, 0, 0, 1]]`` of poses."""
+    if q.ndim == 1 and t.ndim == 1:
+        # the kernel's entries: the rotation block by matrix_from_quat (its C twin where
+        # built, the same bits), the translation and last row as they are
+        dtype = _dtype(q, t)
+        out = _IDENTITY[dtype].copy()
+        out[:3, :3] = matrix_from_quat(q if q.dtype == dtype else q.astype(dtype))
+        out[:3, 3] = t
+        return out
     return map_rows(_kp.matrix_from_pose, _kp.matrix_from_pose_rows, [(q, 1), (t, 1)], [(4, 4)])[0]
 
 
@@ -83,6 +109,9 @@ def pose_from_components(t: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.n
 
 def pose_multiply(qa: np.ndarray, ta: np.ndarray, qb: np.ndarray, tb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The composition ``a b`` (``b`` applied first): ``(qa qb, Ra tb + ta)``, broadcasting."""
+    if qa.ndim == 1 and ta.ndim == 1 and qb.ndim == 1 and tb.ndim == 1:
+        f32 = qa.dtype == F32 and ta.dtype == F32 and qb.dtype == F32 and tb.dtype == F32
+        return _pose(_kp.pose_multiply(*qa.tolist(), *ta.tolist(), *qb.tolist(), *tb.tolist()), F32 if f32 else F64)
     return tuple(
         map_rows(_kp.pose_multiply, _kp.pose_multiply_rows, [(qa, 1), (ta, 1), (qb, 1), (tb, 1)], [(4,), (3,)])
     )
@@ -90,6 +119,8 @@ def pose_multiply(qa: np.ndarray, ta: np.ndarray, qb: np.ndarray, tb: np.ndarray
 
 def pose_inverse(q: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The inverse poses ``(q*, -R^T t)``."""
+    if q.ndim == 1 and t.ndim == 1:
+        return _pose(_kp.pose_inverse(*q.tolist(), *t.tolist()), _dtype(q, t))
     return tuple(map_rows(_kp.pose_inverse, _kp.pose_inverse_rows, [(q, 1), (t, 1)], [(4,), (3,)]))
 
 
@@ -100,6 +131,20 @@ def pose_apply(
     ``inverse``; with ``translate=False``, free vectors, ``R p`` or ``R^T p``.
     Broadcasting; ValueError naming a NaN or infinite point."""
     mode = (_kp.APPLY_INVERSE if inverse else _kp.APPLY) if translate else (_kp.ROTATE_INVERSE if inverse else _kp.ROTATE)
+    if q.ndim == 1 and t.ndim == 1 and p.ndim == 1:
+        # the kernel's operations in its order, the rotation by quat_rotate (its C twin
+        # where built, the same bits): R p + t, R p, R^T (p - t) or R^T p
+        x, y, z = p.tolist()
+        if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
+            raise fail("point" if translate else "vector", (), 0, p, NONFINITE)
+        dtype = F32 if p.dtype == F32 and _dtype(q, t) == F32 else F64
+        if q.dtype != F64 or t.dtype != F64 or p.dtype != F64:  # float64 arithmetic, as map_rows
+            q, t, p = q.astype(F64), t.astype(F64), p.astype(F64)
+        if inverse:
+            out = quat_rotate(q * _CONJUGATE, p - t if translate else p)
+        else:
+            out = quat_rotate(q, p) + t if translate else quat_rotate(q, p)
+        return out if dtype == F64 else out.astype(F32)
     fn, loop = _coded(_kp.pose_apply, _kp.pose_apply_rows, mode, 3)
     return map_rows(fn, loop, [(p, 1), (q, 1), (t, 1)], [(3,)], "point" if translate else "vector", status=True)[0]
 
@@ -116,6 +161,8 @@ def pose_from_exp_coords(e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def exp_coords_from_pose(q: np.ndarray, t: np.ndarray) -> np.ndarray:
     """The principal logarithm ``(..., 6)``: rotation vector ``phi`` (angle in [0, pi],
     from the ``w >= 0`` quaternion) then ``rho = J_l(phi)^-1 t``."""
+    if q.ndim == 1 and t.ndim == 1:
+        return np.array(_kp.exp_coords_from_pose(*q.tolist(), *t.tolist()), _dtype(q, t))
     return map_rows(_kp.exp_coords_from_pose, _kp.exp_coords_from_pose_rows, [(q, 1), (t, 1)], [(6,)])[0]
 
 
@@ -123,6 +170,8 @@ def dual_quat_from_pose(q: np.ndarray, t: np.ndarray, *, scalar_first: bool = Tr
     """Unit dual quaternions ``(..., 8)``: the real part ``q``, then the dual part
     ``(0, t) q / 2``; each half ``(w, x, y, z)``, or ``(x, y, z, w)`` (scipy's layout)
     with ``scalar_first=False``. The sign is the stored quaternion's."""
+    if q.ndim == 1 and t.ndim == 1:
+        return np.array(_kp.dual_quat_from_pose(*q.tolist(), *t.tolist(), scalar_first), _dtype(q, t))
     fn, loop = _coded(_kp.dual_quat_from_pose, _kp.dual_quat_from_pose_rows, int(scalar_first), 2)
     return map_rows(fn, loop, [(q, 1), (t, 1)], [(8,)])[0]
 
