@@ -893,3 +893,21 @@ def test_functional_layer_takes_arrays():
     assert np.array_equal(qi, p.inv().rotation.as_quat()) and np.array_equal(ti, p.inv().translation)
     q2, t2, res = F.pose_from_matrix(p.as_matrix())
     assert np.all(res <= 16 * EPS64) and np.array_equal(t2, t)
+
+
+@pytest.mark.parametrize("dtypes", [(np.float32, np.float64, np.float32), (np.float64, np.float32, np.float32),
+                                    (np.float32, np.float32, np.float64)])  # fmt: skip
+def test_functional_single_items_of_mixed_dtypes(dtypes):
+    """One item gives its row of a batch, whichever inputs are float32 (float32 out only
+    if all are)."""
+    p = sample((5,), 20)
+    q, t = p.rotation.as_quat().astype(dtypes[0]), p.translation.astype(dtypes[1])
+    v = np.random.default_rng(20).standard_normal((5, 3)).astype(dtypes[2])
+    calls = [lambda q, t, v: F.matrix_from_pose(q, t), lambda q, t, v: F.exp_coords_from_pose(q, t)] + [
+        lambda q, t, v, a=a, b=b: F.pose_apply(q, t, v, translate=a, inverse=b) for a in (True, False) for b in (True, False)
+    ]
+    for call in calls:
+        whole = call(q, t, v)
+        for i in range(5):
+            one = call(q[i], t[i], v[i])
+            assert one.dtype == whole.dtype and one.tobytes() == whole[i].tobytes()
