@@ -103,9 +103,12 @@ def worst_error_table():
             print(f"{name:<34}{n:>6}{worst:>8.3f}   {at}")
 
 
-def _report(name: str, errors: list[tuple[float, float]], names: list[str], budget: float) -> None:
-    """Assert the worst rotation and translation errors are within ``budget``."""
+def _report(name: str, errors: list[tuple[float | None, float]], names: list[str], budget: float) -> None:
+    """Assert the worst rotation and translation errors are within ``budget`` (a part
+    given as None is not measured)."""
     for part, k in (("rotation", 0), ("translation", 1)):
+        if errors[0][k] is None:
+            continue
         e = np.array([x[k] for x in errors])
         worst = int(np.argmax(e))
         STATS[f"{name} ({part})"] = (len(e), float(np.mean(e)), float(e[worst]), names[worst])
@@ -248,8 +251,8 @@ def test_compose_inverse_apply_accuracy(jit):
         compose_errors.append(_pose_err(ab.rotation.as_quat()[i], ab.translation[i], exact, _size(t[i], t2[i])))
         inverse_errors.append(_pose_err(inv.rotation.as_quat()[i], inv.translation[i], oracle_pose.inverse(pa), _norm(t[i])))
         scale = _size(t[i], v[i])
-        apply_errors.append((0.0, _t_err(moved[i], oracle_pose.apply(pa, v[i]), scale)))
-        back_errors.append((0.0, _t_err(back[i], oracle_pose.apply(oracle_pose.inverse(pa), v[i]), scale)))
+        apply_errors.append((None, _t_err(moved[i], oracle_pose.apply(pa, v[i]), scale)))
+        back_errors.append((None, _t_err(back[i], oracle_pose.apply(oracle_pose.inverse(pa), v[i]), scale)))
     _report("compose", compose_errors, names, BUDGET)
     _report("inv", inverse_errors, names, BUDGET)
     _report("apply", apply_errors, names, BUDGET)

@@ -249,6 +249,8 @@ def pose_mean(
     axes = _axes(axis, len(batch))
     out_batch = tuple(batch[i] for i in range(len(batch)) if i not in axes)
     n = math.prod(batch[i] for i in axes)
+    if n == 1:  # sets of one pose: each its own mean (the loop's w t / w is t, exactly)
+        return qm, t.reshape(out_batch + (3,)).astype(out_dtype(q, t))
     last = tuple(range(len(batch) - len(axes), len(batch)))
     tr = np.ascontiguousarray(np.moveaxis(t, axes, last), dtype=np.float64).reshape(-1, 3)
     if weights is None:
@@ -257,7 +259,8 @@ def pose_mean(
         wb = np.broadcast_to(as_array(weights, (), "weights"), batch)
         w = np.ascontiguousarray(np.moveaxis(wb, axes, last), dtype=np.float64).reshape(-1)
     out = np.empty((tr.shape[0] // n, 3))
-    _kp.mean_translation_rows(tr, w, n, out)
+    # one small set: the loop as Python, quicker than a call of the compiled loop (as mean's)
+    (_kp.mean_translation_rows.py if len(out) == 1 and n <= 4 else _kp.mean_translation_rows)(tr, w, n, out)
     return qm, shaped(out, out_batch, (3,), out_dtype(q, t))
 
 
