@@ -162,6 +162,8 @@ class RigidTransform:
         q, t, norm_res, cos_res = F.pose_from_dual_quat(d, scalar_first=scalar_first)
         if non_unit != "normalize":
             limit = _default_tol(d.dtype) if tol is None else float(tol)
+            if d.ndim == 1 and max(abs(float(norm_res)), abs(float(cos_res))) <= limit:
+                return _wrap(q, t)  # one dual quaternion, unit: no numpy on scalars
             off = np.maximum(abs(norm_res), abs(cos_res))
             over = off > limit
             n = int(np.count_nonzero(over))
