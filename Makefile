@@ -25,10 +25,12 @@ demo: $(VENV)/.installed-runtime
 test: $(VENV)/.installed-test
 	$(BIN)/python -m pytest -q
 
-# the library against scipy, the scipy drop-in against scipy, the command on a 10-million-row CSV
+# the library against scipy, the scipy drop-in against scipy, rigid transforms against scipy's,
+# the command on a 10-million-row CSV
 bench: $(VENV)/.installed-bench
 	$(BIN)/python -m benchmarks
 	$(BIN)/python -m benchmarks.dropin_bench
+	$(BIN)/python -m benchmarks.pose_bench
 	$(BIN)/python -m benchmarks.cli_bench --rows 10000000 --repeats 5
 
 clean:
