@@ -240,15 +240,19 @@ static int matrix_from_quat(const double *q, double *o) {
     return 1;
 }
 
+/* The quaternion q with w >= 0 (the exporters' shortest set, as `if w < 0.0: w, x, y, z = -w, ...`) */
+static inline void positive_w(const double *q, double *w, double *x, double *y, double *z) {
+    double f = q[0] < 0.0 ? -1.0 : 1.0;
+    *w = f * q[0];
+    *x = f * q[1];
+    *y = f * q[2];
+    *z = f * q[3];
+}
+
 /* _kernels.rotvec.rotvec_from_quat */
 static int rotvec_from_quat(const double *q, double *o) {
-    double w = q[0], x = q[1], y = q[2], z = q[3];
-    if (w < 0.0) {
-        w = -w;
-        x = -x;
-        y = -y;
-        z = -z;
-    }
+    double w, x, y, z;
+    positive_w(q, &w, &x, &y, &z);
     double s, s_lo, rel;
     norm3_split(x, y, z, &s, &s_lo, &rel);
     if (!(s > 0.0)) {
@@ -269,13 +273,8 @@ static int rotvec_from_quat(const double *q, double *o) {
 
 /* _kernels.rotvec.axis_angle_from_quat: o[0..2] the unit axis, o[3] the angle */
 static void axis_angle_from_quat(const double *q, double *o) {
-    double w = q[0], x = q[1], y = q[2], z = q[3];
-    if (w < 0.0) {
-        w = -w;
-        x = -x;
-        y = -y;
-        z = -z;
-    }
+    double w, x, y, z;
+    positive_w(q, &w, &x, &y, &z);
     double s = norm3(x, y, z);
     if (s == 0.0) {
         o[0] = 1.0;

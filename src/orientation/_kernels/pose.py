@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import math
 
-from . import kernel, scalar
+from . import kernel, rows, scalar
 from .calculus import left_jacobian, left_jacobian_inv
 from .interpolation import SHORT, locate, slerp
 from .matrix import matrix_from_quat, quat_from_matrix
@@ -300,68 +300,16 @@ def _store(q, t, i, w, x, y, z, a, b, c):
     t[i, 2] = c
 
 
-@kernel
-def pose_from_matrix_rows(m, q, t, res):
-    """Index of the first invalid row, or -1."""
-    for i in range(m.shape[0]):
-        w, x, y, z, a, b, c, r, status = pose_from_matrix(
-            m[i, 0], m[i, 1], m[i, 2], m[i, 3], m[i, 4], m[i, 5], m[i, 6], m[i, 7],
-            m[i, 8], m[i, 9], m[i, 10], m[i, 11], m[i, 12], m[i, 13], m[i, 14], m[i, 15],
-        )  # fmt: skip
-        if status != OK:
-            return i
-        _store(q, t, i, w, x, y, z, a, b, c)
-        res[i] = r
-    return -1
+pose_from_matrix_rows = rows(pose_from_matrix, (16,), (4, 3, 0), status=True)
 
 
-@kernel
-def matrix_from_pose_rows(q, t, out):
-    if q.shape[1] != 4 or t.shape[1] != 3 or out.shape[1] != 16:
-        raise ValueError(_WIDTH_ERROR)
-    for i in range(q.shape[0]):
-        m = matrix_from_pose(q[i, 0], q[i, 1], q[i, 2], q[i, 3], t[i, 0], t[i, 1], t[i, 2])
-        # stored entry by entry (a loop over the tuple's entries keeps the loop over rows
-        # from vectorising: 2.5 times slower at a million rows)
-        out[i, 0] = m[0]
-        out[i, 1] = m[1]
-        out[i, 2] = m[2]
-        out[i, 3] = m[3]
-        out[i, 4] = m[4]
-        out[i, 5] = m[5]
-        out[i, 6] = m[6]
-        out[i, 7] = m[7]
-        out[i, 8] = m[8]
-        out[i, 9] = m[9]
-        out[i, 10] = m[10]
-        out[i, 11] = m[11]
-        out[i, 12] = m[12]
-        out[i, 13] = m[13]
-        out[i, 14] = m[14]
-        out[i, 15] = m[15]
+matrix_from_pose_rows = rows(matrix_from_pose, (4, 3), (16,))
 
 
-@kernel
-def pose_multiply_rows(qa, ta, qb, tb, q, t):
-    if qa.shape[1] != 4 or qb.shape[1] != 4 or q.shape[1] != 4:
-        raise ValueError(_WIDTH_ERROR)
-    if ta.shape[1] != 3 or tb.shape[1] != 3 or t.shape[1] != 3:
-        raise ValueError(_WIDTH_ERROR)
-    for i in range(q.shape[0]):
-        w, x, y, z, a, b, c = pose_multiply(
-            qa[i, 0], qa[i, 1], qa[i, 2], qa[i, 3], ta[i, 0], ta[i, 1], ta[i, 2],
-            qb[i, 0], qb[i, 1], qb[i, 2], qb[i, 3], tb[i, 0], tb[i, 1], tb[i, 2],
-        )  # fmt: skip
-        _store(q, t, i, w, x, y, z, a, b, c)
+pose_multiply_rows = rows(pose_multiply, (4, 3, 4, 3), (4, 3))
 
 
-@kernel
-def pose_inverse_rows(qa, ta, q, t):
-    if qa.shape[1] != 4 or q.shape[1] != 4 or ta.shape[1] != 3 or t.shape[1] != 3:
-        raise ValueError(_WIDTH_ERROR)
-    for i in range(q.shape[0]):
-        w, x, y, z, a, b, c = pose_inverse(qa[i, 0], qa[i, 1], qa[i, 2], qa[i, 3], ta[i, 0], ta[i, 1], ta[i, 2])
-        _store(q, t, i, w, x, y, z, a, b, c)
+pose_inverse_rows = rows(pose_inverse, (4, 3), (4, 3))
 
 
 @kernel
@@ -381,38 +329,13 @@ def pose_apply_rows(p, q, t, mode, out):
     return -1
 
 
-@kernel
-def pose_from_translation_rows(ta, qa, q, t):
-    """Index of the first non-finite translation, or -1."""
-    for i in range(q.shape[0]):
-        w, x, y, z, a, b, c, status = pose_from_translation(
-            ta[i, 0], ta[i, 1], ta[i, 2], qa[i, 0], qa[i, 1], qa[i, 2], qa[i, 3]
-        )
-        if status != OK:
-            return i
-        _store(q, t, i, w, x, y, z, a, b, c)
-    return -1
+pose_from_translation_rows = rows(pose_from_translation, (3, 4), (4, 3), status=True)
 
 
-@kernel
-def pose_from_exp_coords_rows(e, q, t):
-    """Index of the first invalid row, or -1."""
-    for i in range(e.shape[0]):
-        w, x, y, z, a, b, c, status = pose_from_exp_coords(e[i, 0], e[i, 1], e[i, 2], e[i, 3], e[i, 4], e[i, 5])
-        if status != OK:
-            return i
-        _store(q, t, i, w, x, y, z, a, b, c)
-    return -1
+pose_from_exp_coords_rows = rows(pose_from_exp_coords, (6,), (4, 3), status=True)
 
 
-@kernel
-def exp_coords_from_pose_rows(q, t, out):
-    if q.shape[1] != 4 or t.shape[1] != 3 or out.shape[1] != 6:
-        raise ValueError(_WIDTH_ERROR)
-    for i in range(q.shape[0]):
-        e = exp_coords_from_pose(q[i, 0], q[i, 1], q[i, 2], q[i, 3], t[i, 0], t[i, 1], t[i, 2])
-        for j in range(6):
-            out[i, j] = e[j]
+exp_coords_from_pose_rows = rows(exp_coords_from_pose, (4, 3), (6,))
 
 
 @kernel
