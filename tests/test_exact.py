@@ -81,3 +81,17 @@ def test_square_is_exact_and_paths_agree(scale):
     assert _same(p, pp) and _same(e, ee)
     for x, hi, lo in zip(a.tolist()[:300], p.tolist(), e.tolist()):
         assert Fraction(hi) + Fraction(lo) == Fraction(x) ** 2
+
+
+def test_libm_fma_through_ctypes_rounds_once():
+    """The fallback for an install without the C extension (before Python 3.13): the C
+    library's fma, taken only if it rounds the probe products once, then agrees with the
+    exact evaluation everywhere."""
+    f = exact._fma_libm()
+    if f is None:
+        pytest.skip("no correctly rounding fma in this C library: the exact evaluation serves")
+    a, b, c = _fma_inputs()
+    finite = np.isfinite(a * b + c)
+    got = np.array([f(x, y, z) for x, y, z in zip(a[finite].tolist(), b[finite].tolist(), c[finite].tolist())])
+    want = np.array([exact._fma_exact(x, y, z) for x, y, z in zip(a[finite].tolist(), b[finite].tolist(), c[finite].tolist())])
+    assert _same(got, want)

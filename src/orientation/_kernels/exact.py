@@ -3,8 +3,8 @@
 ``fma(a, b, c)`` rounds ``a * b + c`` once. Compiled kernels get it as the hardware
 instruction (LLVM's ``llvm.fma.f64``, which vectorises); interpreted code gets libm's
 ``fma`` through ``orientation._single`` where that module is built, else ``math.fma``
-(Python 3.13+), else an exact rational evaluation: all correctly rounded, so every path
-gives the same bits.
+(Python 3.13+), else libm's through ctypes (checked on known products first), else an
+exact rational evaluation: all correctly rounded, so every path gives the same bits.
 """
 
 from __future__ import annotations
@@ -63,10 +63,26 @@ def _fma_math(a: float, b: float, c: float) -> float:
         return _fma_exact(a, b, c)
 
 
+def _fma_libm() -> Any:
+    """The C library's ``fma`` through ctypes (about 0.3 us a call), if it rounds once on
+    a few products whose single rounding is known; else None."""
+    try:
+        import ctypes
+        import ctypes.util
+
+        lib = ctypes.CDLL(ctypes.util.find_library("m") or ctypes.util.find_library("c"))
+        f = lib.fma
+        f.restype, f.argtypes = ctypes.c_double, (ctypes.c_double,) * 3
+    except (OSError, AttributeError, TypeError):
+        return None
+    probes = ((1.0 + 2.0**-52, 1.0 - 2.0**-52, -1.0), (0.1, 10.0, -1.0), (1e308, 10.0, -1e308), (3.0, 1.0 / 3.0, -1.0))
+    return f if all(f(*p) == _fma_exact(*p) for p in probes) else None
+
+
 try:
     from .._single import fma as _fma
-except ImportError:  # built without a C compiler
-    _fma = _fma_math if hasattr(math, "fma") else _fma_exact
+except ImportError:  # built without a C compiler: math.fma (3.13+), libm's, or exact rationals
+    _fma = _fma_math if hasattr(math, "fma") else (_fma_libm() or _fma_exact)
 
 
 @scalar(compiled=_llvm_fma)
