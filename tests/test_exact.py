@@ -91,7 +91,8 @@ def test_libm_fma_through_ctypes_rounds_once():
     if f is None:
         pytest.skip("no correctly rounding fma in this C library: the exact evaluation serves")
     a, b, c = _fma_inputs()
-    finite = np.isfinite(a * b + c)
+    with np.errstate(all="ignore"):  # the inputs include products beyond the float range
+        finite = np.isfinite(a * b + c)
     got = np.array([f(x, y, z) for x, y, z in zip(a[finite].tolist(), b[finite].tolist(), c[finite].tolist())])
     want = np.array([exact._fma_exact(x, y, z) for x, y, z in zip(a[finite].tolist(), b[finite].tolist(), c[finite].tolist())])
     assert _same(got, want)
