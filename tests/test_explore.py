@@ -652,9 +652,13 @@ class Page:
             self.errors.append(message.text)
 
     def settle(self):
-        """Wait until no request is in flight and two frames have been drawn."""
+        """Wait until no request is in flight and two frames have been drawn: first two
+        frames, so that an input event the browser queued behind a key press has started
+        its request, then no request pending, then two frames for the drawing."""
+        frames = "() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))"
+        self.page.evaluate(frames)
         self.page.wait_for_function("document.body.dataset.pending === '0'")
-        self.page.evaluate("() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
+        self.page.evaluate(frames)
 
     def field(self, name):
         return self.page.locator(f"#f-{name} input")
@@ -777,6 +781,15 @@ def _lamp(page):
     return page.page.locator("#lock").get_attribute("data-state")
 
 
+def _until(condition, timeout=5.0):
+    """Poll ``condition`` for up to ``timeout`` seconds (the caller asserts it afterwards)."""
+    import time
+
+    end = time.monotonic() + timeout
+    while not condition() and time.monotonic() < end:
+        time.sleep(0.02)
+
+
 def test_driving_the_sliders_into_gimbal_lock_lights_the_indicator(page):
     for seq, start, lock in (("ZYX", 80, 90), ("zxz", 8, 0)):  # Tait-Bryan, and proper Euler (extrinsic)
         _drive_into_lock(page, seq, start, lock)
@@ -798,8 +811,11 @@ def _drive_into_lock(page, seq, start, lock):
         r = Rotation.from_euler(seq, angles, degrees=True)
         locked, near = r.gimbal_lock(seq, degrees=True)[0], r.gimbal_lock(seq, degrees=True, tol=5)[0]
         state = "locked" if locked else "near" if near else "free"
+        # the page answers each slider step asynchronously: wait (bounded) for this step's answer
+        want = r.as_quat().tolist()
+        _until(lambda: _lamp(page) == state and page.read("quat") == want)
         assert _lamp(page) == state, angles
-        assert page.read("quat") == r.as_quat().tolist()
+        assert page.read("quat") == want
         seen.append(state)
         if step < abs(lock - start):
             page.page.keyboard.press(key)
