@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from . import kernel, rows, scalar
+from . import rows, scalar
 from .status import NONFINITE, OK, REFLECTION, SINGULAR
 
 

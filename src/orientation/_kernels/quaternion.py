@@ -10,7 +10,7 @@ import math
 
 from . import kernel, rows, scalar
 from .exact import fma, square, two_sum
-from .status import NONFINITE, OK, OVERFLOW, ZERO
+from .status import NONFINITE, OK, ZERO
 from .trig import atan2, atan2_nonneg
 
 # Squared norms inside [_N2_MIN, _N2_MAX] are computed without overflow or harmful
