@@ -15,8 +15,9 @@ from hypothesis import strategies as st
 from mpmath import mp
 from scipy.spatial.transform import Rotation as SciRotation
 
-from orientation import OrientationWarning, Rotation, geometry
+from orientation import OrientationWarning, Rotation, functional, geometry
 from orientation.functional.geometry import _axis
+from tests import oracle
 from tests.conftest import EPS64
 
 DPS = 40
@@ -402,7 +403,29 @@ def test_distances_against_mpmath(jit):
         for name, exact in (("geodesic", angle), ("chordal_quaternion", chord), ("chordal_matrix", matrix)):
             # absolute: a float quaternion is unit only to within about eps
             assert abs(got[name][i] - float(exact)) <= 4 * EPS64, (name, i)
-    assert np.array_equal(got["geodesic"], p.angle_to(q)) or np.abs(got["geodesic"] - p.angle_to(q)).max() <= 4 * EPS64
+    assert np.array_equal(got["geodesic"], p.angle_to(q))
+
+
+def test_geodesic_relative_accuracy_at_every_angle(jit):
+    """The angle between two stored rotations to a few eps of itself, 1e-14 rad included:
+    neither the radial part of the stored (unit to about eps) quaternions nor the
+    cancellation in ``p* q`` may count as angle."""
+    n = 120
+    angles = np.concatenate([np.logspace(-14, 0, n - 20), np.pi - np.logspace(-12, 0, 20)])
+    rng = np.random.default_rng(21)
+    axes = rng.standard_normal((n, 3))
+    p = Rotation.random(n, rng=22)
+    q = p * Rotation.from_rotvec(axes / np.linalg.norm(axes, axis=1)[:, None] * angles[:, None])
+    got = p.angle_to(q)
+    worst = 0.0
+    for i in range(n):
+        exact = oracle.angle_between(p.as_quat(scalar_first=True)[i], q.as_quat(scalar_first=True)[i])
+        worst = max(worst, abs(got[i] - float(exact)) / float(exact))
+    assert worst <= 4 * EPS64, worst / EPS64
+    assert np.array_equal(p.distance(q), got)
+    stored = p.as_quat(scalar_first=True)
+    assert np.all(p.angle_to(p) == 0.0) and np.all(functional.distance(stored, -stored) == 0.0)
+    assert np.array_equal(got, q.angle_to(p))
 
 
 @given(st.integers(0, 2**32 - 1))

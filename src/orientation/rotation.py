@@ -28,7 +28,7 @@ from ._validate import as_array, as_shape, choice, finite, warn
 from .functional import RAD_PER_DEG
 from .functional.euler import euler_from_quat, quat_from_euler
 from .functional.matrix import matrix_from_quat
-from .functional.quaternion import quat_angle, quat_compose, quat_conjugate, quat_multiply, quat_normalize, quat_rotate
+from .functional.quaternion import quat_angle, quat_compose, quat_conjugate, quat_normalize, quat_rotate
 from .functional.rotvec import quat_from_rotvec, rotvec_from_quat
 from .quaternion import Quaternion
 
@@ -360,8 +360,9 @@ class Rotation:
         return quat_angle(self._q)
 
     def angle_to(self, other: Rotation) -> NDArray[np.floating]:
-        """Geodesic distance: the angle in [0, pi] of ``self.inv() * other``, broadcasting."""
-        return quat_angle(quat_multiply(quat_conjugate(self._q), other._q))
+        """Geodesic distance: the angle in [0, pi] of ``self.inv() * other``, broadcasting;
+        accurate to a few eps relative at every angle (``distance(other)``)."""
+        return F.distance(self._q, as_unit_quats(other))
 
     def approx_equal(self, other: Rotation, atol: float | None = None, *, degrees: bool = False) -> Any:
         """Whether the rotations are within ``atol`` (an angle) of each other, elementwise.

@@ -16,7 +16,7 @@ import numpy as np
 from . import kernel, rows, scalar
 from .matrix import matrix_from_quat as matrix_of
 from .matrix import shepperd
-from .quaternion import hypot, multiply, norm3, norm4, rotate, unit3
+from .quaternion import geodesic, hypot, multiply, norm3, rotate, unit3
 from .status import NONFINITE, OK, PARALLEL, ZERO
 from .trig import atan2
 
@@ -153,20 +153,12 @@ def swing_twist(w, x, y, z, nx, ny, nz):
 
 @scalar
 def distances(pw, px, py, pz, qw, qx, qy, qz):
-    """Geodesic angle ``t`` between the rotations of ``p`` and ``q``, chordal quaternion
-    distance ``min |p -+ q| = 2 sin(t/4)`` and chordal matrix distance
-    ``|R_p - R_q|_F = 2 sqrt(2) sin(t/2)``.
-
-    Hartley, Trumpf, Dai & Li, "Rotation averaging", Int. J. Comput. Vis. 103, 2013,
-    sec. 2.3 (eqs. 6-9). For unit quaternions ``|p - q| = 2 sin(t/4)`` and
-    ``|p + q| = 2 cos(t/4)``, so ``t = 4 atan2(min, max)`` of the two: exactly 0 for equal
-    inputs, exactly symmetric, and free of the cancellation of ``acos(p.q)``.
+    """Geodesic angle ``t`` between the rotations of ``p`` and ``q`` (:func:`geodesic`),
+    chordal quaternion distance ``min |p -+ q| = 2 sin(t/4)`` and chordal matrix distance
+    ``|R_p - R_q|_F = 2 sqrt(2) sin(t/2)``, as functions of ``t`` (Hartley, Trumpf, Dai &
+    Li, "Rotation averaging", Int. J. Comput. Vis. 103, 2013, sec. 2.3, eqs. 6-9).
     """
-    dm = norm4(pw - qw, px - qx, py - qy, pz - qz)
-    dp = norm4(pw + qw, px + qx, py + qy, pz + qz)
-    if dm > dp:
-        dm, dp = dp, dm
-    t = 4.0 * atan2(dm, dp)
+    t = geodesic(pw, px, py, pz, qw, qx, qy, qz)
     return t, 2.0 * math.sin(0.25 * t), 2.0 * math.sqrt(2.0) * math.sin(0.5 * t)
 
 
@@ -243,6 +235,9 @@ swing_twist_rows = rows(swing_twist, (4, 3), (4, 4))
 
 
 distances_rows = rows(distances, (4, 4), (0, 0, 0))
+
+
+geodesic_rows = rows(geodesic, (4, 4), (0,))
 
 
 @scalar

@@ -35,7 +35,7 @@ from . import kernel, rows, scalar
 from .calculus import left_jacobian, left_jacobian_inv
 from .interpolation import SHORT, locate, slerp
 from .matrix import matrix_from_quat, quat_from_matrix
-from .quaternion import multiply, norm3, norm4, normalize, rotate, rotation_angle, unit_fast
+from .quaternion import geodesic, multiply, norm3, norm4, normalize, rotate, unit_fast
 from .rotvec import quat_from_rotvec, rotvec_from_quat
 from .status import LAST_ROW, NONFINITE, OK
 
@@ -277,10 +277,10 @@ def pose_power(w, x, y, z, tx, ty, tz, s):
 @scalar
 def pose_distance(aw, ax, ay, az, atx, aty, atz, bw, bx, by, bz, btx, bty, btz, length_scale):
     """``(angle, |tb - ta|, hypot(|tb - ta|, length_scale * angle))``: the rotation angle of
-    ``qa* qb`` in [0, pi] (as ``Rotation.angle_to``), the translation distance (the norm of
-    the translation of ``a^-1 b`` too), and the two combined with a length per radian."""
-    rw, rx, ry, rz = multiply(aw, -ax, -ay, -az, bw, bx, by, bz)
-    a = rotation_angle(rw, rx, ry, rz)
+    ``qa* qb`` in [0, pi] (:func:`geodesic`, as ``Rotation.angle_to``), the translation
+    distance (the norm of the translation of ``a^-1 b`` too), and the two combined with a
+    length per radian."""
+    a = geodesic(aw, ax, ay, az, bw, bx, by, bz)
     d = norm3(btx - atx, bty - aty, btz - atz)
     return a, d, norm3(d, length_scale * a, 0.0)
 

@@ -197,6 +197,42 @@ def rotation_angle(w, x, y, z):
     return 2.0 * atan2_nonneg(norm3(x, y, z), abs(w))
 
 
+@scalar(inline=True)
+def _wedge(a, b, c, d):
+    """``a b - c d`` to about an eps of itself, and exactly ``-(c d - a b)``: both products
+    split exactly (``fma``), their heads subtracted exactly where they are close
+    (Sterbenz), then their tails."""
+    h1 = a * b
+    h2 = c * d
+    return (h1 - h2) + (fma(a, b, -h1) - fma(c, d, -h2))
+
+
+@scalar(inline=True)
+def geodesic(pw, px, py, pz, qw, qx, qy, qz):
+    """The angle in [0, pi] of the rotation taking ``p`` to ``q`` (of ``p* q``), to a few
+    eps *relative* at every angle, 1e-12 rad included, whatever the norms of ``p``, ``q``.
+
+    Half of it is the angle between the lines of ``p`` and ``q`` in R^4,
+    ``atan2(|p ^ q|, |p . q|)``, with the six components ``p_i q_j - p_j q_i`` of the wedge
+    product each accurate to an eps of itself. The usual forms lose the small angles to
+    cancellation: the vector part of ``p* q`` (sums of three such differences, 7e11 eps
+    relative at 1e-12 rad) and ``|p - q|`` (which counts the stored quaternions' radial
+    difference, about an eps, as angle: 1e8 eps there). Exactly 0 for ``q = p`` and
+    ``q = -p``, and symmetric in ``p`` and ``q`` bit for bit.
+    """
+    b01 = _wedge(pw, qx, px, qw)
+    b02 = _wedge(pw, qy, py, qw)
+    b03 = _wedge(pw, qz, pz, qw)
+    b12 = _wedge(px, qy, py, qx)
+    b13 = _wedge(px, qz, pz, qx)
+    b23 = _wedge(py, qz, pz, qy)
+    # quaternions of size about 1 (the callers' are unit): plain sums of squares neither
+    # overflow nor lose more than an eps relative
+    sine = math.sqrt(((b01 * b01 + b02 * b02) + (b03 * b03 + b12 * b12)) + (b13 * b13 + b23 * b23))
+    cosine = abs((pw * qw + px * qx) + (py * qy + pz * qz))
+    return 2.0 * atan2_nonneg(sine, cosine)
+
+
 @scalar
 def canonical(w, x, y, z):
     """The one of ``q, -q`` whose first nonzero component of (w, x, y, z) is positive."""

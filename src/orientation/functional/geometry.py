@@ -405,8 +405,10 @@ def distance(p: np.ndarray, q: np.ndarray, metric: Metric = "geodesic") -> NDArr
     3D rotations", J. Math. Imaging Vis. 35, 2009).
     """
     choice(metric, "metric", ("geodesic", "chordal_quaternion", "chordal_matrix"))
+    if metric == "geodesic":
+        return map_rows(_kg.geodesic, _kg.geodesic_rows, [(p, 1), (q, 1)], [()])[0]
     t, cq, cm = map_rows(_kg.distances, _kg.distances_rows, [(p, 1), (q, 1)], [(), (), ()])
-    return {"geodesic": t, "chordal_quaternion": cq, "chordal_matrix": cm}[metric]
+    return cq if metric == "chordal_quaternion" else cm
 
 
 def group_reduce(
