@@ -1,17 +1,18 @@
 # Every target bootstraps .venv from a bare Python 3, so a fresh clone needs nothing else,
 # and installs into it only what it needs: the package alone for demo, with its test
-# extras for test, with its bench extras for bench (all in the same .venv).
+# extras for test, with its bench extras for bench, with its docs extras for docs (all in the
+# same .venv).
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 SOURCES := pyproject.toml setup.py src/orientation/_single.c
 
-.PHONY: demo test bench clean
+.PHONY: demo test bench docs clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
-# .venv/.installed-runtime, -test, -bench: the package, with the extras of that name (runtime: none)
+# .venv/.installed-runtime, -test, -bench, -docs: the package, with the extras of that name (runtime: none)
 $(VENV)/.installed-%: $(SOURCES) | $(BIN)/python
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.$(if $(filter runtime,$*),,[$*])'
 	touch $@
@@ -33,5 +34,10 @@ bench: $(VENV)/.installed-bench
 	$(BIN)/python -m benchmarks.pose_bench
 	$(BIN)/python -m benchmarks.cli_bench --rows 10000000 --repeats 5
 
+# the documentation site, build/docs/html/index.html: any warning fails the build (all reported)
+docs: $(VENV)/.installed-docs
+	$(BIN)/python -m sphinx -W --keep-going -q -b html docs build/docs/html
+	@echo "built build/docs/html/index.html"
+
 clean:
-	rm -rf $(VENV) build src/*.egg-info .pytest_cache .hypothesis
+	rm -rf $(VENV) build src/*.egg-info .pytest_cache .hypothesis docs/_generated

@@ -16,8 +16,8 @@ module              functions                                       kernels
 ==================  ==============================================  =========================
 ``quaternion``      ``quat_normalize``, ``quat_multiply``,          ``_kernels.quaternion``
                     ``quat_compose``, ``quat_rotate``,
-                    ``quat_angle``, ``quat_log``, ``quat_exp``, ...
-                    ``xyzw_from_quat``
+                    ``quat_angle``, ``quat_log``, ``quat_exp``,
+                    ..., ``xyzw_from_quat``
 ``matrix``          ``matrix_from_quat``, ``quat_from_matrix``,     ``_kernels.matrix``
                     ``matrix_residual``
 ``rotvec``          rotation vectors, axis/angle, MRP               ``_kernels.rotvec``
@@ -27,12 +27,13 @@ module              functions                                       kernels
 ``interpolation``   ``quat_slerp``, ``quat_lerp``, ``quat_nlerp``,  ``_kernels.interpolation``
                     ``quat_power``, key-frame curves
 ``geometry``        ``between``, ``look_at``, ``quat_from_basis``,  ``_kernels.geometry``
-                    ``align_vectors``, ``swing_twist``, ``distance``
+                    ``align_vectors``, ``swing_twist``,
+                    ``distance``
 ``statistics``      ``mean``, ``sample``                            ``_kernels.geometry``
 ``calculus``        ``hat``, ``vee``, Jacobians, angular velocity,  ``_kernels.calculus``
                     integration, Euler-rate kinematics
-``pose``            rigid transforms as ``(q, t)`` pairs: matrices, ``_kernels.pose``
-                    composition, exp coordinates, dual
+``pose``            rigid transforms as ``(q, t)`` pairs:           ``_kernels.pose``
+                    matrices, composition, exp coordinates, dual
                     quaternions, ScLERP, means, distances
 ``_plumbing``       single item to the scalar kernel, batch to the  (none: no formula)
                     loop; error messages for bad rows; C twins
