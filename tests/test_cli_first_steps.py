@@ -1,4 +1,4 @@
-"""A newcomer's first steps: what ``make demo``, ``make test`` and ``make bench`` install and show.
+"""A newcomer's first steps: what ``make demo``, ``make test``, ``make bench`` and ``make docs`` install and show.
 
 ``make -n -B`` prints every command a target would run, without running one.
 """
@@ -14,7 +14,7 @@ import sys
 import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-EXTRAS = {"demo": None, "test": "test", "bench": "bench"}
+EXTRAS = {"demo": None, "test": "test", "bench": "bench", "docs": "docs"}
 
 
 def planned(target: str) -> list[str]:
