@@ -36,7 +36,6 @@ extensions = [
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 root_doc = "index"
-exclude_patterns = ["_build", "**/*.ipynb", "**/*.zip", "**/*.py", "**/*.md5", "**/*.pickle"]
 templates_path = ["_templates"]
 
 # -- Markdown (MyST) --------------------------------------------------------------------------
