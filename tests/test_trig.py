@@ -62,7 +62,8 @@ def test_atan2_parity_with_libm():
 def test_atan2_special_values():
     for y, x in ((0.0, 0.0), (-0.0, 0.0), (0.0, 1.0), (-0.0, 1.0),
                  (0.0, -1.0), (-0.0, -1.0), (1.0, 0.0), (-1.0, 0.0), (1.0, -0.0), (5e-324, 1.0),
-                 (1.0, 5e-324), (1e-300, -1.0), (1e300, 1e-300), (1.0, 1.0), (-1.0, -1.0)):  # fmt: skip
+                 (1.0, 5e-324), (1e-300, -1.0), (1e300, 1e-300), (1.0, 1.0), (-1.0, -1.0),
+                 (1e-310, 2e-310), (-3e-310, 2e-310), (5e-324, -5e-324), (1e-320, 1e-300), (2e-308, 3e-308)):  # fmt: skip
         ours, libm = ATAN2(y, x), math.atan2(y, x)
         assert abs(ours - libm) <= EPS64, (y, x)
         assert math.copysign(1.0, ours) == math.copysign(1.0, libm), (y, x)

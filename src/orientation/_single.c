@@ -105,6 +105,8 @@ static const double R[9] = {-0.041034266985419496, 0.057529943904780285, -0.0665
 #define PI_4 0.7853981633974483
 #define PI_4_TAIL 3.061616997868383e-17
 #define MOREBITS 6.123233995736765886130e-17
+#define TWO_600 0x1p600
+#define TWO_M900 0x1p-900
 #define HALF_PI (0.5 * M_PI)
 
 /* Dekker's Fast2Sum: a + b = *s + *e exactly when a = 0 or |a| >= |b| (_kernels.exact.fast_two_sum) */
@@ -123,19 +125,19 @@ static void atan2_quadrant(double ay, double ax, double *h_out, double *lo_out) 
     n = big ? (n == INFINITY ? 1.0 : 0.0) : n;
     d = big ? 1.0 : d;
     d = d == 0.0 ? 1.0 : d;
-    double rd = 1.0 / d;
-    double t = n * rd;
-    double t_lo = fma(-t, d, n) * rd;
-    int low = t <= 0.25, high = t > 0.75;
+    double scale = d < TWO_M900 ? TWO_600 : 1.0;
+    n = n * scale;
+    d = d * scale;
+    int low = n <= 0.25 * d, high = n > 0.75 * d;
     double c = low ? 0.0 : (high ? 1.0 : 0.5);
     double head = low ? 0.0 : (high ? PI_4 : ATAN_HALF);
     double tail = low ? 0.0 : (high ? PI_4_TAIL : ATAN_HALF_TAIL);
-    double num = t - c;
+    double num = n - c * d;
     double den, den_e, h, lo, e;
-    fast_two_sum(1.0, t * c, &den, &den_e);
+    fast_two_sum(d, c * n, &den, &den_e);
     double rden = 1.0 / den;
     double u = num * rden;
-    double u_lo = (fma(-u, den, num) + (t_lo - u * (den_e + c * t_lo))) * rden;
+    double u_lo = (fma(-u, den, num) - u * den_e) * rden;
     double z = u * u;
     double rz = fma(fma(fma(fma(fma(fma(fma(fma(R[0], z, R[1]), z, R[2]), z, R[3]), z, R[4]), z, R[5]), z, R[6]), z,
                         R[7]),

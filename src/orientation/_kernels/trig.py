@@ -38,6 +38,7 @@ _MOREBITS = 6.123233995736765886130e-17  # pi/2 - fl(pi/2); pi carries twice it
 # atan(1/2) and atan(1) = pi/4 as head + tail (to 2^-106 relative): the reduction points.
 _ATAN_HALF, _ATAN_HALF_TAIL = 0.4636476090008061, 2.2698777452961687e-17
 _PI_4, _PI_4_TAIL = 0.7853981633974483, 3.061616997868383e-17
+_TWO_600, _TWO_M900 = 2.0**600, 2.0**-900
 
 
 @scalar(inline=True)
@@ -48,14 +49,15 @@ def atan2(y, x):
     ``t = n/d``, the smaller of ``|x|, |y|`` over the larger, lies in [0, 1]. With ``c``
     the nearest of 0, 1/2 and 1, ``atan t = atan c + atan u``, ``u = (t - c)/(1 + t c)``,
     ``|u| <= 1/4``, where a polynomial approximates ``atan u`` with a tail ``u^3 R(u^2)``
-    below 0.006 ``|u|``, so its own roundings hardly count. Each rounding on
-    the way is carried as a second, small term: ``t`` is ``n`` times the rounded ``1/d``
-    and ``t_lo = (n - t d)/d`` (the residual by fma); ``t - c`` and ``t c`` are exact,
-    ``1 + t c`` is summed exactly (Dekker's Fast2Sum), ``u``'s residual is taken by fma, and
+    below 0.006 ``|u|``, so its own roundings hardly count. ``u`` is formed from ``n`` and
+    ``d`` directly, ``(n - c d)/(d + c n)``, with each rounding carried as a second, small
+    term: ``n - c d`` and ``c n`` are exact, ``d + c n`` is summed exactly (Dekker's
+    Fast2Sum), ``u``'s residual is taken by fma, and
     ``atan(u + u_lo) = atan u + u_lo (1 - u^2)`` to first order. The octant is restored
     by exact sums with ``pi/2`` and ``pi`` as ``fl + _MOREBITS`` terms, and the head and
-    tail are rounded once at the end. Two divisions (Cephes' atan2 has three), and no
-    branch or table lookup (either would keep a loop from vectorising).
+    tail are rounded once at the end. One division (Cephes' atan2 has three), and no
+    branch or table lookup (either would keep a loop from vectorising); subnormal
+    arguments are scaled up exactly first.
     """
     h, lo = _atan2_quadrant(abs(y), abs(x))
     if math.copysign(1.0, x) < 0.0:
@@ -84,18 +86,20 @@ def _atan2_quadrant(ay, ax):
     n = (1.0 if n == math.inf else 0.0) if big else n
     d = 1.0 if big else d
     d = 1.0 if d == 0.0 else d  # both zero: t = 0, the signs pick 0 or pi in atan2
-    rd = 1.0 / d
-    t = n * rd
-    t_lo = fma(-t, d, n) * rd
-    low, high = t <= 0.25, t > 0.75
+    # a subnormal d (whose reciprocal would overflow): both scaled up by 2^600, exactly
+    scale = _TWO_600 if d < _TWO_M900 else 1.0
+    n, d = n * scale, d * scale
+    low, high = n <= 0.25 * d, n > 0.75 * d
     c = 0.0 if low else (1.0 if high else 0.5)
     head = 0.0 if low else (_PI_4 if high else _ATAN_HALF)
     tail = 0.0 if low else (_PI_4_TAIL if high else _ATAN_HALF_TAIL)
-    num = t - c  # exact (Sterbenz), as t c is
-    den, den_e = fast_two_sum(1.0, t * c)
+    # u = (t - c)/(1 + t c) with t = n/d, as (n - c d)/(d + c n): n - c d and c n are
+    # exact (Sterbenz; c is 0, 1/2 or 1), d + c n is summed exactly, and one division
+    num = n - c * d
+    den, den_e = fast_two_sum(d, c * n)
     rden = 1.0 / den
     u = num * rden
-    u_lo = (fma(-u, den, num) + (t_lo - u * (den_e + c * t_lo))) * rden
+    u_lo = (fma(-u, den, num) - u * den_e) * rden
     z = u * u
     rz = fma(fma(fma(fma(fma(fma(fma(fma(_R[0], z, _R[1]), z, _R[2]), z, _R[3]), z, _R[4]), z, _R[5]), z, _R[6]), z, _R[7]), z, _R[8])  # fmt: skip
     h, lo = fast_two_sum(head, u)  # |u| < head, or head = 0
