@@ -27,7 +27,7 @@ FULL_SIZES = (1, 1_000, 1_000_000)
 QUICK_SIZES = (1, 1_000, 100_000)
 COPY_MIN_SIZE = 100_000
 
-# Targets common to all operations (per-operation speed-ups live in the OPS registry).
+# Targets common to all operations (per-operation speed-ups live in the registry, tests/registry.py).
 LARGE_SIZE = 1_000_000
 COPY_LIMIT = 2.0
 

@@ -1,99 +1,30 @@
-"""The registry of operations compared with scipy: one entry per operation.
+"""The operations compared with scipy, as the benchmarks see them, and their inputs.
 
-An entry is a setup function registered with :func:`op`. Its parameters name inputs of
-:class:`Inputs` (built for a batch size N, each library in its own default layout: our
-quaternions are scalar-first, scipy's scalar-last), and it returns two zero-argument
-callables, ours and scipy's, that perform the operation once. Inputs are built before
-the callables run, so the first call of a callable times only the operation itself
-(including any compilation it triggers). Adding an operation is a few lines::
+The operations come from the one registry of operations, tests/registry.py: every entry
+with a ``scipy`` facet (a :class:`~tests.registry.Scipy` pair: ours and scipy's, the
+bytes read and written, the speed-ups asked for) is one row here, under its label.
+Adding a benchmarked operation is giving its entry there a facet::
 
-    @op("from_euler", reads=VEC, writes=QUAT, result="rotation")
-    def _(euler):
-        return lambda: Rotation.from_euler("xyz", euler), lambda: ScipyRotation.from_euler("xyz", euler)
+    Operation("from_euler_xyz", ..., scipy=Scipy(_vs_from_euler_xyz, reads=VEC, writes=QUAT, result="rotation"))
 
-with an ``euler`` property added to :class:`Inputs` if no existing input fits.
-
-``reads`` and ``writes`` are the bytes per item that any implementation must read and
-write (float64); they give the copy limit of a memory-bound operation. ``result`` says
-how the two results are compared: ``"rotation"`` (as rotations, ``q ~ -q``),
-``"quaternion"`` (our ``(w, x, y, z)`` against scipy's ``(x, y, z, w)``, ``q ~ -q``) or
-``"array"`` (elementwise).
+with a setup whose parameters name inputs of :class:`Inputs` (add a property here if no
+existing input fits). The registry needs neither mpmath nor hypothesis.
 """
 
 from __future__ import annotations
 
 import functools
-import inspect
-from collections.abc import Callable
-from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from scipy.spatial.transform import Rotation as ScipyRotation
 
 from orientation import Rotation
+from tests.registry import KEYS, MATRIX, OPERATIONS, QUAT, SCALAR, VEC, Scipy
 
-__all__ = ["OPS", "Op", "Inputs", "op", "QUAT", "MATRIX", "VEC", "SCALAR"]
+__all__ = ["OPS", "Inputs", "QUAT", "MATRIX", "VEC", "SCALAR"]
 
-# Bytes per item of each float64 representation.
-QUAT, MATRIX, VEC, SCALAR = 32, 72, 24, 8
-KEYS = 1_000  # key frames of the interpolators
-
-Pair = tuple[Callable[[], Any], Callable[[], Any]]
-
-
-@dataclass(frozen=True)
-class Op:
-    """One benchmarked operation (see the module docstring)."""
-
-    name: str
-    setup: Callable[..., Pair]
-    reads: int
-    writes: int
-    memory_bound: bool
-    result: str
-    single_target: float | None = 4.0
-    large_target: float = 3.0
-    tol: float = 64 * 2.220446049250313e-16
-
-    def build(self, inputs: Inputs) -> Pair:
-        """``(ours, scipy)`` callables on ``inputs``, every input already built."""
-        args = {name: getattr(inputs, name) for name in inspect.signature(self.setup).parameters}
-        return self.setup(**args)
-
-
-OPS: dict[str, Op] = {}
-
-
-def op(
-    name: str,
-    *,
-    reads: int,
-    writes: int,
-    result: str,
-    memory_bound: bool = False,
-    single_target: float | None = 4.0,
-    large_target: float = 3.0,
-    tol: float | None = None,
-) -> Callable[..., Any]:
-    """Register a setup function under ``name`` in :data:`OPS`.
-
-    ``single_target`` and ``large_target`` are the speed-ups over scipy an issue asks
-    for at N = 1 and N = 1 000 000 (``single_target=None``: the issue names none);
-    ``tol`` is how closely the smoke tests require the two results to agree (64 eps
-    unless the two libraries solve an iteration to different tolerances).
-    """
-    if result not in ("rotation", "quaternion", "array"):
-        raise ValueError(f"expected result 'rotation', 'quaternion' or 'array', got {result!r}")
-
-    def register(setup: Callable[..., Pair]) -> Callable[..., Pair]:
-        if name in OPS:
-            raise ValueError(f"operation {name!r} is registered twice")
-        extra = {} if tol is None else {"tol": tol}
-        OPS[name] = Op(name, setup, reads, writes, memory_bound, result, single_target, large_target, **extra)
-        return setup
-
-    return register
+#: label -> the scipy pair, in the registry's order
+OPS: dict[str, Scipy] = {op.scipy.label or op.name: op.scipy for op in OPERATIONS if op.scipy is not None}
 
 
 class Inputs:
@@ -200,158 +131,3 @@ class Inputs:
         """Query times inside the key times, one per item, unsorted."""
         times = self.keys[0]
         return self._rng.uniform(times[0], times[-1], self.batch)
-
-
-# -- the operations of the foundation issue ----------------------------------------------
-
-
-@op("from_quat", reads=QUAT, writes=QUAT, memory_bound=True, result="rotation")
-def _from_quat(quat: np.ndarray, quat_xyzw: np.ndarray) -> Pair:
-    return lambda: Rotation.from_quat(quat), lambda: ScipyRotation.from_quat(quat_xyzw)
-
-
-@op("as_quat", reads=QUAT, writes=QUAT, memory_bound=True, result="quaternion")
-def _as_quat(rotation: Rotation, scipy_rotation: ScipyRotation) -> Pair:
-    return rotation.as_quat, scipy_rotation.as_quat
-
-
-@op("from_matrix", reads=MATRIX, writes=QUAT, result="rotation")
-def _from_matrix(matrix: np.ndarray) -> Pair:
-    return lambda: Rotation.from_matrix(matrix), lambda: ScipyRotation.from_matrix(matrix)
-
-
-@op("as_matrix", reads=QUAT, writes=MATRIX, memory_bound=True, result="array")
-def _as_matrix(rotation: Rotation, scipy_rotation: ScipyRotation) -> Pair:
-    return rotation.as_matrix, scipy_rotation.as_matrix
-
-
-@op("from_rotvec", reads=VEC, writes=QUAT, result="rotation")
-def _from_rotvec(rotvec: np.ndarray) -> Pair:
-    return lambda: Rotation.from_rotvec(rotvec), lambda: ScipyRotation.from_rotvec(rotvec)
-
-
-@op("as_rotvec", reads=QUAT, writes=VEC, result="array")
-def _as_rotvec(rotation: Rotation, scipy_rotation: ScipyRotation) -> Pair:
-    return rotation.as_rotvec, scipy_rotation.as_rotvec
-
-
-@op("compose", reads=2 * QUAT, writes=QUAT, memory_bound=True, result="rotation")
-def _compose(
-    rotation: Rotation, rotation_b: Rotation, scipy_rotation: ScipyRotation, scipy_rotation_b: ScipyRotation
-) -> Pair:
-    return lambda: rotation * rotation_b, lambda: scipy_rotation * scipy_rotation_b
-
-
-@op("inv", reads=QUAT, writes=QUAT, memory_bound=True, result="rotation")
-def _inv(rotation: Rotation, scipy_rotation: ScipyRotation) -> Pair:
-    return rotation.inv, scipy_rotation.inv
-
-
-@op("apply", reads=QUAT + VEC, writes=VEC, memory_bound=True, result="array")
-def _apply(rotation: Rotation, scipy_rotation: ScipyRotation, vectors: np.ndarray) -> Pair:
-    return lambda: rotation.apply(vectors), lambda: scipy_rotation.apply(vectors)
-
-
-@op("magnitude", reads=QUAT, writes=SCALAR, result="array")
-def _magnitude(rotation: Rotation, scipy_rotation: ScipyRotation) -> Pair:
-    return rotation.magnitude, scipy_rotation.magnitude
-
-
-# -- Euler angles --------------------------------------------------------------------------
-
-
-@op("from_euler ZYX", reads=VEC, writes=QUAT, result="rotation", large_target=5.0)
-def _from_euler_zyx(euler_zyx: np.ndarray) -> Pair:
-    return lambda: Rotation.from_euler("ZYX", euler_zyx), lambda: ScipyRotation.from_euler("ZYX", euler_zyx)
-
-
-@op("from_euler ZXZ", reads=VEC, writes=QUAT, result="rotation", large_target=5.0)
-def _from_euler_zxz(euler_zxz: np.ndarray) -> Pair:
-    return lambda: Rotation.from_euler("ZXZ", euler_zxz), lambda: ScipyRotation.from_euler("ZXZ", euler_zxz)
-
-
-@op("as_euler ZYX", reads=QUAT, writes=VEC, result="array", large_target=5.0)
-def _as_euler_zyx(rotation: Rotation, scipy_rotation: ScipyRotation) -> Pair:
-    return lambda: rotation.as_euler("ZYX"), lambda: scipy_rotation.as_euler("ZYX")
-
-
-@op("as_euler ZXZ", reads=QUAT, writes=VEC, result="array", large_target=5.0)
-def _as_euler_zxz(rotation: Rotation, scipy_rotation: ScipyRotation) -> Pair:
-    return lambda: rotation.as_euler("ZXZ"), lambda: scipy_rotation.as_euler("ZXZ")
-
-
-# -- interpolation --------------------------------------------------------------------------
-
-
-@op("slerp", reads=2 * QUAT + SCALAR, writes=QUAT, result="rotation")
-def _slerp(
-    rotation: Rotation, rotation_b: Rotation, scipy_rotation: ScipyRotation, scipy_rotation_b: ScipyRotation, t: Any
-) -> Pair:
-    """One t per pair. scipy has no pairwise slerp: for one pair, the cost of building and
-    calling its ``Slerp``; for a batch, the same great arc from rotation vectors."""
-    from scipy.spatial.transform import Slerp as ScipySlerp
-
-    from orientation import slerp
-
-    if np.ndim(t) == 0:
-        pair = ScipyRotation.concatenate([scipy_rotation, scipy_rotation_b])
-        return lambda: slerp(rotation, rotation_b, t), lambda: ScipySlerp([0.0, 1.0], pair)(t)
-    a, b = scipy_rotation, scipy_rotation_b
-    return lambda: slerp(rotation, rotation_b, t), lambda: a * ScipyRotation.from_rotvec((a.inv() * b).as_rotvec() * t[:, None])
-
-
-@op(f"Slerp {KEYS} keys", reads=SCALAR, writes=QUAT, result="rotation", single_target=None)
-def _slerp_keys(keys: tuple[np.ndarray, np.ndarray], key_queries: Any) -> Pair:
-    """Evaluation only (both interpolators are built once, outside the timing)."""
-    from scipy.spatial.transform import Slerp as ScipySlerp
-
-    from orientation import Slerp
-
-    times, quats = keys
-    ours = Slerp(times, Rotation.from_quat(quats))
-    theirs = ScipySlerp(times, ScipyRotation.from_quat(quats, scalar_first=True))
-    return lambda: ours(key_queries), lambda: theirs(key_queries)
-
-
-@op(f"RotationSpline {KEYS} keys", reads=SCALAR, writes=QUAT, result="rotation", tol=1e-8, single_target=None)
-def _spline_keys(keys: tuple[np.ndarray, np.ndarray], key_queries: Any) -> Pair:
-    """Evaluation only; scipy solves for the knot rates to 1e-9, orientation to 1e-14."""
-    from scipy.spatial.transform import RotationSpline as ScipySpline
-
-    from orientation import RotationSpline
-
-    times, quats = keys
-    ours = RotationSpline(times, Rotation.from_quat(quats))
-    theirs = ScipySpline(times, ScipyRotation.from_quat(quats, scalar_first=True))
-    return lambda: ours(key_queries), lambda: theirs(key_queries)
-
-
-# -- geometry, statistics, calculus -----------------------------------------------------------
-
-
-@op("align_vectors", reads=2 * VEC, writes=SCALAR, result="rotation", tol=1e-12, single_target=None)
-def _align(vectors: np.ndarray, vectors_b: np.ndarray) -> Pair:
-    """One problem with N pairs (N = 1 is the exact one-pair case)."""
-    return (
-        lambda: Rotation.align_vectors(vectors_b, vectors)[0],
-        lambda: ScipyRotation.align_vectors(vectors_b, vectors)[0],
-    )
-
-
-@op("mean", reads=QUAT, writes=SCALAR, result="rotation", tol=1e-12, single_target=None)
-def _mean(rotation: Rotation, scipy_rotation: ScipyRotation) -> Pair:
-    return rotation.mean, scipy_rotation.mean
-
-
-@op("exp", reads=VEC, writes=QUAT, result="quaternion", single_target=None)
-def _exp(rotvec: np.ndarray) -> Pair:
-    from orientation import calculus
-
-    return lambda: calculus.exp(rotvec), lambda: ScipyRotation.from_rotvec(rotvec).as_quat()
-
-
-@op("log", reads=QUAT, writes=VEC, result="array", single_target=None)
-def _log(quat: np.ndarray, quat_xyzw: np.ndarray) -> Pair:
-    from orientation import calculus
-
-    return lambda: calculus.log(quat), lambda: ScipyRotation.from_quat(quat_xyzw).as_rotvec()

@@ -6,7 +6,8 @@ the worst error, measured as the angle of the rotation between the library's flo
 result and the exact result for the float inputs actually passed, is at most
 :data:`BUDGET` eps for quaternion <-> matrix, axis/angle, rotation vector and MRP.
 
-Each conversion runs twice over the bank: one rotation at a time (shape ``()``, the
+The conversions are the ``accuracy`` cases of the registry of operations
+(tests/registry.py: inputs, call, error measure, budget). Each runs twice over the bank: one rotation at a time (shape ``()``, the
 plain-Python scalar path) and as one batch (the loop kernels, compiled and as Python
 through the ``jit`` fixture). Run with ``-s`` to see the precision budget of each: mean
 and worst error in eps and the input where the worst one occurred.
@@ -18,10 +19,7 @@ row is measured once.
 
 from __future__ import annotations
 
-import functools
 import math
-from collections.abc import Callable
-from dataclasses import dataclass, field
 
 import numpy as np
 import pytest
@@ -30,245 +28,17 @@ from orientation import Rotation
 
 from . import edge_cases, oracle
 from .conftest import EPS64
-
-BUDGET = 4.0
-"""Worst error allowed for one conversion, in eps (the foundation requirement)."""
-
-ROUND_TRIP_BUDGET = 2 * BUDGET
-"""A round trip is two conversions, each within :data:`BUDGET`."""
+from .registry import BUDGET, OPERATIONS, Accuracy, mrps, non_orthonormal_matrices, rotvecs
 
 UNIT_NORM_BUDGET = 2.0
 """``| |q| - 1 |`` allowed for a normalised quaternion or axis, in eps: the division by
 the rounded norm and the rounding of each component."""
 
-_SEED = edge_cases.SEED + 1
-
-
-# -- inputs: the bank and its images in each representation, rounded from the oracle -----
-
-
-@functools.cache
-def bank() -> tuple[tuple[np.ndarray, ...], list[str]]:
-    return (edge_cases.quaternions(),), edge_cases.labels()
-
-
-@functools.cache
-def matrices() -> tuple[tuple[np.ndarray, ...], list[str]]:
-    """Correctly rounded matrices of the bank's rotations."""
-    q, = bank()[0]
-    m = np.array([[oracle.to_float(row) for row in oracle.quat_to_matrix(r)] for r in q])
-    return (m,), bank()[1]
-
-
-@functools.cache
-def non_orthonormal_matrices() -> tuple[tuple[np.ndarray, ...], list[str]]:
-    """Bank matrices plus noise of 8 eps (under the library's exactness threshold), 1e-9
-    and 1e-3 (projected), and times 3 (a scaled rotation)."""
-    (m,), names = matrices()
-    g = np.random.default_rng(_SEED)
-    parts, labels = [], []
-    for size in (8 * EPS64, 1e-9, 1e-3):
-        parts.append(m + size * g.standard_normal(m.shape))
-        labels += [f"noise {size:.3g}/{n}" for n in names]
-    parts.append(3.0 * m)
-    labels += [f"times 3/{n}" for n in names]
-    return (np.concatenate(parts),), labels
-
-
-@functools.cache
-def rotvecs() -> tuple[tuple[np.ndarray, ...], list[str]]:
-    """Rotation vectors of the bank as written: angle in [0, pi] for ``w >= 0`` and in
-    (pi, 2 pi] for ``w < 0`` (the same rotations, the long way round)."""
-    q, = bank()[0]
-    return (np.array([oracle.to_float(oracle.quat_to_rotvec(r, shortest=False)) for r in q]),), bank()[1]
-
-
-@functools.cache
-def axis_angles() -> tuple[tuple[np.ndarray, ...], list[str]]:
-    """Unit axes and angles of the bank as written (angle in [0, 2 pi]), then the same
-    with each axis scaled by a random power of ten in [1e-3, 1e3] and the angle negated
-    with the axis (the same rotation)."""
-    q, = bank()[0]
-    axes, angles = [], []
-    for r in q:
-        axis, angle = oracle.quat_to_axis_angle(r, shortest=False)
-        axes.append(oracle.to_float(axis))
-        angles.append(float(angle))
-    axes, angles = np.array(axes), np.array(angles)
-    g = np.random.default_rng(_SEED)
-    scale = 10.0 ** g.uniform(-3, 3, size=(len(q), 1))
-    names = bank()[1]
-    return (
-        (np.concatenate([axes, -scale * axes]), np.concatenate([angles, -angles])),
-        names + [f"scaled axis, negated/{n}" for n in names],
-    )
-
-
-@functools.cache
-def mrps() -> tuple[tuple[np.ndarray, ...], list[str]]:
-    """MRPs of the bank as written: norm at most 1 for ``w >= 0``, the shadow set
-    (norm above 1, up to ~1e12 near ``w = -1``) for ``w < 0``; ``w = -1`` has no MRP."""
-    q, = bank()[0]
-    keep = [i for i, r in enumerate(q) if r[0] != -1.0]
-    p = np.array([oracle.to_float(oracle.quat_to_mrp(q[i], shortest=False)) for i in keep])
-    return (p,), [bank()[1][i] for i in keep]
-
-
-@functools.cache
-def quat_pairs() -> tuple[tuple[np.ndarray, ...], list[str]]:
-    """Each bank quaternion with a shuffled partner, and with its own inverse."""
-    q, = bank()[0]
-    names = bank()[1]
-    perm = np.random.default_rng(_SEED).permutation(len(q))
-    inverse = q * np.array([1.0, -1.0, -1.0, -1.0])
-    return (
-        (np.concatenate([q, q]), np.concatenate([q[perm], inverse])),
-        [f"{a} * {names[j]}" for a, j in zip(names, perm)] + [f"{a} * inverse" for a in names],
-    )
-
-
-@functools.cache
-def quat_vectors() -> tuple[tuple[np.ndarray, ...], list[str]]:
-    """Each bank rotation with a random vector, and with a basis vector."""
-    q, = bank()[0]
-    names = bank()[1]
-    v = np.random.default_rng(_SEED).standard_normal(q.shape[:-1] + (3,))
-    e = np.eye(3)[np.arange(len(q)) % 3]
-    return (np.concatenate([q, q]), np.concatenate([v, e])), [f"{n} / random v" for n in names] + [
-        f"{n} / e{i % 3}" for i, n in enumerate(names)
-    ]
-
-
-# -- what the library is asked, and what its answers stand for ----------------------------
-
-
-def _stored(q):
-    """A rotation from quaternions, and the stored quaternions an export works on."""
-    r = Rotation.from_quat(q)
-    return r, r.as_quat()
-
-
-def _as(method: str):
-    def run(q):
-        r, given = _stored(q)
-        out = getattr(r, method)()
-        return (given,), out if isinstance(out, tuple) else (out,)
-
-    return run
-
-
-def _from(method: str):
-    def run(*args):
-        return args, (getattr(Rotation, method)(*args).as_quat(),)
-
-    return run
-
-
-def _round_trip(export: str, build: str):
-    def run(q):
-        r, given = _stored(q)
-        out = getattr(r, export)()
-        back = getattr(Rotation, build)(*(out if isinstance(out, tuple) else (out,)))
-        return (given,), (back.as_quat(),)
-
-    return run
-
-
-def _compose(p, q):
-    (r1, a), (r2, b) = _stored(p), _stored(q)
-    return (a, b), ((r1 * r2).as_quat(),)
-
-
-def _apply(q, v):
-    r, given = _stored(q)
-    return (given, v), (r.apply(v),)
-
-
-def _magnitude(q):
-    r, given = _stored(q)
-    return (given,), (r.magnitude(),)
-
-
-def _rotation_error(exact: Callable, rotation: Callable) -> Callable[..., float]:
-    """Error in eps between the exact rotation of the inputs and that of the outputs."""
-
-    def error(given, out):
-        return oracle.angle_in_eps(exact(*given), rotation(*out))
-
-    return error
-
-
-def _matrix_quat(m):
-    return oracle.matrix_to_quat(np.asarray(m).reshape(3, 3).tolist())
-
-
-def _apply_error(given, out):
-    """``|v_lib - R v| / |v|`` in eps."""
-    q, v = given
-    exact = oracle.rotate(q, v)
-    return float(oracle.norm([oracle.mpf(a) - b for a, b in zip(out[0], exact)]) / oracle.norm([oracle.mpf(c) for c in v])) / EPS64
-
-
-def _magnitude_error(given, out):
-    return float(abs(oracle.mpf(out[0]) - oracle.rotation_angle(given[0]))) / EPS64
-
-
-@dataclass(frozen=True)
-class Conversion:
-    """One conversion direction: its inputs, the library call and the error measure.
-
-    ``run(*arrays) -> (given, outputs)``: ``given`` are the arrays the conversion itself
-    received (for an export, the stored quaternions), ``outputs`` its results.
-    ``error(given_row, output_row)`` is the error of one row in eps.
-    """
-
-    name: str
-    inputs: Callable[[], tuple[tuple[np.ndarray, ...], list[str]]]
-    run: Callable[..., tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...]]]
-    error: Callable[..., float]
-    budget: float = BUDGET
-    cache: dict = field(default_factory=dict, compare=False, repr=False)
-
-
-_QUAT = oracle.unit
-CONVERSIONS = [
-    Conversion("from_quat", bank, _from("from_quat"), _rotation_error(_QUAT, _QUAT)),
-    Conversion("as_matrix", bank, _as("as_matrix"), _rotation_error(_QUAT, _matrix_quat)),
-    Conversion("from_matrix", matrices, _from("from_matrix"), _rotation_error(_matrix_quat, _QUAT)),
-    Conversion(
-        "from_matrix/non-orthonormal", non_orthonormal_matrices, _from("from_matrix"),
-        _rotation_error(_matrix_quat, _QUAT),
-    ),
-    Conversion("as_rotvec", bank, _as("as_rotvec"), _rotation_error(_QUAT, oracle.rotvec_to_quat)),
-    Conversion("from_rotvec", rotvecs, _from("from_rotvec"), _rotation_error(oracle.rotvec_to_quat, _QUAT)),
-    Conversion("as_axis_angle", bank, _as("as_axis_angle"), _rotation_error(_QUAT, oracle.axis_angle_to_quat)),
-    Conversion(
-        "from_axis_angle", axis_angles, _from("from_axis_angle"), _rotation_error(oracle.axis_angle_to_quat, _QUAT)
-    ),
-    Conversion("as_mrp", bank, _as("as_mrp"), _rotation_error(_QUAT, oracle.mrp_to_quat)),
-    Conversion("from_mrp", mrps, _from("from_mrp"), _rotation_error(oracle.mrp_to_quat, _QUAT)),
-    Conversion(
-        "compose", quat_pairs, _compose, _rotation_error(lambda p, q: oracle.multiply(_QUAT(p), _QUAT(q)), _QUAT)
-    ),
-    Conversion("apply", quat_vectors, _apply, _apply_error),
-    Conversion("magnitude", bank, _magnitude, _magnitude_error),
-    Conversion(
-        "round trip/matrix", bank, _round_trip("as_matrix", "from_matrix"), _rotation_error(_QUAT, _QUAT),
-        ROUND_TRIP_BUDGET,
-    ),
-    Conversion(
-        "round trip/rotvec", bank, _round_trip("as_rotvec", "from_rotvec"), _rotation_error(_QUAT, _QUAT),
-        ROUND_TRIP_BUDGET,
-    ),
-    Conversion(
-        "round trip/axis_angle", bank, _round_trip("as_axis_angle", "from_axis_angle"),
-        _rotation_error(_QUAT, _QUAT), ROUND_TRIP_BUDGET,
-    ),
-    Conversion(
-        "round trip/mrp", bank, _round_trip("as_mrp", "from_mrp"), _rotation_error(_QUAT, _QUAT), ROUND_TRIP_BUDGET
-    ),
-]  # fmt: skip
+CONVERSIONS: list[Accuracy] = [case for op in OPERATIONS for case in op.accuracy]
+"""Every accuracy case of the registry (tests/registry.py), in its order."""
 _BY_NAME = {c.name: c for c in CONVERSIONS}
+_MEASURED: dict[str, dict[bytes, float]] = {c.name: {} for c in CONVERSIONS}
+"""Per case, the error of each (input, output) row already measured, by its bytes."""
 
 
 def _rows(arrays: tuple[np.ndarray, ...], i: int) -> tuple:
@@ -277,20 +47,21 @@ def _rows(arrays: tuple[np.ndarray, ...], i: int) -> tuple:
     return tuple(float(r) if r.ndim == 0 else r for r in rows)
 
 
-def _measure(conv: Conversion, given, out) -> np.ndarray:
+def _measure(conv: Accuracy, given, out) -> np.ndarray:
     """Error of each row in eps; rows already measured (same bits) come from the cache."""
     n = len(given[0])
     errors = np.empty(n)
+    cache = _MEASURED[conv.name]
     for i in range(n):
         g, o = _rows(given, i), _rows(out, i)
         key = b"|".join(np.float64(a).tobytes() for a in g + o)
-        if key not in conv.cache:
-            conv.cache[key] = conv.error(g, o)
-        errors[i] = conv.cache[key]
+        if key not in cache:
+            cache[key] = conv.error(g, o)
+        errors[i] = cache[key]
     return errors
 
 
-def _single(conv: Conversion, args: tuple[np.ndarray, ...]):
+def _single(conv: Accuracy, args: tuple[np.ndarray, ...]):
     """The conversion one rotation (shape ``()``) at a time, stacked."""
     results = [conv.run(*_rows(args, i)) for i in range(len(args[0]))]
     given = tuple(np.stack([r[0][k] for r in results]) for k in range(len(results[0][0])))
@@ -312,7 +83,7 @@ def precision_budget_table():
             print(f"{name:<28}{path:<15}{n:>6}{mean:>8.3f}{worst:>8.3f}")
 
 
-def _report(conv: Conversion, path: str, errors: np.ndarray, labels: list[str]) -> None:
+def _report(conv: Accuracy, path: str, errors: np.ndarray, labels: list[str]) -> None:
     worst = int(np.argmax(errors))
     STATS[(conv.name, path)] = (len(errors), float(np.mean(errors)), float(errors[worst]), labels[worst])
     print(

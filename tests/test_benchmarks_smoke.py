@@ -1,4 +1,5 @@
-"""The benchmarks as smoke tests: every registered operation runs, and agrees with scipy.
+"""The benchmarks as smoke tests: every operation with a scipy pair in the registry
+(tests/registry.py) runs, and agrees with scipy.
 
 No timing is asserted; the machine running the tests may be busy.
 """
@@ -55,8 +56,8 @@ def test_inputs_have_the_batch_shape(n):
 
 
 def test_every_entry_counts_its_traffic():
-    for entry in OPS.values():
-        assert entry.reads > 0 and entry.writes > 0, entry.name
+    for name, entry in OPS.items():
+        assert entry.reads > 0 and entry.writes > 0, name
 
 
 def test_harness_runs(capsys):

@@ -27,6 +27,7 @@ from hypothesis import strategies as st
 from orientation import Rotation, ops
 from orientation.functional import euler
 from tests import edge_cases
+from tests.registry import OPERATIONS
 
 try:
     from orientation import _single
@@ -41,9 +42,10 @@ pytestmark = pytest.mark.skipif(
     reason=f"no C compiler ({_CC}) to build orientation._single with: single items take the Python path",
 )
 
-TWINS = [ops.matrix_from_quat, ops.rotvec_from_quat, ops.quat_angle, ops.axis_angle_from_quat, ops.quat_from_rotvec, ops.quat_rotate,
-         euler.euler_from_quat_one, euler.quat_from_euler_one]  # fmt: skip
-QUAT_TWINS = [ops.matrix_from_quat, ops.rotvec_from_quat, ops.quat_angle, ops.axis_angle_from_quat]
+#: the functions with a C twin: the ``twin`` facets of the registry of operations
+TWINS = list(dict.fromkeys(op.twin for op in OPERATIONS if op.twin is not None))
+#: those that take one quaternion
+QUAT_TWINS = [twin for twin in TWINS if list(inspect.signature(twin).parameters) == ["q"]]
 
 
 def bits(x) -> tuple:

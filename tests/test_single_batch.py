@@ -4,7 +4,8 @@
 differs from ``0.0``), in float64 and float32, over the edge bank (half turns, 1e-12
 from the identity, gimbal lock of every sequence and 1e-12 from it, ``w < 0``) and
 random inputs: a user who checks this in their own code must never see a difference.
-The operations come from the one registry, tests/registry.py.
+The operations come from the one registry, tests/registry.py (key-frame interpolators
+included: ``slerp_keys``, ``squad_keys``, ``rotation_spline_keys``).
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from orientation import Quaternion, Rotation, RotationSpline, Slerp, Squad
+from orientation import Quaternion, Rotation
 from tests import edge_cases
 from tests.registry import OPERATIONS
 
@@ -82,19 +83,3 @@ _QUATS = hnp.arrays(
 def test_single_equals_its_row_on_random_rotations(op, q):
     q = q / np.linalg.norm(q, axis=1, keepdims=True)
     assert not _mismatches(op, q)
-
-
-def _keys(n=7):
-    g = np.random.default_rng(5)
-    return np.cumsum(g.uniform(0.1, 1.0, n)), Rotation.random(n, rng=g)
-
-
-@pytest.mark.parametrize("cls", [Slerp, Squad, RotationSpline])
-@pytest.mark.parametrize("dtype", [np.float64, np.float32])
-def test_key_frame_interpolators_single_time_equals_its_row(cls, dtype):
-    times, keys = _keys()
-    f = cls(times, keys)
-    t = np.linspace(times[0], times[-1], 103)[1:-1].astype(dtype)
-    whole = f(t).as_quat()
-    for i in range(len(t)):
-        assert _bits(f(t[i]).as_quat()) == _bits(whole[i]), (cls.__name__, i)
