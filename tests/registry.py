@@ -644,6 +644,53 @@ OPERATIONS += [
 ]
 
 
+def _quaternion(q: np.ndarray) -> tuple[Any, ...]:
+    return (Quaternion.from_array(q * 2),)
+
+
+def _quaternions(q: np.ndarray) -> tuple[Any, ...]:
+    return Quaternion.from_array(q * 2), Quaternion.from_array(np.roll(q, 1, 0))
+
+
+def _basis(q: np.ndarray) -> tuple[Any, ...]:
+    """The images of the first two body axes, the second skewed towards the first."""
+    m = Rotation.from_quat(q).as_matrix()
+    return m[..., 0], m[..., 1] + 0.25 * m[..., 0]
+
+
+def _euler_rates(q: np.ndarray) -> tuple[Any, ...]:
+    """ZYX angles of each rotation, and a turn rate of varied size."""
+    return Rotation.from_quat(q).as_euler("ZYX", gimbal="ignore"), _vectors(q)
+
+
+OPERATIONS += [
+    Operation("quaternion_from_array", lambda q: (q * 2,), lambda a: Quaternion.from_array(a)),
+    Operation("quaternion_from_scalar_vector", lambda q: (q[:, 0] * 2, q[:, 1:]),
+              lambda w, v: Quaternion.from_scalar_vector(w, v)),  # fmt: skip
+    Operation("quaternion_add", _quaternions, lambda p, q: p + q),
+    Operation("quaternion_subtract", _quaternions, lambda p, q: p - q),
+    Operation("quaternion_negate", _quaternion, lambda p: -p),
+    Operation("quaternion_scale", _quaternion, lambda p: 2.5 * p),
+    Operation("quaternion_divide", _quaternions, lambda p, q: p / q),
+    Operation("quaternion_conjugate", _quaternion, lambda p: p.conjugate()),
+    Operation("quaternion_dot", _quaternions, lambda p, q: p.dot(q)),
+    Operation("quaternion_normalized", _quaternion, lambda p: p.normalized()),
+    Operation("quaternion_equal", _quaternions, lambda p, q: (p == q, p == p)),
+    Operation("as_quaternion", _rot, lambda r: r.as_quaternion()),
+    Operation("from_basis", _basis, lambda x, y: Rotation.from_basis(x, y)),
+    Operation("matrix_residual", _matrices, ops.matrix_residual),
+    Operation("hat", lambda q: (_vectors(q),), F.hat),
+    Operation("vee", lambda q: (F.hat(_vectors(q)) + _matrices(q)[0],), F.vee),
+    Operation("angular_velocity_from_euler_rates", _euler_rates,
+              lambda a, w: F.angular_velocity_from_euler_rates(a, w, "ZYX")),  # fmt: skip
+    Operation("euler_rates_from_angular_velocity", _euler_rates,
+              lambda a, w: F.euler_rates_from_angular_velocity(a, w, "ZYX", gimbal="ignore")),  # fmt: skip
+    # the reduced rotations only: the chosen indices are over the batch flattened, not per row
+    Operation("group_reduce", lambda q: (q,), lambda q: F.group_reduce(q, np.eye(4), np.array([[1.0, 0, 0, 0], [0.5] * 4]))[0]),
+    Operation("interpolate_euler", lambda q: (_euler_rates(q)[0], np.roll(_euler_rates(q)[0], 1, 0), _times(q)),
+              lambda a, b, t: F.interpolate_euler(a, b, t)),  # fmt: skip
+]
+
 # -- rigid transforms -----------------------------------------------------------------------
 
 
