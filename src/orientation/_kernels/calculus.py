@@ -68,14 +68,68 @@ def _compose(x, y, z, d, a, b):
 
 
 @scalar
-def left_jacobian(x, y, z):
-    """``J_l(phi)`` (Solà et al. 2018, eq. 145), 9 floats row-major."""
-    t = norm3(x, y, z)
+def series(t2, a, weighted):
+    """``sum_j (-1)^j k_j t2^j / (2j + a)!`` with ``k_j = 2j + 2`` if ``weighted`` else 1.
+
+    The Taylor series of the numerators that cancel near ``t = 0`` (``t2 = t^2``), summed
+    to twelve terms: for ``t2 < 4`` the first omitted one is below 1e-20 of the sum.
+    """
+    fact = 1.0
+    for m in range(2, a + 1):
+        fact *= m
+    total = 0.0
+    p = 1.0
+    for j in range(12):
+        total += (2.0 * j + 2.0 if weighted else 1.0) * p / fact
+        p *= -t2
+        fact *= (2 * j + a + 1) * (2 * j + a + 2)
+    return total
+
+
+@scalar
+def jacobian_coefficients(t):
+    """``(a, b)`` of ``J_l(phi) = I + a [phi]x + b [phi]x^2`` at ``t = |phi|``:
+    ``a = (1 - cos t)/t^2``, ``b = (t - sin t)/t^3``."""
     h = 0.5 * t
     # a = (1 - cos t)/t^2 = (sin(t/2)/(t/2))^2 / 2 has no cancellation; 1/2 at t = 0
     s = math.sin(h) / h if h > 0.0 else 1.0  # h, not t: t/2 of the least subnormal is 0
-    a = 0.5 * s * s
     b = _series_b(t * t) if t < THETA_SERIES else (t - math.sin(t)) / (t * t * t)
+    return 0.5 * s * s, b
+
+
+@scalar
+def jacobian_inv_coefficient(t):
+    """``c`` of ``J_l(phi)^-1 = I - [phi]x / 2 + c [phi]x^2`` at ``t = |phi|``:
+    ``c = 1/t^2 - (1 + cos t)/(2 t sin t)``."""
+    if t < THETA_SERIES:
+        return _series_c(t * t)
+    h = 0.5 * t
+    # (1 + cos t) / sin t = cot(t/2), written with the half angle so t = pi is exact
+    return 1.0 / (t * t) - math.cos(h) / (2.0 * t * math.sin(h))
+
+
+@scalar
+def jacobian_rate_coefficients(t):
+    """``(d1, d2)``, the rates of change of :func:`jacobian_coefficients` ``(a, b)`` with the
+    angle: ``a'(t) / t = -d1`` and ``b'(t) / t = d2``, with
+    ``d1 = (2 - 2 cos t - t sin t) / t^4`` and ``d2 = (3 sin t - 2 t - t cos t) / t^5``.
+
+    Both cancel catastrophically as t -> 0, so below t = 2 their numerators are summed
+    as their (factorial-decaying, alternating) Taylor series, :func:`series`. From t = 2
+    on, the closed forms lose at most ~25 eps (d2, whose numerator is 0.32 against terms
+    of size 8 there).
+    """
+    t2 = t * t
+    if t < 2.0:
+        return series(t2, 4, True), -series(t2, 5, True)
+    s, co = math.sin(t), math.cos(t)
+    return (2.0 - 2.0 * co - t * s) / (t2 * t2), (3.0 * s - 2.0 * t - t * co) / (t2 * t2 * t)
+
+
+@scalar
+def left_jacobian(x, y, z):
+    """``J_l(phi)`` (Solà et al. 2018, eq. 145), 9 floats row-major."""
+    a, b = jacobian_coefficients(norm3(x, y, z))
     return _compose(x, y, z, 1.0, a, b)
 
 
@@ -86,14 +140,7 @@ def left_jacobian_inv(x, y, z):
     Singular at ``|phi| = 2 pi`` (and its multiples), where the exponential map is not
     locally invertible; finite for every ``|phi| < 2 pi``, pi included.
     """
-    t = norm3(x, y, z)
-    if t < THETA_SERIES:
-        c = _series_c(t * t)
-    else:
-        h = 0.5 * t
-        # (1 + cos t) / sin t = cot(t/2), written with the half angle so t = pi is exact
-        c = 1.0 / (t * t) - math.cos(h) / (2.0 * t * math.sin(h))
-    return _compose(x, y, z, 1.0, -0.5, c)
+    return _compose(x, y, z, 1.0, -0.5, jacobian_inv_coefficient(norm3(x, y, z)))
 
 
 @scalar

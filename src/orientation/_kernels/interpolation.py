@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 
 from . import kernel, rows, scalar
+from .calculus import jacobian_coefficients, jacobian_rate_coefficients, right_jacobian, right_jacobian_inv
 from .quaternion import multiply, norm3, normalize
 from .status import OK
 from .trig import atan2
@@ -208,81 +209,19 @@ def squad_keys_rows(q, s, times, t, out):
 # r(dt_k) = log(q_k^-1 q_k+1); the angular rates w_k at the keys are chosen so that the
 # angular acceleration is continuous, which is a block-tridiagonal system in the w_k with
 # a term quadratic in r' solved by fixed-point iteration. Rates are body-frame:
-# w = J(r) r' with J the right Jacobian of SO(3), and r' = J(r)^-1 w.
-
-
-@scalar
-def _series(t2, a, weighted):
-    """``sum_j (-1)^j k_j t2^j / (2j + a)!`` with ``k_j = 2j + 2`` if ``weighted`` else 1.
-
-    Twelve terms: for ``t2 < 4`` the first omitted one is below 1e-20 of the sum.
-    """
-    fact = 1.0
-    for m in range(2, a + 1):
-        fact *= m
-    total = 0.0
-    p = 1.0
-    for j in range(12):
-        total += (2.0 * j + 2.0 if weighted else 1.0) * p / fact
-        p *= -t2
-        fact *= (2 * j + a + 1) * (2 * j + a + 2)
-    return total
-
-
-@scalar
-def jacobian_factors(theta):
-    """Factors of the right Jacobian of SO(3) and of the angular acceleration, ``theta = |r|``.
-
-    ``J(r)^-1 = I + S/2 + c S^2`` and ``J(r) = I - c1 S + c2 S^2`` with ``S = [r]x``;
-    the term of the angular acceleration quadratic in ``r'`` is
-    ``(r.r') (d1 r x r' + d2 r x (r x r')) + c2 r' x (r x r')``, where
-
-    ``c = (1 - (theta/2) cot(theta/2)) / theta^2``, ``c1 = (1 - cos theta) / theta^2``,
-    ``c2 = (theta - sin theta) / theta^3``, ``d1 = (2 - 2 cos theta - theta sin theta) / theta^4``,
-    ``d2 = (3 sin theta - 2 theta - theta cos theta) / theta^5``.
-
-    ``c1 = (sin(theta/2) / (theta/2))^2 / 2`` has no cancellation. The others cancel
-    catastrophically as theta -> 0, so below theta = 2 their numerators are summed as
-    their (factorial-decaying, alternating) Taylor series: ``sin x - x cos x =
-    x^3 sum (-1)^j (2j+2) x^(2j) / (2j+3)!`` for c with x = theta/2, and the series of
-    :func:`_series` for c2, d1, d2. From theta = 2 on, the closed forms lose at most ~25
-    eps (d2, whose numerator is 0.32 against terms of size 8 there).
-    """
-    x = 0.5 * theta
-    sx = math.sin(x)
-    r = x / sx if theta > 0.0 else 1.0
-    c1 = 0.5 / (r * r)
-    if theta < 2.0:
-        t2 = theta * theta
-        c = 0.25 * r * _series(x * x, 3, True)
-        return c, c1, _series(t2, 3, False), _series(t2, 4, True), -_series(t2, 5, True)
-    s, co = math.sin(theta), math.cos(theta)
-    t2 = theta * theta
-    c = (1.0 - x * math.cos(x) / sx) / t2
-    c2 = (theta - s) / (t2 * theta)
-    d1 = (2.0 - 2.0 * co - theta * s) / (t2 * t2)
-    d2 = (3.0 * s - 2.0 * theta - theta * co) / (t2 * t2 * theta)
-    return c, c1, c2, d1, d2
-
-
-@scalar
-def jacobian(rx, ry, rz, inverse):
-    """Row-major entries of ``J(r)`` (or ``J(r)^-1``): ``I + a S + b (r r^T - |r|^2 I)``."""
-    theta = norm3(rx, ry, rz)
-    c, c1, c2, _, _ = jacobian_factors(theta)
-    a, b = (0.5, c) if inverse else (-c1, c2)
-    d = 1.0 - b * theta * theta
-    return (
-        d + b * rx * rx, b * rx * ry - a * rz, b * rx * rz + a * ry,
-        b * ry * rx + a * rz, d + b * ry * ry, b * ry * rz - a * rx,
-        b * rz * rx - a * ry, b * rz * ry + a * rx, d + b * rz * rz,
-    )  # fmt: skip
+# w = J(r) r' with J the right Jacobian of SO(3), and r' = J(r)^-1 w (the Jacobians and
+# their coefficients are those of .calculus).
 
 
 @scalar
 def quadratic_term(rx, ry, rz, vx, vy, vz):
-    """The part of the angular acceleration quadratic in the rotation-vector rate ``v = r'``."""
-    _, _, c2, d1, d2 = jacobian_factors(norm3(rx, ry, rz))
+    """The part of the angular acceleration quadratic in the rotation-vector rate ``v = r'``:
+    ``(r.r') (d1 r x r' + d2 r x (r x r')) + c2 r' x (r x r')``, with ``c2`` the ``b`` of
+    :func:`.calculus.jacobian_coefficients` and ``d1, d2`` its and ``a``'s rates of change,
+    :func:`.calculus.jacobian_rate_coefficients` (the derivative of ``J_r(r(t)) r'``)."""
+    theta = norm3(rx, ry, rz)
+    _, c2 = jacobian_coefficients(theta)
+    d1, d2 = jacobian_rate_coefficients(theta)
     dp = rx * vx + ry * vy + rz * vz
     cx, cy, cz = ry * vz - rz * vy, rz * vx - rx * vz, rx * vy - ry * vx
     ccx, ccy, ccz = ry * cz - rz * cy, rz * cx - rx * cz, rx * cy - ry * cx
@@ -336,8 +275,8 @@ def spline_rates(rv, dt, jac, jinv, rates, rdot, tol, max_iter):
     """
     m = rv.shape[0]
     for k in range(m):
-        e = jacobian(rv[k, 0], rv[k, 1], rv[k, 2], False)
-        f = jacobian(rv[k, 0], rv[k, 1], rv[k, 2], True)
+        e = right_jacobian(rv[k, 0], rv[k, 1], rv[k, 2])
+        f = right_jacobian_inv(rv[k, 0], rv[k, 1], rv[k, 2])
         for r in range(3):
             for c in range(3):
                 jac[k, r, c] = e[3 * r + c]
@@ -443,7 +382,7 @@ def spline_keys_rows(q, coeff, times, t, order, out):
         vx = (3.0 * c[0] * tau + 2.0 * c[3]) * tau + c[6]
         vy = (3.0 * c[1] * tau + 2.0 * c[4]) * tau + c[7]
         vz = (3.0 * c[2] * tau + 2.0 * c[5]) * tau + c[8]
-        j = jacobian(rx, ry, rz, False)
+        j = right_jacobian(rx, ry, rz)
         if order == 1:
             ax, ay, az = vx, vy, vz
             qx, qy, qz = 0.0, 0.0, 0.0
