@@ -262,3 +262,24 @@ OPERATIONS += [
               lambda x, path=path: _pose_arrays(_key_frames(path)(x)))
     for path in ("decoupled", "screw")
 ]  # fmt: skip
+
+# -- SE(3) calculus ------------------------------------------------------------------------
+
+
+def _twist_inputs(q: np.ndarray) -> tuple[Any, ...]:
+    return (_pose(q).as_exp_coords(),)
+
+
+OPERATIONS += [
+    Operation(f"se3_{name}", _twist_inputs, getattr(calculus, f"se3_{name}"))
+    for name in ("left_jacobian", "right_jacobian", "left_jacobian_inv", "right_jacobian_inv", "hat")
+] + [
+    Operation("se3_adjoint", _poses, calculus.se3_adjoint),
+    Operation("se3_log", _poses, calculus.se3_log),
+    Operation("twist_body", _pose_pair, lambda a, b: calculus.twist(a, b, 0.25)),
+    Operation("twist_spatial", _pose_pair, lambda a, b: calculus.twist(a, b, 0.25, "spatial")),
+    Operation("integrate_twist", lambda q: (_pose(q), np.roll(_pose(q).as_exp_coords(), 1, axis=0)),
+              lambda p, xi: _pose_arrays(calculus.integrate_twist(p, xi, 0.5))),  # fmt: skip
+    Operation("integrate_twist_spatial", lambda q: (_pose(q), np.roll(_pose(q).as_exp_coords(), 1, axis=0)),
+              lambda p, xi: _pose_arrays(calculus.integrate_twist(p, xi, 0.5, "spatial"))),  # fmt: skip
+]  # fmt: skip

@@ -6,6 +6,8 @@ against finite differences; group identities with hypothesis.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -369,3 +371,182 @@ def test_series_time_steps_per_step_broadcast():
     q = calculus.integrate_series(Rotation.identity(), w, dt)
     assert q.shape == (6, 2, 4)
     assert np.abs(calculus.angular_velocity_series(q, dt) - w).max() <= 1e3 * EPS64
+
+
+# -- SE(3) -------------------------------------------------------------------------------------
+
+from orientation import RigidTransform  # noqa: E402
+
+
+def _mp_ad(xi):
+    """``ad_xi = [[K, 0], [P, K]]`` in mpmath, for the ``(phi, rho)`` order."""
+    k, p = _mp_hat(xi[:3]), _mp_hat(xi[3:])
+    m = mp.zeros(6, 6)
+    for i in range(3):
+        for j in range(3):
+            m[i, j] = m[i + 3, j + 3] = k[i, j]
+            m[i + 3, j] = p[i, j]
+    return m
+
+
+def _mp_se3_left_jacobian(v, inverse=False):
+    """``J_l(xi) = sum_k ad_xi^k / (k + 1)!`` (the defining series, not the closed form),
+    or its inverse; memoised, since the compiled and Python runs ask for the same ones."""
+    return _mp_se3_cached(tuple(float(c) for c in v), inverse)
+
+
+@functools.cache
+def _mp_se3_cached(v, inverse):
+    with mp.workdps(DPS):
+        ad = _mp_ad([mp.mpf(c) for c in v])
+        term = mp.eye(6)
+        total = mp.eye(6)
+        for k in range(1, 600):
+            term = term * ad / (k + 1)
+            total += term
+            if mp.mnorm(term, 1) < mp.mpf(10) ** (-DPS - 5) * mp.mnorm(total, 1):
+                break
+        return mp.inverse(total) if inverse else total
+
+
+def _twists():
+    g = np.random.default_rng(11)
+    axes = list(edge_cases.AXES.values())
+    # 0.5 and 2 are the Taylor thresholds of the coefficients (THETA_SERIES, the Q series)
+    mags = [0.0, 1e-300, 1e-12, 1e-8, 1e-4, 0.3, 0.4999, 0.5001, 1.0, 1.9999, 2.0, 2.0001, 3.0]
+    mags += [np.pi - 1e-9, np.pi, np.pi + 1e-9]
+    out = []
+    for m in mags:
+        for a in axes[::2]:
+            out.append(np.concatenate([m * a, g.standard_normal(3) * 10.0 ** g.uniform(-3, 3)]))
+    # the principal logarithm's angles and a little beyond (the inverses are singular at 2 pi)
+    phi = g.standard_normal((30, 3))
+    phi *= g.uniform(0, 3.5, (30, 1)) / np.linalg.norm(phi, axis=1, keepdims=True)
+    out += list(np.hstack([phi, g.standard_normal((30, 3)) * 10.0 ** g.uniform(-3, 3, (30, 1))]))
+    return np.array(out)
+
+
+TWISTS = _twists()
+
+
+def _se3_eps_error(m, exact, rho):
+    """Largest error in eps: the rotation blocks absolute, the lower left block relative
+    to ``|rho|`` (it is linear in rho)."""
+    with mp.workdps(DPS):
+        err = 0.0
+        size = max(float(np.linalg.norm(rho)), 1e-300)
+        for i in range(6):
+            for j in range(6):
+                e = float(abs(mp.mpf(float(m[i, j])) - exact[i, j]))
+                err = max(err, e / size if (i >= 3 and j < 3) else e)
+        return err / EPS64
+
+
+@pytest.mark.parametrize("which", ["left", "right", "left_inv", "right_inv"])
+def test_se3_jacobians_against_mpmath(which, jit):
+    fn = getattr(calculus, f"se3_{which.split('_')[0]}_jacobian" + ("_inv" if which.endswith("inv") else ""))
+    got = fn(TWISTS)
+    worst = 0.0
+    for x, m in zip(TWISTS, got):
+        sign = 1.0 if which.startswith("left") else -1.0
+        exact = _mp_se3_left_jacobian(sign * x, which.endswith("inv"))
+        worst = max(worst, _se3_eps_error(m, exact, x[3:]))
+    assert worst <= 4.0, (which, worst)
+
+
+def _se3_log_rel(a, b):
+    """``Log(a^-1 b)`` of twists ``a``, ``b``."""
+    return calculus.se3_log(calculus.se3_exp(a).inv() * calculus.se3_exp(b))
+
+
+def test_se3_jacobians_finite_differences():
+    # central differences with h = 1e-5 on twists of moderate size: truncation ~ h^2 |J''|,
+    # rounding ~ eps |xi| / h
+    h = 1e-5
+    tol = 1e7 * EPS64
+    small = TWISTS[(np.linalg.norm(TWISTS[:, :3], axis=1) < 3.0) & (np.linalg.norm(TWISTS[:, 3:], axis=1) < 10.0)]
+    for xi in small[::4]:
+        right, left = [], []
+        e = calculus.se3_exp(xi)
+        for i in range(6):
+            d = np.zeros(6)
+            d[i] = h
+            right.append((_se3_log_rel(xi, xi + d) - _se3_log_rel(xi, xi - d)) / (2 * h))
+            lp = calculus.se3_log(calculus.se3_exp(xi + d) * e.inv())
+            lm = calculus.se3_log(calculus.se3_exp(xi - d) * e.inv())
+            left.append((lp - lm) / (2 * h))
+        assert np.abs(np.array(right).T - calculus.se3_right_jacobian(xi)).max() <= tol, xi
+        assert np.abs(np.array(left).T - calculus.se3_left_jacobian(xi)).max() <= tol, xi
+
+
+@given(st.lists(st.floats(-3.0, 3.0), min_size=6, max_size=6).map(np.array))
+def test_se3_jacobian_identities(xi):
+    jl, jr = calculus.se3_left_jacobian(xi), calculus.se3_right_jacobian(xi)
+    tol = 256 * EPS64 * max(1.0, float(np.abs(xi).max()))
+    ad = calculus.se3_adjoint(calculus.se3_exp(xi))
+    assert np.abs(jl - ad @ jr).max() <= tol  # J_l = Ad_Exp(xi) J_r
+    assert np.abs(jl @ calculus.se3_left_jacobian_inv(xi) - np.eye(6)).max() <= tol
+    assert np.abs(jr @ calculus.se3_right_jacobian_inv(xi) - np.eye(6)).max() <= tol
+    assert np.abs(jl @ xi - xi).max() <= tol  # xi is J's fixed direction
+
+
+def test_se3_hat_vee_and_exp_is_the_matrix_exponential():
+    from scipy.linalg import expm
+
+    h = calculus.se3_hat(TWISTS)
+    assert h.shape == TWISTS.shape[:-1] + (4, 4)
+    assert np.array_equal(calculus.se3_vee(h), TWISTS)
+    assert np.array_equal(h[..., 3, :], np.zeros(TWISTS.shape[:-1] + (4,)))
+    m = calculus.se3_exp(TWISTS).as_matrix()
+    for x, mm in zip(TWISTS[::3], m[::3]):
+        assert np.abs(expm(calculus.se3_hat(x)) - mm).max() <= 64 * EPS64 * max(1.0, np.abs(x).max())
+
+
+def test_se3_adjoint_moves_twists():
+    p = RigidTransform.random(20, rng=3)
+    xi = np.random.default_rng(4).standard_normal((20, 6))
+    lhs = p * calculus.se3_exp(xi) * p.inv()
+    rhs = calculus.se3_exp(np.einsum("nij,nj->ni", calculus.se3_adjoint(p), xi))
+    assert lhs.approx_equal(rhs, 64 * EPS64, translation_atol=64 * EPS64).all()
+    # a matrix is read as RigidTransform.from_matrix reads it (a rounding of the quaternion)
+    assert np.abs(calculus.se3_adjoint(p.as_matrix()) - calculus.se3_adjoint(p)).max() <= 16 * EPS64
+
+
+@pytest.mark.parametrize("frame", ["body", "spatial"])
+def test_twist_and_its_integration(frame, jit):
+    a = RigidTransform.random((4, 3), rng=5, translation_scale=3.0)
+    b = RigidTransform.random((4, 3), rng=6, translation_scale=3.0)
+    dt = np.linspace(0.1, 2.0, 3)
+    xi = calculus.twist(a, b, dt, frame)
+    assert xi.shape == (4, 3, 6)
+    assert calculus.integrate_twist(a, xi, dt, frame).approx_equal(b, 32 * EPS64).all()
+    # its rotation part is the angular velocity ("spatial" is the world frame there)
+    w = calculus.angular_velocity(a.rotation, b.rotation, dt, "body" if frame == "body" else "world")
+    assert np.abs(xi[..., :3] - w).max() <= 8 * EPS64 * np.abs(w).max()
+    if frame == "spatial":
+        body = calculus.twist(a, b, dt)
+        ad = calculus.se3_adjoint(a)
+        assert np.abs(np.einsum("...ij,...j->...i", ad, body) - xi).max() <= 64 * EPS64 * np.abs(xi).max()
+
+
+def test_twist_of_a_pure_translation_and_of_the_identity():
+    a = RigidTransform.from_components([1.0, 2.0, 3.0], Rotation.from_rotvec([0.0, 0.0, np.pi / 2]))
+    b = RigidTransform.from_translation([0.5, 0.0, 0.0]) * a
+    # rounding: a few eps of |t| / dt = 7.5
+    body = calculus.twist(a, b, 0.5)
+    assert np.abs(body - [0, 0, 0, 0.0, -1.0, 0]).max() <= 32 * EPS64  # R^T (dt / dt) in body axes
+    spatial = calculus.twist(a, b, 0.5, "spatial")
+    assert np.abs(spatial - [0, 0, 0, 1.0, 0, 0]).max() <= 32 * EPS64
+    assert np.array_equal(calculus.twist(a, a, 1.0), np.zeros(6))
+
+
+def test_se3_errors():
+    with pytest.raises(ValueError, match="finite twists"):
+        calculus.se3_left_jacobian([np.nan, 0, 0, 0, 0, 0])
+    with pytest.raises(ValueError, match=r"\(\.\.\., 6\)"):
+        calculus.se3_right_jacobian([1.0, 2.0, 3.0])
+    with pytest.raises(ValueError, match="frame"):
+        calculus.twist(RigidTransform.identity(), RigidTransform.identity(), 1.0, "world")
+    with pytest.raises(ValueError, match="positive time steps"):
+        calculus.twist(RigidTransform.identity(), RigidTransform.identity(), 0.0)
+    assert np.array_equal(calculus.se3_left_jacobian(np.zeros(6)), np.eye(6))

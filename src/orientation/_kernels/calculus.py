@@ -1,4 +1,5 @@
-"""Kernels of calculus on SO(3): Jacobians of the exponential map and integration.
+"""Kernels of calculus on SO(3) and SE(3): Jacobians of the exponential maps, the adjoint
+of a pose, and integration.
 
 The exponential and logarithm themselves are :func:`.rotvec.quat_from_rotvec` and
 :func:`.rotvec.rotvec_from_quat`: a rotation vector is the Lie algebra element.
@@ -18,6 +19,7 @@ from __future__ import annotations
 import math
 
 from . import kernel, rows, scalar
+from .matrix import matrix_from_quat
 from .quaternion import multiply, norm3, unit_fast
 from .rotvec import quat_from_rotvec
 
@@ -171,6 +173,126 @@ def integrate_step(w, x, y, z, ox, oy, oz, dt, world):
     return a, b, c, d, status
 
 
+# -- SE(3) ---------------------------------------------------------------------------------
+#
+# Twists are ``xi = (phi, rho)``, rotation vector first (scipy's order, as the pose
+# kernels'); the se(3) hat is ``[[ [phi]x, rho ], [0, 0]]`` and ``ad_xi = [[K, 0], [P, K]]``
+# with ``K = [phi]x``, ``P = [rho]x``. In this order the Jacobians are block lower
+# triangular (Barfoot & Furgale, "Associating uncertainty with three-dimensional poses for
+# use in estimation problems", IEEE T-RO 30(3), 2014, eqs. 100-102, there with ``rho``
+# first and the blocks transposed accordingly; Solà et al. 2018, eqs. 179-180):
+#
+#     J_l(xi) = [[J_l(phi), 0], [Q(phi, rho), J_l(phi)]],  J_r(xi) = J_l(-xi),
+#     J_l(xi)^-1 = [[J^-1, 0], [-J^-1 Q J^-1, J^-1]],  J^-1 = J_l(phi)^-1,
+#     Q = sum_{n,m >= 0} K^n P K^m / (n + m + 2)!
+#       = P/2 + a (KP + PK + KPK) + b2 (K^2 P + P K^2 - 3 KPK) + c3 (KPK^2 + K^2 PK),
+#
+# with a = (t - sin t)/t^3 (the b of jacobian_coefficients), b2 = (t^2/2 + cos t - 1)/t^4
+# and c3 = (2 t - 3 sin t + t cos t)/(2 t^5) = -d2/2 (jacobian_rate_coefficients). b2 and
+# c3 cancel as t -> 0 and are summed as series below t = 2, as d1 and d2 are: Q is then
+# P/2 + (KP + PK)/6 + ... to the last bit at t = 0, and every coefficient is a smooth
+# function of t^2, with no 1/sin t anywhere, so half turns are ordinary points.
+
+
+@scalar
+def _mm(a, b):
+    """The product of two row-major 3x3 matrices (9-tuples)."""
+    return (
+        a[0] * b[0] + a[1] * b[3] + a[2] * b[6], a[0] * b[1] + a[1] * b[4] + a[2] * b[7],
+        a[0] * b[2] + a[1] * b[5] + a[2] * b[8],
+        a[3] * b[0] + a[4] * b[3] + a[5] * b[6], a[3] * b[1] + a[4] * b[4] + a[5] * b[7],
+        a[3] * b[2] + a[4] * b[5] + a[5] * b[8],
+        a[6] * b[0] + a[7] * b[3] + a[8] * b[6], a[6] * b[1] + a[7] * b[4] + a[8] * b[7],
+        a[6] * b[2] + a[7] * b[5] + a[8] * b[8],
+    )  # fmt: skip
+
+
+@scalar
+def _skew(x, y, z):
+    """``[v]x`` row-major."""
+    return 0.0, -z, y, z, 0.0, -x, -y, x, 0.0
+
+
+@scalar
+def _block6(a, b, c):
+    """``[[A, 0], [C, B]]`` row-major as 36 floats, from 9-tuples."""
+    return (
+        a[0], a[1], a[2], 0.0, 0.0, 0.0,
+        a[3], a[4], a[5], 0.0, 0.0, 0.0,
+        a[6], a[7], a[8], 0.0, 0.0, 0.0,
+        c[0], c[1], c[2], b[0], b[1], b[2],
+        c[3], c[4], c[5], b[3], b[4], b[5],
+        c[6], c[7], c[8], b[6], b[7], b[8],
+    )  # fmt: skip
+
+
+@scalar
+def se3_q(px, py, pz, rx, ry, rz):
+    """``Q(phi, rho)``, the lower left block of the SE(3) left Jacobian, row-major."""
+    t = norm3(px, py, pz)
+    _, a = jacobian_coefficients(t)
+    _, d2 = jacobian_rate_coefficients(t)
+    t2 = t * t
+    if t < 2.0:
+        b2 = series(t2, 4, False)
+    else:
+        h = math.sin(0.5 * t)
+        b2 = (0.5 * t2 - 2.0 * h * h) / (t2 * t2)  # 1 - cos t = 2 sin^2(t/2)
+    c3 = -0.5 * d2
+    k, p = _skew(px, py, pz), _skew(rx, ry, rz)
+    kp, pk = _mm(k, p), _mm(p, k)
+    kpk = _mm(k, pk)
+    kkp, pkk = _mm(k, kp), _mm(pk, k)
+    kpkk, kkpk = _mm(kpk, k), _mm(k, kpk)
+    return (
+        0.5 * p[0] + a * (kp[0] + pk[0] + kpk[0]) + b2 * (kkp[0] + pkk[0] - 3.0 * kpk[0]) + c3 * (kpkk[0] + kkpk[0]),
+        0.5 * p[1] + a * (kp[1] + pk[1] + kpk[1]) + b2 * (kkp[1] + pkk[1] - 3.0 * kpk[1]) + c3 * (kpkk[1] + kkpk[1]),
+        0.5 * p[2] + a * (kp[2] + pk[2] + kpk[2]) + b2 * (kkp[2] + pkk[2] - 3.0 * kpk[2]) + c3 * (kpkk[2] + kkpk[2]),
+        0.5 * p[3] + a * (kp[3] + pk[3] + kpk[3]) + b2 * (kkp[3] + pkk[3] - 3.0 * kpk[3]) + c3 * (kpkk[3] + kkpk[3]),
+        0.5 * p[4] + a * (kp[4] + pk[4] + kpk[4]) + b2 * (kkp[4] + pkk[4] - 3.0 * kpk[4]) + c3 * (kpkk[4] + kkpk[4]),
+        0.5 * p[5] + a * (kp[5] + pk[5] + kpk[5]) + b2 * (kkp[5] + pkk[5] - 3.0 * kpk[5]) + c3 * (kpkk[5] + kkpk[5]),
+        0.5 * p[6] + a * (kp[6] + pk[6] + kpk[6]) + b2 * (kkp[6] + pkk[6] - 3.0 * kpk[6]) + c3 * (kpkk[6] + kkpk[6]),
+        0.5 * p[7] + a * (kp[7] + pk[7] + kpk[7]) + b2 * (kkp[7] + pkk[7] - 3.0 * kpk[7]) + c3 * (kpkk[7] + kkpk[7]),
+        0.5 * p[8] + a * (kp[8] + pk[8] + kpk[8]) + b2 * (kkp[8] + pkk[8] - 3.0 * kpk[8]) + c3 * (kpkk[8] + kkpk[8]),
+    )  # fmt: skip
+
+
+@scalar
+def se3_left_jacobian(px, py, pz, rx, ry, rz):
+    """``J_l(xi)`` of the twist ``(phi, rho)``, 36 floats row-major."""
+    j = left_jacobian(px, py, pz)
+    return _block6(j, j, se3_q(px, py, pz, rx, ry, rz))
+
+
+@scalar
+def se3_left_jacobian_inv(px, py, pz, rx, ry, rz):
+    """``J_l(xi)^-1 = [[J^-1, 0], [-J^-1 Q J^-1, J^-1]]``, 36 floats row-major; singular
+    where ``J_l(phi)`` is, at ``|phi| = 2 pi``."""
+    ji = left_jacobian_inv(px, py, pz)
+    c = _mm(ji, _mm(se3_q(px, py, pz, rx, ry, rz), ji))
+    return _block6(ji, ji, (-c[0], -c[1], -c[2], -c[3], -c[4], -c[5], -c[6], -c[7], -c[8]))
+
+
+@scalar
+def se3_right_jacobian(px, py, pz, rx, ry, rz):
+    """``J_r(xi) = J_l(-xi)``."""
+    return se3_left_jacobian(-px, -py, -pz, -rx, -ry, -rz)
+
+
+@scalar
+def se3_right_jacobian_inv(px, py, pz, rx, ry, rz):
+    """``J_r(xi)^-1 = J_l(-xi)^-1``."""
+    return se3_left_jacobian_inv(-px, -py, -pz, -rx, -ry, -rz)
+
+
+@scalar
+def se3_adjoint(w, x, y, z, tx, ty, tz):
+    """``Ad_T = [[R, 0], [[t]x R, R]]`` of the pose ``(q, t)``, 36 floats row-major, so that
+    ``T Exp(xi) T^-1 = Exp(Ad_T xi)`` (Solà et al. 2018, eq. 175, in this order)."""
+    r = matrix_from_quat(w, x, y, z)
+    return _block6(r, r, _mm(_skew(tx, ty, tz), r))
+
+
 left_jacobian_rows = rows(left_jacobian, (3,), (9,))
 
 
@@ -181,6 +303,21 @@ right_jacobian_rows = rows(right_jacobian, (3,), (9,))
 
 
 right_jacobian_inv_rows = rows(right_jacobian_inv, (3,), (9,))
+
+
+se3_left_jacobian_rows = rows(se3_left_jacobian, (6,), (36,))
+
+
+se3_left_jacobian_inv_rows = rows(se3_left_jacobian_inv, (6,), (36,))
+
+
+se3_right_jacobian_rows = rows(se3_right_jacobian, (6,), (36,))
+
+
+se3_right_jacobian_inv_rows = rows(se3_right_jacobian_inv, (6,), (36,))
+
+
+se3_adjoint_rows = rows(se3_adjoint, (4, 3), (36,))
 
 
 @kernel

@@ -1,5 +1,6 @@
 """Calculus on SO(3): hat and vee, Jacobians, angular velocity with its exact integration,
-and the kinematics of Euler angles. (The exponential and logarithm maps are
+and the kinematics of Euler angles; on SE(3): hat and vee, the adjoint, Jacobians, twists
+between poses and their exact integration. (The exponential and logarithm maps are
 :func:`.rotvec.quat_from_rotvec` and :func:`.rotvec.rotvec_from_quat`; the adjoint of a
 rotation is its matrix, :func:`.matrix.matrix_from_quat`.)
 
@@ -32,6 +33,7 @@ from .._kernels import calculus as _kc
 from .._validate import as_array, choice, warn
 from ._plumbing import RAD_PER_DEG, map_rows
 from .euler import EulerSequence, lock_tolerance
+from .pose import exp_coords_from_pose, pose_from_exp_coords, pose_inverse, pose_multiply
 from .quaternion import quat_compose, quat_conjugate, quat_multiply, quat_rotate
 from .rotvec import quat_from_axis_angle, quat_from_rotvec, rotvec_from_quat
 
@@ -39,9 +41,12 @@ __all__ = [
     "hat", "vee", "left_jacobian", "right_jacobian", "left_jacobian_inv", "right_jacobian_inv",
     "angular_velocity", "angular_velocity_series", "integrate", "integrate_series",
     "angular_velocity_from_euler_rates", "euler_rates_from_angular_velocity",
+    "se3_hat", "se3_vee", "se3_adjoint", "se3_left_jacobian", "se3_right_jacobian", "se3_left_jacobian_inv",
+    "se3_right_jacobian_inv", "pose_twist", "pose_integrate",
 ]  # fmt: skip
 
 Frame = Literal["body", "world"]
+TwistFrame = Literal["body", "spatial"]
 
 
 def _vec(v: Any, name: str) -> np.ndarray:
@@ -270,3 +275,95 @@ def euler_rates_from_angular_velocity(
             raise ValueError(message + "; gimbal='warn' or 'ignore' returns NaN instead")
         warn(message + "; gimbal='ignore' silences this, gimbal='raise' makes it an error")
     return rates / RAD_PER_DEG if degrees else rates
+
+
+# -- SE(3) ------------------------------------------------------------------------------
+#
+# Twists ``xi (..., 6)`` are ``(phi, rho)``, rotation vector first, as the exponential
+# coordinates of :mod:`.pose` (whose ``pose_from_exp_coords`` and ``exp_coords_from_pose``
+# are the exponential and logarithm); poses are ``(q, t)`` array pairs. Formulas and
+# sources: ``orientation._kernels.calculus`` (the SE(3) section).
+
+
+def se3_hat(xi: ArrayLike) -> NDArray[np.floating]:
+    """The se(3) matrices ``(..., 4, 4)`` ``[[ [phi]x, rho ], [0, 0, 0, 0]]`` of twists
+    ``(phi, rho)``, so that ``Exp(xi) = expm(hat(xi))``."""
+    a = as_array(xi, (6,), "twists")
+    out = np.zeros(a.shape[:-1] + (4, 4), a.dtype if a.dtype == np.float32 else np.float64)
+    out[..., :3, :3] = hat(a[..., :3])
+    out[..., :3, 3] = a[..., 3:]
+    return out
+
+
+def se3_vee(m: ArrayLike) -> NDArray[np.floating]:
+    """Inverse of :func:`se3_hat` for ``(..., 4, 4)``: :func:`vee` of the rotation block
+    (its skew part) then the translation column; the last row is ignored."""
+    a = as_array(m, (4, 4), "se(3) matrices")
+    return np.concatenate([vee(a[..., :3, :3]), a[..., :3, 3]], axis=-1)
+
+
+def _twist_matrices(fn: Any, loop: Any, xi: ArrayLike) -> NDArray[np.floating]:
+    v = as_array(xi, (6,), "twists")
+    if not np.isfinite(v).all():
+        raise ValueError("expected finite twists, got NaN or infinity")
+    return map_rows(fn, loop, [(v, 1)], [(6, 6)])[0]
+
+
+def se3_left_jacobian(xi: ArrayLike) -> NDArray[np.floating]:
+    """Left Jacobian ``(..., 6, 6)`` of the SE(3) exponential, ``[[J_l(phi), 0], [Q, J_l(phi)]]``
+    in the ``(phi, rho)`` order: ``Exp(xi + d) ~ Exp(J_l(xi) d) Exp(xi)`` (Barfoot &
+    Furgale 2014, eq. 102, for ``Q``; Solà et al. eq. 180)."""
+    return _twist_matrices(_kc.se3_left_jacobian, _kc.se3_left_jacobian_rows, xi)
+
+
+def se3_right_jacobian(xi: ArrayLike) -> NDArray[np.floating]:
+    """Right Jacobian ``J_r(xi) = J_l(-xi)`` ``(..., 6, 6)``: ``Exp(xi + d) ~ Exp(xi) Exp(J_r(xi) d)``."""
+    return _twist_matrices(_kc.se3_right_jacobian, _kc.se3_right_jacobian_rows, xi)
+
+
+def se3_left_jacobian_inv(xi: ArrayLike) -> NDArray[np.floating]:
+    """``J_l(xi)^-1 = [[J^-1, 0], [-J^-1 Q J^-1, J^-1]]`` ``(..., 6, 6)``, ``J^-1 = J_l(phi)^-1``;
+    infinite at ``|phi| = 2 pi``."""
+    return _twist_matrices(_kc.se3_left_jacobian_inv, _kc.se3_left_jacobian_inv_rows, xi)
+
+
+def se3_right_jacobian_inv(xi: ArrayLike) -> NDArray[np.floating]:
+    """``J_r(xi)^-1 = J_l(-xi)^-1`` ``(..., 6, 6)``."""
+    return _twist_matrices(_kc.se3_right_jacobian_inv, _kc.se3_right_jacobian_inv_rows, xi)
+
+
+def se3_adjoint(q: np.ndarray, t: np.ndarray) -> NDArray[np.floating]:
+    """Adjoint matrices ``(..., 6, 6)`` ``[[R, 0], [[t]x R, R]]`` of poses ``(q, t)``:
+    ``T Exp(xi) T^-1 = Exp(Ad_T xi)`` (Solà et al. eq. 175, in the ``(phi, rho)`` order)."""
+    return map_rows(_kc.se3_adjoint, _kc.se3_adjoint_rows, [(q, 1), (t, 1)], [(6, 6)])[0]
+
+
+def pose_twist(
+    q0: np.ndarray, t0: np.ndarray, q1: np.ndarray, t1: np.ndarray, dt: ArrayLike, frame: TwistFrame = "body"
+) -> NDArray[np.floating]:
+    """The constant twist ``(..., 6)`` ``(omega, v)`` (per unit of ``dt``) moving pose 0 to
+    pose 1 in time ``dt``, along the principal logarithm (rotation by at most pi).
+
+    ``frame="body"``: ``Log(T0^-1 T1) / dt``, so that ``T1 = T0 Exp(xi dt)``; its ``omega``
+    is :func:`angular_velocity`'s body one and ``v`` the velocity of the body origin in
+    body axes when the motion is pure translation. ``frame="spatial"``:
+    ``Log(T1 T0^-1) / dt``, so that ``T1 = Exp(xi dt) T0`` (the twist in world
+    coordinates; ``v`` is the velocity of the world point at the origin). The two are
+    related by the adjoint, ``xi_s = Ad_T0 xi_b``.
+    """
+    choice(frame, "frame", ("body", "spatial"))
+    qi, ti = pose_inverse(q0, t0)
+    rel = pose_multiply(qi, ti, q1, t1) if frame == "body" else pose_multiply(q1, t1, qi, ti)
+    return exp_coords_from_pose(*rel) / _dt(dt)[..., None]
+
+
+def pose_integrate(
+    q: np.ndarray, t: np.ndarray, xi: ArrayLike, dt: ArrayLike, frame: TwistFrame = "body"
+) -> tuple[np.ndarray, np.ndarray]:
+    """Poses after moving at the constant twist ``xi`` ``(..., 6)`` for ``dt``: the exact
+    ``T Exp(xi dt)`` (body twist) or ``Exp(xi dt) T`` (spatial), :func:`pose_twist`'s
+    inverse."""
+    choice(frame, "frame", ("body", "spatial"))
+    v = as_array(xi, (6,), "twists")
+    step = pose_from_exp_coords(v * _dt(dt)[..., None])
+    return pose_multiply(q, t, *step) if frame == "body" else pose_multiply(*step, q, t)
