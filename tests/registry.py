@@ -283,3 +283,21 @@ OPERATIONS += [
     Operation("integrate_twist_spatial", lambda q: (_pose(q), np.roll(_pose(q).as_exp_coords(), 1, axis=0)),
               lambda p, xi: _pose_arrays(calculus.integrate_twist(p, xi, 0.5, "spatial"))),  # fmt: skip
 ]  # fmt: skip
+
+
+def _point_sets(q: np.ndarray) -> tuple[Any, ...]:
+    """Six point pairs a problem, one problem a row: b, and a = T b slightly perturbed."""
+    g = np.random.default_rng(len(q) + 1)
+    b = (g.standard_normal((len(q), 6, 3)) * 3.0 + 10.0).astype(q.dtype)
+    # translations of moderate size: at 1e9 a float32 set of spread 3 is one point
+    pose = RigidTransform.from_components(np.roll(q[:, 1:], 1, axis=0) * 5.0, Rotation.from_quat(q))
+    a = pose[:, None].apply(b) + (1e-3 * g.standard_normal(b.shape)).astype(q.dtype)
+    return a, b
+
+
+OPERATIONS += [
+    Operation("pose_align_points", _point_sets,
+              lambda a, b: (_pose_arrays(RigidTransform.align_points(a, b)[0]), RigidTransform.align_points(a, b)[1])),
+    Operation("pose_align_points_scaled", _point_sets,
+              lambda a, b: (lambda r: (_pose_arrays(r[0]), r[1], r[2]))(RigidTransform.align_points(a, b, scale=True))),
+]  # fmt: skip

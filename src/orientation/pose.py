@@ -186,6 +186,42 @@ class RigidTransform:
         return _wrap(*F.pose_from_exp_coords(as_array(exp_coords, (6,), "exponential coordinates")))
 
     @classmethod
+    def align_points(
+        cls, a: ArrayLike, b: ArrayLike, weights: ArrayLike | None = None, *, scale: bool = False,
+        degenerate: str = "warn",
+    ) -> tuple[Any, ...]:
+        """The rigid transforms that best map points ``b`` onto points ``a`` (Kabsch; with
+        ``scale=True``, Umeyama's similarity): ``min sum_i w_i |a_i - (s R b_i + t)|^2``.
+
+        Parameters
+        ----------
+        a, b : array_like, shape (..., n, 3)
+            Corresponding points: the transform takes frame B to frame A (``T_a_b``), as
+            :meth:`Rotation.align_vectors` orders its vectors. Leading batch axes broadcast
+            and give independent problems.
+        weights : array_like, shape (..., n), optional
+            Finite, nonnegative, some positive in each problem; ones by default.
+        scale : bool
+            Also fit a uniform scale ``s``, so that ``a ~ T.apply(s * b)``.
+        degenerate : {"warn", "raise", "ignore"}
+            Coincident points (any rotation fits) and collinear ones (the turn about their
+            line is free) have no unique rotation; by default an OrientationWarning says
+            how many and which kind, and one optimal transform is returned.
+
+        Returns
+        -------
+        transform : RigidTransform, shape (...)
+            Always a proper rotation: a mirror image is fitted by the best rotation (with
+            its residual), never by a reflection.
+        scale : ndarray, shape (...)
+            Only with ``scale=True``.
+        rms : ndarray, shape (...)
+            The weighted RMS residual ``sqrt(sum w |a - s R b - t|^2 / sum w)``.
+        """
+        q, t, s, rms = F.pose_align_points(a, b, weights, scale=scale, degenerate=degenerate)
+        return (_wrap(q, t), s, rms) if scale else (_wrap(q, t), rms)
+
+    @classmethod
     def identity(cls, shape: int | Sequence[int] = ()) -> RigidTransform:
         """Identity transforms of the given batch shape."""
         s = as_shape(shape)

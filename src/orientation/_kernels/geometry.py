@@ -233,6 +233,22 @@ def sym4_top(a00, a01, a02, a03, a11, a12, a13, a22, a23, a33):
     return a[top, top], second, x0 / n, x1 / n, x2 / n, x3 / n
 
 
+@scalar
+def davenport_top(b00, b01, b02, b10, b11, b12, b20, b21, b22):
+    """Davenport's q-method for the attitude profile matrix ``B = sum w a b^T``: the
+    largest and second largest eigenvalue of ``K = [[tr B, z^T], [z, B + B^T - tr(B) I]]``,
+    ``z = (B21 - B12, B02 - B20, B10 - B01)``, and the unit quaternion of the largest,
+    which maximises ``sum w a.(R b) = q^T K q`` over rotations (Markley & Mortari 2000,
+    eqs. 8-12, for active Hamilton quaternions; see :func:`align_rows`)."""
+    tr = b00 + b11 + b22
+    return sym4_top(
+        tr, b21 - b12, b02 - b20, b10 - b01,
+        2.0 * b00 - tr, b01 + b10, b02 + b20,
+        2.0 * b11 - tr, b12 + b21,
+        2.0 * b22 - tr,
+    )  # fmt: skip
+
+
 shortest_arc_rows = rows(shortest_arc, (3, 3), (4,), status=True)
 
 
@@ -420,13 +436,7 @@ def align_rows(a, b, w, n, quat, rms, gap, bmat, lam, scale):
                 q0, q1, q2, q3 = multiply(ch, sh * ax, sh * ay, sh * az, q0, q1, q2, q3)
             lmax = math.nan
         else:
-            tr = b00 + b11 + b22
-            lmax, l2, q0, q1, q2, q3 = sym4_top(
-                tr, b21 - b12, b02 - b20, b10 - b01,
-                2.0 * b00 - tr, b01 + b10, b02 + b20,
-                2.0 * b11 - tr, b12 + b21,
-                2.0 * b22 - tr,
-            )  # fmt: skip
+            lmax, l2, q0, q1, q2, q3 = davenport_top(b00, b01, b02, b10, b11, b12, b20, b21, b22)
             g = lmax - l2
         if q0 < 0.0:
             q0, q1, q2, q3 = -q0, -q1, -q2, -q3

@@ -18,6 +18,8 @@ Every rotation formula here is one of the rotation kernels (:mod:`.quaternion`,
   "Dual quaternions for rigid transformation blending", tech. report TCD-CS-2006-46,
   Trinity College Dublin, 2006), so
   ``t = 2 vec(d r*)``;
+* point-set registration (Kabsch, Umeyama): the rotation of the centred sets by
+  Davenport's q-method, as :func:`.geometry.align_rows` finds it for vectors;
 * the screw path ``a (a^-1 b)^s``: the rotation by :func:`.interpolation.slerp` (the
   same bits as the rotation slerp), the translation along the constant twist of
   ``a^-1 b``. This is ScLERP, the dual quaternion power ``q0 (q0* q1)^s`` of Kavan et al.,
@@ -33,6 +35,7 @@ import math
 
 from . import kernel, rows, scalar
 from .calculus import left_jacobian, left_jacobian_inv
+from .geometry import _residual_sum, _row_sums, davenport_top
 from .interpolation import SHORT, locate, slerp
 from .matrix import matrix_from_quat, quat_from_matrix
 from .quaternion import multiply, norm3, norm4, normalize, rotate, rotation_angle, unit_fast
@@ -283,6 +286,73 @@ def pose_distance(aw, ax, ay, az, atx, aty, atz, bw, bx, by, bz, btx, bty, btz, 
     a = rotation_angle(rw, rx, ry, rz)
     d = norm3(btx - atx, bty - aty, btz - atz)
     return a, d, norm3(d, length_scale * a, 0.0)
+
+
+# -- point-set registration --------------------------------------------------------------------
+
+
+@kernel
+def align_points_rows(a, b, w, n, with_scale, ac, bc, q, t, s, rms, gap, spread):
+    """``min sum_i w_i |a_i - (s R b_i + t)|^2`` over rigid motions (``s = 1``) or, with
+    ``with_scale``, similarities, for ``P`` problems of ``n`` point pairs.
+
+    ``a, b, ac, bc`` are ``(P n, 3)`` (``ac, bc`` scratch for the centred points), ``w``
+    ``(P n,)`` finite and nonnegative with a positive sum per problem (validated by the
+    caller). Fills ``q (P, 4)`` (``w >= 0``), ``t (P, 3)``, ``s (P,)``, the weighted RMS
+    residual ``rms (P,)``, the top eigenvalue gap of Davenport's matrix ``gap (P,)`` (0 when
+    the rotation is not unique, collinear or coincident points) and ``spread (P, 3)``: the
+    weighted mean squared distances of ``a`` and ``b`` to their centroids and
+    ``sqrt(sum w |a_c|^2 sum w |b_c|^2)``, the scale ``gap`` is measured against.
+
+    The centroids are removed first (Arun, Huang & Blostein, "Least-squares fitting of two
+    3-D point sets", IEEE TPAMI 9(5), 1987): the rotation is then Wahba's problem for the
+    centred points (here by Davenport's q-method, which returns a proper rotation; Kabsch's
+    SVD needs its determinant correction for that), ``s = lambda_max / sum w |b_c|^2``
+    (Umeyama, "Least-squares estimation of transformation parameters between two point
+    patterns", IEEE TPAMI 13(4), 1991, eq. 42, the trace of ``D S`` being lambda_max) and
+    ``t = mean(a) - s R mean(b)``. Centroids are summed relative to the first point, so
+    sets far from the origin keep the digits of their spread; the residual is summed
+    directly over the centred points.
+    """
+    for p in range(q.shape[0]):
+        start = p * n
+        end = start + n
+        a0x, a0y, a0z = a[start, 0], a[start, 1], a[start, 2]
+        b0x, b0y, b0z = b[start, 0], b[start, 1], b[start, 2]
+        total, sax, say, saz, sbx, sby, sbz = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        for i in range(start, end):
+            wi = w[i]
+            total += wi
+            sax += wi * (a[i, 0] - a0x)
+            say += wi * (a[i, 1] - a0y)
+            saz += wi * (a[i, 2] - a0z)
+            sbx += wi * (b[i, 0] - b0x)
+            sby += wi * (b[i, 1] - b0y)
+            sbz += wi * (b[i, 2] - b0z)
+        cax, cay, caz = a0x + sax / total, a0y + say / total, a0z + saz / total
+        cbx, cby, cbz = b0x + sbx / total, b0y + sby / total, b0z + sbz / total
+        for i in range(start, end):
+            ac[i, 0], ac[i, 1], ac[i, 2] = a[i, 0] - cax, a[i, 1] - cay, a[i, 2] - caz
+            bc[i, 0], bc[i, 1], bc[i, 2] = b[i, 0] - cbx, b[i, 1] - cby, b[i, 2] - cbz
+        sums = _row_sums(ac, bc, w, start, end, False)
+        saa, sbb = sums[2], sums[3]
+        lmax, l2, q0, q1, q2, q3 = davenport_top(
+            sums[4], sums[5], sums[6], sums[7], sums[8], sums[9], sums[10], sums[11], sums[12]
+        )
+        if q0 < 0.0:
+            q0, q1, q2, q3 = -q0, -q1, -q2, -q3
+        k = lmax / sbb if with_scale and sbb > 0.0 else 1.0
+        m = matrix_from_quat(q0, q1, q2, q3)
+        ms = (k * m[0], k * m[1], k * m[2], k * m[3], k * m[4], k * m[5], k * m[6], k * m[7], k * m[8])
+        q[p, 0], q[p, 1], q[p, 2], q[p, 3] = q0, q1, q2, q3
+        rx, ry, rz = _matvec(ms, cbx, cby, cbz)
+        t[p, 0], t[p, 1], t[p, 2] = cax - rx, cay - ry, caz - rz
+        s[p] = k
+        rms[p] = math.sqrt(_residual_sum(ms, ac, bc, w, start, end, True) / total)
+        gap[p] = lmax - l2
+        spread[p, 0] = saa / total
+        spread[p, 1] = sbb / total
+        spread[p, 2] = math.sqrt(saa * sbb)
 
 
 # -- loops -------------------------------------------------------------------------------------

@@ -105,6 +105,24 @@ def quat_from_basis(
     return look_at(v1, v2, forward_axis=k1, up_axis=k2)
 
 
+def pair_weights(weights: Any, n: int, what: str) -> np.ndarray:
+    """Weights ``(..., n)`` of ``n`` pairs (each a ``what``), checked for their shape only."""
+    w = as_array(weights, (), "weights")
+    if w.ndim == 0 or w.shape[-1] != n:
+        raise ValueError(f"expected weights of shape (..., {n}), one per {what}, got {w.shape}")
+    return w
+
+
+def pair_batch(a: np.ndarray, b: np.ndarray, w: np.ndarray) -> tuple[int, ...]:
+    """The batch shape of problems of pairs ``a``, ``b`` ``(..., n, 3)`` with weights ``(..., n)``."""
+    try:
+        return np.broadcast_shapes(a.shape[:-2], b.shape[:-2], w.shape[:-1])
+    except ValueError:
+        raise ValueError(
+            f"batch shapes of a {a.shape[:-2]}, b {b.shape[:-2]} and weights {w.shape[:-1]} do not broadcast"
+        ) from None
+
+
 def _align_inputs(a: Any, b: Any, weights: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[int, ...]]:
     va = as_array(a, (3,), "vectors a")
     vb = as_array(b, (3,), "vectors b")
@@ -122,17 +140,10 @@ def _align_inputs(a: Any, b: Any, weights: Any) -> tuple[np.ndarray, np.ndarray,
     if weights is None:
         w = np.broadcast_to(np.float64(1.0), (n,))
     else:
-        w = as_array(weights, (), "weights")
-        if w.ndim == 0 or w.shape[-1] != n:
-            raise ValueError(f"expected weights of shape (..., {n}), one per vector pair, got {w.shape}")
+        w = pair_weights(weights, n, "vector pair")
         if not (w >= 0).all():
             raise ValueError("expected nonnegative weights, got negative or NaN values")
-    try:
-        batch = np.broadcast_shapes(va.shape[:-2], vb.shape[:-2], w.shape[:-1])
-    except ValueError:
-        raise ValueError(
-            f"batch shapes of a {va.shape[:-2]}, b {vb.shape[:-2]} and weights {w.shape[:-1]} do not broadcast"
-        ) from None
+    batch = pair_batch(va, vb, w)
     wb = np.broadcast_to(w, batch + (n,))
     if weights is not None:
         inf = np.isinf(wb)

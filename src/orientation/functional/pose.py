@@ -22,17 +22,19 @@ from typing import Any, Literal
 import numpy as np
 
 from .._kernels import pose as _kp
-from .._validate import as_array, choice
+from .._validate import as_array, choice, warn
 from .._kernels.status import NONFINITE
 from ._plumbing import F32, F64, OK, as_rows, fail, map_rows, out_dtype, shaped
 from .matrix import matrix_from_quat
 from .quaternion import quat_rotate
+from .geometry import DEGENERATE_GAP, pair_batch, pair_weights
 from .statistics import _axes, mean
 
 __all__ = [
     "pose_from_matrix", "matrix_from_pose", "pose_from_components", "pose_multiply", "pose_inverse", "pose_apply",
     "pose_from_exp_coords", "exp_coords_from_pose", "pose_from_dual_quat", "dual_quat_from_pose",
     "normalize_dual_quat", "pose_power", "pose_slerp", "pose_slerp_keys", "pose_mean", "pose_distance",
+    "pose_align_points",
 ]  # fmt: skip
 
 Path = Literal["decoupled", "screw"]
@@ -275,3 +277,102 @@ def pose_distance(
         map_rows(_kp.pose_distance, _kp.pose_distance_rows, [(qa, 1), (ta, 1), (qb, 1), (tb, 1), (s, 0)],
                  [(), (), ()])  # fmt: skip
     )
+
+
+# A set's RMS spread about its centroid below this multiple of the input's eps times its
+# largest coordinate is within the rounding of the coordinates: coincident points.
+_COINCIDENT = 64.0
+
+
+def pose_align_points(
+    a: Any, b: Any, weights: Any = None, *, scale: bool = False, degenerate: str = "warn"
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The rigid motions ``(q, t)`` (with ``scale``, similarities ``s R b + t``) that best
+    map points ``b`` onto points ``a``: ``min sum_i w_i |a_i - (s R b_i + t)|^2``.
+
+    Parameters
+    ----------
+    a, b : array_like, shape (..., n, 3)
+        Corresponding points; leading batch axes broadcast and give independent problems.
+    weights : array_like, shape (..., n), optional
+        Finite and nonnegative, some positive in each problem; ones by default.
+    scale : bool
+        Also fit a uniform scale ``s > 0`` (Umeyama); otherwise ``s = 1`` (Kabsch).
+    degenerate : {"warn", "raise", "ignore"}
+        What to do about problems whose rotation is not determined: coincident points
+        (in ``a`` or ``b``: any rotation fits, the identity is returned) or collinear ones
+        (the turn about the line is free; one optimal rotation is returned).
+
+    Returns
+    -------
+    q, t, s, rms : arrays of shapes (..., 4), (..., 3), (...), (...)
+        Unit quaternions (``w >= 0``, always a proper rotation: a mirrored set is fitted
+        by the best rotation, never a reflection), translations, scales (ones without
+        ``scale``) and the weighted RMS residuals ``sqrt(sum w |a - s R b - t|^2 / sum w)``.
+    """
+    choice(degenerate, "degenerate", ("warn", "raise", "ignore"))
+    pa, pb = as_array(a, (3,), "points a"), as_array(b, (3,), "points b")
+    if pa.ndim < 2 or pb.ndim < 2 or pa.shape[-2] != pb.shape[-2]:
+        raise ValueError(f"expected point sets a and b of shapes (..., n, 3) with the same n, got {pa.shape} and {pb.shape}")
+    n = pa.shape[-2]
+    if n == 0:
+        raise ValueError("expected at least one pair of points, got none")
+    for name, v in (("a", pa), ("b", pb)):
+        if not np.isfinite(v).all():
+            where = tuple(int(i) for i in np.argwhere(~np.isfinite(v).all(axis=-1))[0])
+            raise ValueError(f"expected finite points, got NaN or infinity in {name} at index {where}")
+    if weights is None:
+        w = np.ones(n)
+    else:
+        w = pair_weights(weights, n, "point pair")
+        if not (np.isfinite(w).all() and (w >= 0).all()):
+            raise ValueError("expected finite nonnegative weights, got negative, infinite or NaN values")
+    batch = pair_batch(pa, pb, w)
+    wb = np.ascontiguousarray(np.broadcast_to(w, batch + (n,)), dtype=np.float64).reshape(-1)
+    ra = np.ascontiguousarray(np.broadcast_to(pa, batch + (n, 3)), dtype=np.float64).reshape(-1, 3)
+    rb = np.ascontiguousarray(np.broadcast_to(pb, batch + (n, 3)), dtype=np.float64).reshape(-1, 3)
+    p = ra.shape[0] // n
+    if not np.all(wb.reshape(p, n).any(axis=-1)):
+        raise ValueError("expected some positive weight in every problem, got all-zero weights")
+    q, t, s, rms, gap, spread = np.empty((p, 4)), np.empty((p, 3)), np.empty(p), np.empty(p), np.empty(p), np.empty((p, 3))
+    loop = _kp.align_points_rows
+    if p == 1 and n <= 8:  # one small problem: the loop as Python, quicker than compiling
+        loop = loop.py
+    with np.errstate(all="ignore"):  # as the compiled loop: overflow is inf, checked below
+        loop(ra, rb, wb, n, bool(scale), np.empty_like(ra), np.empty_like(rb), q, t, s, rms, gap, spread)
+    if not (np.isfinite(t).all() and np.isfinite(rms).all() and np.isfinite(spread).all()):
+        raise ValueError("the points are too large: their weighted sums overflow")
+    dtype = out_dtype(pa, pb)
+    if degenerate != "ignore":
+        _report_degenerate(ra, rb, spread, gap, batch, n, degenerate, float(np.finfo(dtype).eps))
+    s_out, rms_out = shaped(s, batch, (), dtype), shaped(rms, batch, (), dtype)
+    if not batch:  # a single problem: numpy scalars, as every single-item result
+        s_out, rms_out = s_out[()], rms_out[()]
+    return shaped(q, batch, (4,), dtype), shaped(t, batch, (3,), dtype), s_out, rms_out
+
+
+def _report_degenerate(
+    a: np.ndarray, b: np.ndarray, spread: np.ndarray, gap: np.ndarray, batch: tuple[int, ...], n: int, mode: str,
+    eps: float,
+) -> None:
+    """Count the problems whose rotation the points do not determine, and warn or raise."""
+    p = gap.shape[0]
+    size_a = np.abs(a.reshape(p, n, 3)).max(axis=(1, 2))
+    size_b = np.abs(b.reshape(p, n, 3)).max(axis=(1, 2))
+    tol = _COINCIDENT * eps
+    coincident = (np.sqrt(spread[:, 0]) <= tol * size_a) | (np.sqrt(spread[:, 1]) <= tol * size_b)
+    collinear = ~coincident & (gap <= DEGENERATE_GAP * spread[:, 2])
+    k_same, k_line = int(np.count_nonzero(coincident)), int(np.count_nonzero(collinear))
+    if not (k_same or k_line):
+        return
+    parts = []
+    if k_same:
+        parts.append(f"{k_same} with coincident points (any rotation fits; the one returned is arbitrary)")
+    if k_line:
+        parts.append(f"{k_line} with collinear points (the turn about their line is not determined)")
+    first = np.unravel_index(int(np.argmax(coincident | collinear)), batch) if batch else ()
+    where = f", the first at index {tuple(map(int, first))}" if batch else ""
+    message = f"{k_same + k_line} of {p} point-set alignments have no unique rotation: " + " and ".join(parts) + where
+    if mode == "raise":
+        raise ValueError(message + "; degenerate='warn' or 'ignore' returns one optimal motion instead")
+    warn(message + "; degenerate='ignore' silences this, degenerate='raise' makes it an error")
