@@ -313,6 +313,23 @@ def test_key_times_at_any_power_of_two_scale_give_the_same_rotations(jit, rng, c
                 assert np.array_equal(scaled_rates(np.ldexp(_QUERY_TIMES, e), order), want)
 
 
+@pytest.mark.parametrize("e", [-60, -40, -20, 20, 40, 60])
+def test_rotation_spline_at_ordinary_scales_is_the_same_curve(jit, rng, e):
+    """Key intervals the spline is computed at as given (within 2^-64 to 2^64): the same
+    curve within rounding. Its iteration for the rates stops relative to their size, not
+    at an absolute 1e-14, which stopped it after one step for intervals of 2^20 and more
+    (a curve 3e-4 rad off at 2^40)."""
+    keys = Rotation.random(len(_KEY_TIMES), rng=rng)
+    plain = RotationSpline(_KEY_TIMES, keys)
+    scaled = RotationSpline(np.ldexp(_KEY_TIMES, e), keys)
+    got = scaled(np.ldexp(_QUERY_TIMES, e))
+    assert np.max(got.angle_to(plain(_QUERY_TIMES))) <= 16 * EPS64
+    for order in (1, 2):
+        want = plain(_QUERY_TIMES, order)
+        rates = np.ldexp(scaled(np.ldexp(_QUERY_TIMES, e), order), e * order)
+        assert np.max(np.abs(rates - want)) <= 1e-12 * np.abs(want).max()
+
+
 @pytest.mark.parametrize("cls", _key_frame_classes(), ids=lambda c: f"{c.__module__}.{c.__name__}")
 @pytest.mark.parametrize("spacing", [1e-300, 1e-200, 1e-125, 1e-110, 1e105, 1e110, 1e200, 1e300])
 def test_extreme_key_spacing_gives_rotations(rng, cls, spacing):

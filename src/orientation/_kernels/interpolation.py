@@ -274,6 +274,12 @@ def spline_rates(rv, dt, jac, jinv, rates, rdot, tol, max_iter):
     keys are too unevenly spaced for their angles).
     """
     m = rv.shape[0]
+    # the iteration stops when no rate moves by more than tol relative to the segments'
+    # largest mean rate: an absolute floor of 1 would stop it at once for key intervals
+    # of 2^20 and more, whose rates are tiny
+    unit = 0.0
+    for k in range(m):
+        unit = max(unit, abs(rv[k, 0]) / dt[k], abs(rv[k, 1]) / dt[k], abs(rv[k, 2]) / dt[k])
     for k in range(m):
         e = right_jacobian(rv[k, 0], rv[k, 1], rv[k, 2])
         f = right_jacobian_inv(rv[k, 0], rv[k, 1], rv[k, 2])
@@ -342,7 +348,7 @@ def spline_rates(rv, dt, jac, jinv, rates, rdot, tol, max_iter):
                 x = y[j, r]
                 if j < p - 1:
                     x -= cp[j, r, 0] * rates[j + 2, 0] + cp[j, r, 1] * rates[j + 2, 1] + cp[j, r, 2] * rates[j + 2, 2]
-                done &= abs(x - rates[j + 1, r]) <= tol * (1.0 + abs(x))
+                done &= abs(x - rates[j + 1, r]) <= tol * (unit + abs(x))
                 rates[j + 1, r] = x
         if done:
             break
