@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from orientation import (
-    PoseSlerp, Quaternion, RigidTransform, Rotation, calculus, geometry, lerp, nlerp, normalize_dual_quat, ops, pose_slerp,
+    PoseSlerp, PoseSpline, Quaternion, RigidTransform, Rotation, calculus, geometry, lerp, nlerp, normalize_dual_quat, ops, pose_slerp,
     slerp,
 )  # fmt: skip
 from orientation.euler import EulerSequence
@@ -300,4 +300,21 @@ OPERATIONS += [
               lambda a, b: (_pose_arrays(RigidTransform.align_points(a, b)[0]), RigidTransform.align_points(a, b)[1])),
     Operation("pose_align_points_scaled", _point_sets,
               lambda a, b: (lambda r: (_pose_arrays(r[0]), r[1], r[2]))(RigidTransform.align_points(a, b, scale=True))),
+]  # fmt: skip
+
+
+def _pose_spline() -> PoseSpline:
+    """Six key poses, unevenly spaced, extrapolated beyond both ends."""
+    poses = RigidTransform.from_exp_coords(np.random.default_rng(8).standard_normal((6, 6)) * 1.5)
+    return PoseSpline([0.0, 0.3, 1.0, 1.1, 2.0, 2.2], poses, extrapolate=True)
+
+
+def _spline_times(q: np.ndarray) -> tuple[Any, ...]:
+    return (np.linspace(-0.5, 2.7, len(q)).astype(q.dtype),)
+
+
+OPERATIONS += [Operation("pose_spline", _spline_times, lambda x: _pose_arrays(_pose_spline()(x)))] + [
+    Operation(f"pose_spline_rates_{order}_{frame}", _spline_times,
+              lambda x, order=order, frame=frame: _pose_spline()(x, order, frame=frame))
+    for order in (1, 2) for frame in ("body", "spatial", "world")
 ]  # fmt: skip

@@ -23,7 +23,7 @@ from .rotation import Rotation, orthonormality_residual, orthonormalize
 # modules built on Rotation
 from . import calculus, conventions, euler, geometry, ops, statistics  # noqa: E402  isort: skip
 from .interpolation import RotationSpline, Slerp, Squad, lerp, nlerp, sign_continuous, slerp  # noqa: E402
-from .pose import PoseSlerp, RigidTransform, normalize_dual_quat, pose_slerp  # noqa: E402
+from .pose import PoseSlerp, PoseSpline, RigidTransform, normalize_dual_quat, pose_slerp  # noqa: E402
 from .statistics import MeanInfo  # noqa: E402
 
 __all__ = [
@@ -31,6 +31,6 @@ __all__ = [
     "EulerSequence", "unwrap_euler", "interpolate_euler",
     "lerp", "nlerp", "slerp", "sign_continuous", "Slerp", "Squad", "RotationSpline",
     "MeanInfo", "functional", "calculus", "conventions", "geometry", "statistics",
-    "RigidTransform", "pose_slerp", "PoseSlerp", "normalize_dual_quat",
+    "RigidTransform", "pose_slerp", "PoseSlerp", "PoseSpline", "normalize_dual_quat",
 ]  # fmt: skip
 __version__ = "0.1.0"

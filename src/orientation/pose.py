@@ -1,5 +1,5 @@
 """``RigidTransform``: an immutable batch of proper rigid motions (poses, SE(3)); pose
-interpolation (:func:`pose_slerp`, :class:`PoseSlerp`).
+interpolation (:func:`pose_slerp`, :class:`PoseSlerp`, :class:`PoseSpline`).
 
 Conventions, stated once (the rotation conventions are :class:`Rotation`'s):
 
@@ -35,7 +35,7 @@ from .interpolation import key_times
 from .rotation import Rotation, _default_tol, orthonormality_policy
 from .rotation import _wrap as _rotation
 
-__all__ = ["RigidTransform", "pose_slerp", "PoseSlerp", "normalize_dual_quat"]
+__all__ = ["RigidTransform", "pose_slerp", "PoseSlerp", "PoseSpline", "normalize_dual_quat"]
 
 _CONVENTION = "p' = R p + t on column vectors; quaternions active, Hamilton, scalar-first (w, x, y, z)"
 
@@ -504,13 +504,67 @@ class PoseSlerp:
 
     def __call__(self, times: ArrayLike) -> RigidTransform:
         x = np.asarray(finite(times, "times"), dtype=np.float64)
-        if not self.extrapolate:
-            lo, hi = self.times[0], self.times[-1]
-            outside = (x < lo) | (x > hi)
-            if np.any(outside):
-                i = int(np.argmax(outside.ravel()))
-                raise ValueError(
-                    f"expected times within the key times [{lo}, {hi}], got {x.ravel()[i]} at index {i}; "
-                    "PoseSlerp(..., extrapolate=True) extends the end segments"
-                )
+        _queries(x, self.times, self.extrapolate, "PoseSlerp")
         return _wrap(*F.pose_slerp_keys(self._q, self._t, self.times, x, self.path))
+
+
+def _queries(x: np.ndarray, times: np.ndarray, extrapolate: bool, cls: str) -> None:
+    """ValueError naming the first query time outside the key times, unless ``extrapolate``."""
+    if extrapolate:
+        return
+    lo, hi = times[0], times[-1]
+    outside = (x < lo) | (x > hi)
+    if np.any(outside):
+        i = int(np.argmax(outside.ravel()))
+        raise ValueError(
+            f"expected times within the key times [{lo}, {hi}], got {x.ravel()[i]} at index {i}; "
+            f"{cls}(..., extrapolate=True) extends the end segments"
+        )
+
+
+class PoseSpline:
+    """A C2 spline through key transforms: continuous velocities and accelerations.
+
+    The rotation is :class:`orientation.RotationSpline` through the key rotations (the same
+    curve, to the bit): a cubic rotation vector on each segment, the angular acceleration
+    continuous at the inner keys. The translation is the cubic spline through the key
+    translations with continuous acceleration, its rates at the end keys those of the end
+    segments' straight lines (the rotation spline's rule). The two parts are interpolated
+    each in its own space (as ``pose_slerp``'s ``"decoupled"`` path), so the translation's
+    curve does not depend on the rotations.
+
+    Parameters
+    ----------
+    times : array_like, shape (n,)
+        Strictly increasing key times, ``n >= 2``, of any spacing (as for RotationSpline).
+    poses : RigidTransform, shape (n,)
+    extrapolate : bool
+        Query times outside ``[times[0], times[-1]]`` are a ValueError unless True, when
+        the end segments' cubics continue beyond their keys. Never clamped.
+    """
+
+    def __init__(self, times: ArrayLike, poses: RigidTransform, *, extrapolate: bool = False) -> None:
+        p = _other(poses)
+        if p.ndim != 1:
+            raise ValueError(f"expected poses of shape (n,), got shape {p.shape}")
+        self.times = key_times(times, len(p), "poses")
+        self.extrapolate = bool(extrapolate)
+        self._spline = F.pose_spline_coefficients(p._q, p._t, self.times)
+
+    def __call__(self, times: ArrayLike, order: int = 0, *, frame: str = "body") -> Any:
+        """Poses (``order=0``), twists (1) or their time derivatives (2) at ``times (...)``.
+
+        Rates are ``(..., 6)``, rotation part first, per time unit of the key times:
+        ``frame="body"`` the body twist ``(omega_b, R^T t')`` (``T' = T hat(xi)``),
+        ``"spatial"`` the spatial twist ``(omega_s, t' - omega_s x t)`` (``T' = hat(xi) T``),
+        ``"world"`` ``(omega_s, t')``, the angular velocity in world axes and the velocity
+        of the body's origin; ``order=2`` differentiates the same six numbers in time (see
+        :func:`orientation.functional.pose.pose_spline_keys`).
+        """
+        if order not in (0, 1, 2):
+            raise ValueError(f"expected order 0 (poses), 1 (twists) or 2 (their rates of change), got {order!r}")
+        choice(frame, "frame", ("body", "spatial", "world"))
+        x = np.asarray(finite(times, "times"), dtype=np.float64)
+        _queries(x, self.times, self.extrapolate, "PoseSpline")
+        out = F.pose_spline_keys(self._spline, x, order, frame)
+        return _wrap(*out) if order == 0 else out

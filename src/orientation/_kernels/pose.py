@@ -20,6 +20,8 @@ Every rotation formula here is one of the rotation kernels (:mod:`.quaternion`,
   ``t = 2 vec(d r*)``;
 * point-set registration (Kabsch, Umeyama): the rotation of the centred sets by
   Davenport's q-method, as :func:`.geometry.align_rows` finds it for vectors;
+* the translation of the pose spline: the cubic spline of the rotation spline's
+  construction with the identity for its Jacobian (:func:`cubic_rates`);
 * the screw path ``a (a^-1 b)^s``: the rotation by :func:`.interpolation.slerp` (the
   same bits as the rotation slerp), the translation along the constant twist of
   ``a^-1 b``. This is ScLERP, the dual quaternion power ``q0 (q0* q1)^s`` of Kavan et al.,
@@ -353,6 +355,82 @@ def align_points_rows(a, b, w, n, with_scale, ac, bc, q, t, s, rms, gap, spread)
         spread[p, 0] = saa / total
         spread[p, 1] = sbb / total
         spread[p, 2] = math.sqrt(saa * sbb)
+
+
+# -- the translation spline ----------------------------------------------------------------------
+#
+# On segment k the translation is the cubic Hermite curve through t_k and t_k+1 with rates
+# v_k and v_k+1 at its ends. The inner rates make the acceleration continuous: continuity
+# at key j is 2 v_j-1 / h_j-1 + 4 (1/h_j-1 + 1/h_j) v_j + 2 v_j+1 / h_j
+# = 6 (d_j-1 / h_j-1^2 + d_j / h_j^2) with d_k = t_k+1 - t_k, the rotation spline's system
+# (.interpolation.spline_rates) with J = I, and the end rates are the end segments' mean
+# rates d / h, as the rotation spline's are.
+
+
+@kernel
+def cubic_rates(y, h, rates, scratch):
+    """Rates ``rates (m + 1, 3)`` at the keys ``y (m + 1, 3)`` (intervals ``h (m,)``) of the
+    C2 cubic spline whose end rates are the end segments' mean rates, by the Thomas
+    algorithm (the system is strictly diagonally dominant: no pivoting). ``scratch (m, 4)``."""
+    m = h.shape[0]
+    for r in range(3):
+        rates[0, r] = (y[1, r] - y[0, r]) / h[0]
+        rates[m, r] = (y[m, r] - y[m - 1, r]) / h[m - 1]
+    # forward sweep over the inner keys 1 .. m - 1: scratch[j] holds the eliminated
+    # super-diagonal and right-hand sides of row j
+    for j in range(1, m):
+        lo, up = 2.0 / h[j - 1], 2.0 / h[j]
+        diag = 4.0 * (1.0 / h[j - 1] + 1.0 / h[j])
+        rhs0 = 6.0 * ((y[j, 0] - y[j - 1, 0]) / h[j - 1] ** 2 + (y[j + 1, 0] - y[j, 0]) / h[j] ** 2)
+        rhs1 = 6.0 * ((y[j, 1] - y[j - 1, 1]) / h[j - 1] ** 2 + (y[j + 1, 1] - y[j, 1]) / h[j] ** 2)
+        rhs2 = 6.0 * ((y[j, 2] - y[j - 1, 2]) / h[j - 1] ** 2 + (y[j + 1, 2] - y[j, 2]) / h[j] ** 2)
+        if j == 1:
+            rhs0 -= lo * rates[0, 0]
+            rhs1 -= lo * rates[0, 1]
+            rhs2 -= lo * rates[0, 2]
+        else:
+            diag -= lo * scratch[j - 1, 0]
+            rhs0 -= lo * scratch[j - 1, 1]
+            rhs1 -= lo * scratch[j - 1, 2]
+            rhs2 -= lo * scratch[j - 1, 3]
+        if j == m - 1:
+            rhs0 -= up * rates[m, 0]
+            rhs1 -= up * rates[m, 1]
+            rhs2 -= up * rates[m, 2]
+            up = 0.0
+        scratch[j, 0] = up / diag
+        scratch[j, 1] = rhs0 / diag
+        scratch[j, 2] = rhs1 / diag
+        scratch[j, 3] = rhs2 / diag
+    for j in range(m - 1, 0, -1):
+        for r in range(3):
+            x = scratch[j, 1 + r]
+            if j < m - 1:
+                x -= scratch[j, 0] * rates[j + 1, r]
+            rates[j, r] = x
+
+
+@kernel
+def cubic_keys_rows(y, rates, times, x, order, out):
+    """The cubic Hermite spline through ``y (n, 3)`` with ``rates (n, 3)`` at ``times``:
+    its value (``order`` 0), rate (1) or acceleration (2) at each ``x``; before the first
+    key and after the last, the end segments' cubics continue."""
+    k = 0
+    for i in range(out.shape[0]):
+        k = locate(times, x[i], k)
+        h = times[k + 1] - times[k]
+        tau = x[i] - times[k]
+        for r in range(3):
+            v0, v1 = rates[k, r], rates[k + 1, r]
+            slope = (y[k + 1, r] - y[k, r]) / h
+            c1 = (3.0 * slope - 2.0 * v0 - v1) / h
+            c0 = (v0 + v1 - 2.0 * slope) / (h * h)
+            if order == 0:
+                out[i, r] = y[k, r] + ((c0 * tau + c1) * tau + v0) * tau
+            elif order == 1:
+                out[i, r] = (3.0 * c0 * tau + 2.0 * c1) * tau + v0
+            else:
+                out[i, r] = 6.0 * c0 * tau + 2.0 * c1
 
 
 # -- loops -------------------------------------------------------------------------------------

@@ -26,15 +26,16 @@ from .._validate import as_array, choice, warn
 from .._kernels.status import NONFINITE
 from ._plumbing import F32, F64, OK, as_rows, fail, map_rows, out_dtype, shaped
 from .matrix import matrix_from_quat
-from .quaternion import quat_rotate
+from .quaternion import quat_conjugate, quat_rotate
 from .geometry import DEGENERATE_GAP, pair_batch, pair_weights
+from .interpolation import key_quats, spline_coefficients, spline_keys, spline_time_exponent
 from .statistics import _axes, mean
 
 __all__ = [
     "pose_from_matrix", "matrix_from_pose", "pose_from_components", "pose_multiply", "pose_inverse", "pose_apply",
     "pose_from_exp_coords", "exp_coords_from_pose", "pose_from_dual_quat", "dual_quat_from_pose",
     "normalize_dual_quat", "pose_power", "pose_slerp", "pose_slerp_keys", "pose_mean", "pose_distance",
-    "pose_align_points",
+    "pose_align_points", "pose_spline_coefficients", "pose_spline_keys",
 ]  # fmt: skip
 
 Path = Literal["decoupled", "screw"]
@@ -376,3 +377,89 @@ def _report_degenerate(
     if mode == "raise":
         raise ValueError(message + "; degenerate='warn' or 'ignore' returns one optimal motion instead")
     warn(message + "; degenerate='ignore' silences this, degenerate='raise' makes it an error")
+
+
+# -- the pose spline -------------------------------------------------------------------------
+
+SplineFrame = Literal["body", "spatial", "world"]
+
+
+def pose_spline_coefficients(q: np.ndarray, t: np.ndarray, times: np.ndarray) -> tuple[Any, ...]:
+    """The pose spline through key poses ``q (n, 4)``, ``t (n, 3)`` at strictly increasing
+    float64 ``times (n,)``, as :func:`pose_spline_keys` takes it.
+
+    The rotation is the rotation spline (:func:`.interpolation.spline_coefficients`, the
+    same curve as :class:`orientation.RotationSpline`); the translation is the C2 cubic
+    spline whose rates at the end keys are the end segments' mean rates, the rotation
+    spline's construction with the identity for its Jacobian (``_kernels.pose``). Both
+    are computed in the time unit :func:`.interpolation.spline_time_exponent` chooses.
+    ValueError where the rotation spline has none, or the translations overflow.
+    """
+    keys = key_quats(q)
+    exponent = spline_time_exponent(times)
+    scaled = np.ldexp(times, exponent) if exponent else times
+    rotation = spline_coefficients(keys, scaled)
+    y = np.ascontiguousarray(t, dtype=np.float64)
+    rates = np.empty_like(y)
+    with np.errstate(all="ignore"):  # overflow is reported below
+        _kp.cubic_rates(y, np.diff(scaled), rates, np.empty((len(y) - 1, 4)))
+    if not np.isfinite(rates).all():
+        raise ValueError("expected key translations a cubic spline can represent: its rates overflow the float range")
+    return keys, scaled, exponent, rotation, y, rates
+
+
+def _cubic(spline: tuple[Any, ...], x: np.ndarray, order: int) -> np.ndarray:
+    """The translation spline's value, rate or acceleration ``x.shape + (3,)`` at float64
+    ``x`` (in the caller's time unit: rates converted back from the spline's)."""
+    _, scaled, exponent, _, y, rates = spline
+    flat = np.ascontiguousarray((np.ldexp(x, exponent) if exponent else x).reshape(-1), dtype=np.float64)
+    out = np.empty((flat.shape[0], 3))
+    if flat.shape[0]:
+        _kp.cubic_keys_rows(y, rates, scaled, flat, order, out)
+    out = out.reshape(x.shape + (3,))
+    if not (exponent and order):
+        return out
+    with np.errstate(over="ignore"):
+        return np.ldexp(out, exponent * order)
+
+
+def pose_spline_keys(
+    spline: tuple[Any, ...], x: np.ndarray, order: int = 0, frame: SplineFrame = "body"
+) -> Any:
+    """The pose spline of :func:`pose_spline_coefficients` at float64 times ``x (...)``:
+    poses ``(q, t)`` (``order=0``), or twists ``x.shape + (6,)`` (1) or their time
+    derivatives (2), rotation part first. Outside the key times the end segments continue.
+
+    ``frame`` for the rates: ``"body"``, the body twist ``T^-1 dT/dt = (omega_b, R^T t')``;
+    ``"spatial"``, the spatial twist ``dT/dt T^-1 = (omega_s, t' - omega_s x t)`` with
+    ``omega_s = R omega_b``; ``"world"``, ``(omega_s, t')``: the angular velocity in world
+    axes and the velocity of the body's origin. ``order=2`` gives the time derivative of
+    the same six numbers: body ``(alpha_b, R^T t'' - omega_b x R^T t')``, spatial
+    ``(alpha_s, t'' - alpha_s x t - omega_s x t')`` with ``alpha_s = R alpha_b``, world
+    ``(alpha_s, t'')``.
+    """
+    choice(frame, "frame", ("body", "spatial", "world"))
+    keys, scaled, exponent, rotation = spline[:4]
+    q = spline_keys(keys, rotation, scaled, x, 0, exponent)
+    if order == 0:
+        return q, _cubic(spline, x, 0)
+    omega = spline_keys(keys, rotation, scaled, x, 1, exponent)
+    v = _cubic(spline, x, 1)
+    if order == 1:
+        if frame == "body":
+            return np.concatenate([omega, quat_rotate(quat_conjugate(q), v)], axis=-1)
+        omega_s = quat_rotate(q, omega)
+        linear = v if frame == "world" else v - np.cross(omega_s, _cubic(spline, x, 0))
+        return np.concatenate([omega_s, linear], axis=-1)
+    alpha = spline_keys(keys, rotation, scaled, x, 2, exponent)
+    acc = _cubic(spline, x, 2)
+    if frame == "body":
+        qc = quat_conjugate(q)
+        linear = quat_rotate(qc, acc) - np.cross(omega, quat_rotate(qc, v))
+        return np.concatenate([alpha, linear], axis=-1)
+    alpha_s = quat_rotate(q, alpha)
+    if frame == "world":
+        return np.concatenate([alpha_s, acc], axis=-1)
+    omega_s = quat_rotate(q, omega)
+    linear = acc - np.cross(alpha_s, _cubic(spline, x, 0)) - np.cross(omega_s, v)
+    return np.concatenate([alpha_s, linear], axis=-1)
