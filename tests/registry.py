@@ -17,8 +17,8 @@ from typing import Any
 import numpy as np
 
 from orientation import (
-    PoseSlerp, PoseSpline, Quaternion, RigidTransform, Rotation, calculus, geometry, lerp, nlerp, normalize_dual_quat, ops, pose_slerp,
-    slerp,
+    PoseSlerp, PoseSpline, Quaternion, RigidTransform, Rotation, calculus, conventions, geometry, lerp, nlerp,
+    normalize_dual_quat, ops, pose_slerp, slerp,
 )  # fmt: skip
 from orientation.euler import EulerSequence
 
@@ -317,4 +317,16 @@ OPERATIONS += [Operation("pose_spline", _spline_times, lambda x: _pose_arrays(_p
     Operation(f"pose_spline_rates_{order}_{frame}", _spline_times,
               lambda x, order=order, frame=frame: _pose_spline()(x, order, frame=frame))
     for order in (1, 2) for frame in ("body", "spatial", "world")
+]  # fmt: skip
+
+# -- pose conventions -----------------------------------------------------------------------
+
+OPERATIONS += [
+    Operation("convert_pose_ros_unreal", _poses,
+              lambda p: _pose_arrays(conventions.convert_pose(p, from_="ros", to="unreal"))),
+    Operation("convert_pose_array_unity_mujoco", lambda q: (conventions.UNITY.pose_to_array(_pose(q)),),
+              lambda v: conventions.convert_pose_array(v, from_="unity", to="mujoco")),
+    Operation("convert_camera_opengl_opencv", _poses,
+              lambda p: _pose_arrays(conventions.convert_camera(p, from_="opengl", to="opencv",
+                                                                to_direction="world_to_camera"))),
 ]  # fmt: skip

@@ -393,12 +393,18 @@ def _run(cmd, **kw):
     return subprocess.run(cmd, capture_output=True, text=True, timeout=120, check=False, **kw)
 
 
-def test_threejs():
+def _node_with_threejs():
+    """The node executable, or a skip naming what is missing."""
     node = shutil.which("node")
     if node is None:
         pytest.skip("node is not installed (apt-get install nodejs)")
     if not (TOOLS / "node_modules" / "three").is_dir():
         pytest.skip("three.js is not installed (npm install --prefix tests/tools)")
+    return node
+
+
+def test_threejs():
+    node = _node_with_threejs()
     rng = np.random.default_rng(4)
     orders = ["XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"]
     items = [[o, *a] for o in orders for a in _angles(rng, 10, False).tolist()]
@@ -464,3 +470,112 @@ def test_explicit_units_must_match_the_convention():
         r.as_euler(conventions.UNITY, degrees=False)
     with pytest.raises(ValueError, match="hint= and lock_tol= take an Euler sequence"):
         r.as_euler(conventions.UNITY, hint=[0.0, 0.0, 0.0])
+
+
+# -- poses and cameras -----------------------------------------------------------------------
+
+from orientation import RigidTransform  # noqa: E402
+from orientation.conventions import convert_camera, convert_pose, convert_pose_array  # noqa: E402
+
+
+def test_pose_from_ros_to_unreal_is_worked_out():
+    """ROS x forward, y left, z up, metres; Unreal x forward, y right, z up, centimetres."""
+    yaw = 30 * DEG
+    ros = [1.0, 2.0, 3.0, 0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)]  # position, x y z w
+    ue = convert_pose_array(ros, from_="ros", to="unreal")
+    assert np.abs(ue[:3] - [100.0, -200.0, 300.0]).max() <= 4 * EPS64 * 300
+    # the rotation is convert_quat's: Unreal's yaw is clockwise from above, so +30 deg CCW is -30
+    assert np.abs(ue[3:] - convert_quat(ros[3:], from_="ros", to="unreal")).max() == 0
+    assert np.abs(conventions.UNREAL.from_rotation(conventions.UNREAL.quat_to_rotation(ue[3:])) - [0, -30, 0]).max() <= 1e-12
+    back = convert_pose_array(ue, from_="unreal", to="ros")
+    assert np.abs(back - ros).max() <= 8 * EPS64 * 3
+
+
+@pytest.mark.parametrize("pair", [("ros", "unity"), ("unity", "unreal"), ("gltf", "blender"), ("mujoco", "threejs")])
+def test_converted_poses_move_points_to_the_same_places(pair, rng):
+    """T'(k M p) = k M T(p): the same motion, in the other tool's axes and units; and
+    conversion respects composition."""
+    src, dst = (conventions.get(n) for n in pair)
+    a = RigidTransform.random(20, rng=rng, translation_scale=3.0)
+    b = RigidTransform.random(20, rng=rng, translation_scale=3.0)
+    p = rng.standard_normal((20, 3))
+    m = conventions._frame_change(src, dst)
+    m = np.eye(3) if m is None else m
+    k = src.length_unit / dst.length_unit
+    ac = convert_pose(a, from_=src, to=dst)
+    assert np.abs(ac.apply(k * p @ m.T) - k * a.apply(p) @ m.T).max() <= 64 * EPS64 * max(k, 1.0) * 10
+    ab = convert_pose(a * b, from_=src, to=dst)
+    assert ab.approx_equal(ac * convert_pose(b, from_=src, to=dst), 64 * EPS64, translation_atol=1e-12 * max(k, 1.0)).all()
+    assert convert_pose(ac, from_=dst, to=src).approx_equal(a, 16 * EPS64, translation_atol=1e-13).all()
+
+
+def test_pose_arrays_follow_each_tools_layout():
+    q = Rotation.from_rotvec([0.1, -0.2, 0.3])
+    pose = RigidTransform.from_components([1.0, 2.0, 3.0], q)
+    xyzw, wxyz = q.as_quat(scalar_first=False), q.as_quat()
+    assert np.array_equal(conventions.ROS.pose_to_array(pose), np.r_[1.0, 2.0, 3.0, xyzw])  # geometry_msgs/Pose
+    assert np.array_equal(conventions.MUJOCO.pose_to_array(pose), np.r_[1.0, 2.0, 3.0, wxyz])  # pos, quat w x y z
+    assert np.array_equal(conventions.GLTF.pose_to_array(pose), np.r_[1.0, 2.0, 3.0, xyzw])  # translation, rotation
+    assert np.array_equal(conventions.BLENDER.pose_to_array(pose), np.r_[1.0, 2.0, 3.0, wxyz])
+    back = conventions.ROS.pose_from_array(conventions.ROS.pose_to_array(pose))
+    assert back.approx_equal(pose, 4 * EPS64)
+    with pytest.raises(ValueError, match=r"\(\.\.\., 7\)"):
+        conventions.ROS.pose_from_array([1.0, 2.0, 3.0, 0.0, 0.0, 1.0])
+    with pytest.raises(TypeError, match="RigidTransform"):
+        convert_pose(q, from_="ros", to="unity")
+
+
+def test_camera_axes_between_opencv_and_opengl(rng):
+    assert np.array_equal(conventions.camera_axes_change("opencv", "opengl").as_matrix(), np.diag([1.0, -1.0, -1.0]))
+    t_world_gl = RigidTransform.random(10, rng=rng, translation_scale=4.0)
+    t_world_cv = convert_camera(t_world_gl, from_="opengl", to="opencv")
+    # the camera has not moved: a world point has the same camera coordinates, y and z flipped
+    p = rng.standard_normal((10, 3))
+    in_gl, in_cv = t_world_gl.apply(p, inverse=True), t_world_cv.apply(p, inverse=True)
+    assert np.abs(in_cv - in_gl * [1.0, -1.0, -1.0]).max() <= 64 * EPS64 * 10
+    # world_to_camera in, world_to_camera out: the same, inverted on both sides
+    t_cv_world = convert_camera(t_world_gl.inv(), from_="blender", to="colmap", direction="world_to_camera")
+    assert t_cv_world.approx_equal(t_world_cv.inv(), 16 * EPS64, translation_atol=1e-13).all()
+    mixed = convert_camera(t_world_gl, from_="opengl", to="opencv", to_direction="world_to_camera")
+    assert mixed.approx_equal(t_cv_world, 16 * EPS64, translation_atol=1e-13).all()
+    # ROS: a camera_link (x forward) looking where the optical frame's z points
+    link = convert_camera(t_world_cv, from_="ros_optical", to="ros")
+    assert np.abs(link.apply([1.0, 0.0, 0.0], translate=False) - t_world_cv.apply([0.0, 0.0, 1.0], translate=False)).max() <= 1e-14
+    same = convert_camera(t_world_cv, from_="opencv", to="colmap")
+    assert np.array_equal(same.as_matrix(), t_world_cv.as_matrix())
+
+
+def test_blender_camera_above_the_origin_sees_it_in_front():
+    """A Blender camera with no rotation looks down world -Z; 5 m up, the origin is 5 m in
+    front of it: OpenCV z = +5 (world to camera)."""
+    cam = RigidTransform.from_translation([0.0, 0.0, 5.0])
+    ext = convert_camera(cam, from_="blender", to="opencv", to_direction="world_to_camera")
+    assert np.array_equal(ext.apply([0.0, 0.0, 0.0]), [0.0, 0.0, 5.0])
+    assert np.array_equal(ext.apply([1.0, 2.0, 0.0]), [1.0, -2.0, 5.0])  # image x right, y down
+
+
+def test_camera_bad_input():
+    cam = RigidTransform.identity()
+    with pytest.raises(ValueError, match="unknown camera frame 'vulkan'"):
+        convert_camera(cam, from_="vulkan", to="opencv")
+    with pytest.raises(ValueError, match="expected direction to be one of"):
+        convert_camera(cam, from_="opengl", to="opencv", direction="camera_to_camera")
+    with pytest.raises(ValueError, match="expected to_direction"):
+        convert_camera(cam, from_="opengl", to="opencv", to_direction="up")
+
+
+def test_threejs_camera():
+    """three.js's own PerspectiveCamera: its position and quaternion are camera to world, it
+    looks down its -z, and its view matrix is our world-to-camera transform."""
+    node = _node_with_threejs()
+    rng = np.random.default_rng(9)
+    items = np.hstack([rng.standard_normal((20, 6)) * 3, np.tile([0.0, 1.0, 0.0], (20, 1)), rng.standard_normal((20, 3))])
+    proc = _run([node, str(TOOLS / "threejs_camera.mjs")], input=json.dumps(items.tolist()))
+    assert proc.returncode == 0, proc.stderr
+    for v, res in zip(items, json.loads(proc.stdout)["results"]):
+        cam = conventions.THREEJS.pose_from_array(res["position"] + res["quat_xyzw"])  # camera to world
+        assert np.abs(cam.apply(v[9:], inverse=True) - res["point"]).max() <= 1e-12
+        cv = convert_camera(cam, from_="threejs", to="opencv", to_direction="world_to_camera")
+        target = cv.apply(v[3:6])
+        assert np.abs(target[:2]).max() <= 1e-12 and target[2] > 0  # straight ahead, in front
+        assert abs(target[2] - np.linalg.norm(v[3:6] - v[:3])) <= 1e-12

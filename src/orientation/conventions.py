@@ -12,7 +12,17 @@ Each :class:`Convention` states separately what a tool means by its numbers:
   or passive (alias: they re-express a fixed vector, world to body);
 * ``quat_order``, ``quat_product``, ``quat_meaning``: its quaternion layout, product
   (Hamilton ``ij = k`` or JPL ``ij = -k``) and meaning;
+* ``length_unit``: metres per unit of its positions (Unreal's centimetres are 0.01);
 * ``sources``: where each fact was read, and ``status``: how it was checked.
+
+Poses (:class:`~orientation.RigidTransform`) convert between tools as rotations do, with
+their translations mapped to the other tool's axes and units (:func:`convert_pose`; a
+tool's pose as numbers is its position then its quaternion, :meth:`Convention.pose_from_array`).
+Camera frames are a separate question, the axes of the camera body itself (OpenCV
+x right, y down, z forward; OpenGL x right, y up, looking down -z), and so is the direction
+of a camera pose: ``"camera_to_world"`` (``T_world_camera``, the camera's pose) or
+``"world_to_camera"`` (``T_camera_world``, extrinsics, a view matrix); both are arguments
+of :func:`convert_camera`.
 
 ``Rotation.from_euler(conventions.UNITY, angles)`` and ``convert_euler(angles,
 from_="unity", to="ros")`` both go through :meth:`Convention.to_rotation`, which gives the
@@ -35,11 +45,13 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._validate import as_array
 from .functional.quaternion import quat_multiply
+from .pose import RigidTransform
 from .rotation import Rotation
 
 __all__ = [
     "Convention", "get", "names", "describe", "table", "convert_rotation", "convert_euler", "convert_quat",
     "hamilton_to_jpl", "jpl_to_hamilton", "jpl_multiply", "active_to_passive", "passive_to_active",
+    "convert_pose", "convert_pose_array", "CAMERA_AXES", "camera_axes_change", "convert_camera",
     "AEROSPACE", "ROS", "URDF", "SDF", "PYBULLET", "MATLAB_EUL2ROTM", "MATLAB_ANGLE2DCM", "EIGEN", "MUJOCO",
     "UNITY", "UNREAL", "GODOT", "BLENDER", "THREEJS", "PANDA3D", "DIRECTXMATH", "GLTF", "LECTURE",
     "GOLDSTEIN", "BUNGE", "JPL",
@@ -96,6 +108,8 @@ class Convention:
         on secondary sources, see ``notes``.
     notes : str
         Traps and unconfirmed points.
+    length_unit : float
+        Metres per unit of the tool's positions (1 for metres, 0.01 for Unreal's cm).
     """
 
     name: str
@@ -114,6 +128,7 @@ class Convention:
     sources: tuple[str, ...] = field(default=())
     status: str = "documentation"
     notes: str = ""
+    length_unit: float = 1.0
 
     def __post_init__(self) -> None:
         if self.axes is not None:
@@ -136,6 +151,8 @@ class Convention:
         ):
             if value not in options:
                 raise ValueError(f"{self.name}: expected {what} in {options}, got {value!r}")
+        if not (np.isfinite(self.length_unit) and self.length_unit > 0):
+            raise ValueError(f"{self.name}: expected a positive length_unit, got {self.length_unit!r}")
 
     @staticmethod
     def _basis_of(axes: tuple[str, str, str]) -> NDArray[np.float64]:
@@ -279,6 +296,30 @@ class Convention:
             q = hamilton_to_jpl(q)
         return q[..., _TO_LAYOUT[order]]
 
+    # -- poses ----------------------------------------------------------------------------
+
+    def pose_from_array(self, values: ArrayLike) -> RigidTransform:
+        """The transforms of the tool's poses as numbers ``(..., 7)``: its position (in its
+        axes and ``length_unit``) then its quaternion (in its layout, product and meaning),
+        as ROS ``geometry_msgs/Pose`` (position, orientation x y z w), a glTF node
+        (translation, rotation x y z w), MuJoCo (pos, quat w x y z) or Unity (position,
+        rotation x y z w) hold them. The result is in the tool's raw axes and units:
+        :func:`convert_pose` takes it to another tool's."""
+        v = as_array(values, (7,), "poses (position, quaternion)")
+        return RigidTransform.from_components(v[..., :3], self.quat_to_rotation(v[..., 3:]))
+
+    def pose_to_array(self, pose: RigidTransform) -> NDArray[np.floating]:
+        """The tool's numbers ``(..., 7)`` for transforms in its raw axes and units: position,
+        then quaternion in its layout (:meth:`pose_from_array`'s inverse)."""
+        t, r = _transform(pose).as_components()
+        return np.concatenate([t, self.rotation_to_quat(r)], axis=-1)
+
+
+def _transform(pose: Any) -> RigidTransform:
+    if not isinstance(pose, RigidTransform):
+        raise TypeError(f"expected a RigidTransform, got {type(pose).__name__}")
+    return pose
+
 
 # -- the registry ------------------------------------------------------------------------
 
@@ -369,10 +410,12 @@ UNITY = _add(Convention(
 UNREAL = _add(Convention(
     "unreal", "Unreal Engine FRotator(Pitch, Yaw, Roll)", ("forward", "right", "up"),
     "", "ZYX", ("pitch", "yaw", "roll"), order=(1, 0, 2), signs=(-1, 1, -1),
-    degrees=True, quat_order="xyzw",
-    sources=("https://dev.epicgames.com/documentation/en-us/unreal-engine/API/Runtime/Core/TRotator",),
+    degrees=True, quat_order="xyzw", length_unit=0.01,
+    sources=("https://dev.epicgames.com/documentation/en-us/unreal-engine/API/Runtime/Core/TRotator",
+             "https://dev.epicgames.com/documentation/unreal-engine/units-of-measurement-in-unreal-engine"),
     notes="Yaw is clockwise seen from above, pitch is nose up and roll clockwise seen along +x, so pitch and roll "
-    "turn against the right-hand rule on UE's raw axes. Blueprint MakeRotator takes (Roll, Pitch, Yaw).",
+    "turn against the right-hand rule on UE's raw axes. Blueprint MakeRotator takes (Roll, Pitch, Yaw). "
+    "Positions are in centimetres. FTransform A * B applies A first, then B (the opposite of RigidTransform's *).",
 ))  # fmt: skip
 GODOT = _add(Convention(
     "godot", "Godot Node3D.rotation, Basis.from_euler with the default EULER_ORDER_YXZ", ("right", "up", "back"),
@@ -550,6 +593,103 @@ def convert_quat(quat: ArrayLike, *, from_: str | Convention, to: str | Conventi
     """
     src, dst = get(from_), get(to)
     return dst.rotation_to_quat(convert_rotation(src.quat_to_rotation(quat), from_=src, to=dst))
+
+
+# -- poses ----------------------------------------------------------------------------------
+
+
+def convert_pose(pose: RigidTransform, *, from_: str | Convention, to: str | Convention) -> RigidTransform:
+    """Transforms in ``from_``'s raw axes and length unit, as the same motions in ``to``'s.
+
+    With ``M`` the signed permutation taking ``from_`` coordinates to ``to`` coordinates
+    (:func:`convert_rotation`) and ``k`` the ratio of the length units, the rotation becomes
+    ``M R M^T`` and the translation ``k M t``: both the world frame and the body's own axes
+    are re-expressed, so a body's "forward" stays its forward, and a point ``p`` of the
+    body lands where it did, ``T'(k M p) = k M T(p)``. Conventions without physical axes
+    keep the coordinates (only the units change).
+    """
+    src, dst = get(from_), get(to)
+    p = _transform(pose)
+    t, r = p.as_components()
+    m = _frame_change(src, dst)
+    if m is not None:
+        t = t @ m.T
+    scale = src.length_unit / dst.length_unit
+    if scale != 1.0:
+        t = t * scale
+    return RigidTransform.from_components(t, convert_rotation(r, from_=src, to=dst))
+
+
+def convert_pose_array(values: ArrayLike, *, from_: str | Convention, to: str | Convention) -> NDArray[np.floating]:
+    """A tool's poses as numbers ``(..., 7)`` (position, quaternion; see
+    :meth:`Convention.pose_from_array`) as another tool's: ROS ``(1, 2, 3)`` m with x
+    forward, y left, z up is Unreal ``(100, -200, 300)`` cm with y right."""
+    src, dst = get(from_), get(to)
+    return dst.pose_to_array(convert_pose(src.pose_from_array(values), from_=src, to=dst))
+
+
+# -- camera frames ------------------------------------------------------------------------
+
+CAMERA_AXES: Mapping[str, tuple[str, str, str]] = MappingProxyType({
+    "opencv": ("right", "down", "forward"),  # OpenCV, COLMAP, ROS *_optical frames (REP-103)
+    "opengl": ("right", "up", "back"),  # OpenGL / gluLookAt, Blender, three.js cameras
+    "ros": ("forward", "left", "up"),  # a ROS camera_link body frame (REP-103)
+})  # fmt: skip
+"""A camera body's +x, +y, +z, each relative to the camera: ``forward`` is where it looks,
+``up`` the image's up, ``left`` its left. Aliases: ``colmap`` and ``ros_optical`` are
+``opencv``; ``blender`` and ``threejs`` are ``opengl``."""
+_CAMERA_ALIASES = {"colmap": "opencv", "ros_optical": "opencv", "blender": "opengl", "threejs": "opengl", "gl": "opengl"}
+_DIRECTIONS_OF_POSE = ("camera_to_world", "world_to_camera")
+
+
+def _camera(name: str) -> tuple[str, str, str]:
+    key = _CAMERA_ALIASES.get(str(name).lower(), str(name).lower())
+    if key not in CAMERA_AXES:
+        options = ", ".join(sorted(set(CAMERA_AXES) | set(_CAMERA_ALIASES)))
+        raise ValueError(f"unknown camera frame {name!r}; expected one of: {options}")
+    return CAMERA_AXES[key]
+
+
+def camera_axes_change(from_: str, to: str) -> Rotation:
+    """The rotation ``C`` taking ``to``-camera coordinates to ``from_``-camera coordinates
+    of the same camera, ``p_from = C p_to``: OpenCV from OpenGL is ``diag(1, -1, -1)``."""
+    a, b = Convention._basis_of(_camera(from_)), Convention._basis_of(_camera(to))
+    return Rotation.from_matrix(a.T @ b)
+
+
+def convert_camera(
+    pose: RigidTransform, *, from_: str, to: str, direction: str = "camera_to_world", to_direction: str | None = None
+) -> RigidTransform:
+    """The same camera with its body axes in another camera convention, and its pose in
+    either direction.
+
+    Parameters
+    ----------
+    pose : RigidTransform
+        Camera poses in a world frame (which is left as it is; :func:`convert_pose`
+        changes the world's axes and units).
+    from_, to : str
+        Camera frames of :data:`CAMERA_AXES` (``"opencv"``, ``"opengl"``, ``"ros"``, or an
+        alias).
+    direction : {"camera_to_world", "world_to_camera"}
+        What ``pose`` maps: ``"camera_to_world"`` is ``T_world_camera``, the camera's pose
+        (Blender's ``matrix_world``, TUM and KITTI files, ORB-SLAM's saved trajectories);
+        ``"world_to_camera"`` is ``T_camera_world`` (OpenCV's ``solvePnP`` rvec/tvec,
+        COLMAP's images.txt, an OpenGL view matrix).
+    to_direction : {"camera_to_world", "world_to_camera"}, optional
+        The direction of the result; ``direction`` by default.
+
+    ``T_world_to = T_world_from C`` with ``C`` = :func:`camera_axes_change`: the camera
+    does not move, its axes are renamed (OpenGL to OpenCV flips y and z).
+    """
+    for value, name in ((direction, "direction"), (to_direction, "to_direction")):
+        if value is not None and value not in _DIRECTIONS_OF_POSE:
+            raise ValueError(f"expected {name} to be one of {', '.join(map(repr, _DIRECTIONS_OF_POSE))}; got {value!r}")
+    p = _transform(pose)
+    t_world_camera = p if direction == "camera_to_world" else p.inv()
+    c = camera_axes_change(from_, to)
+    out = t_world_camera * RigidTransform.from_rotation(c) if _camera(from_) != _camera(to) else t_world_camera
+    return out if (to_direction or direction) == "camera_to_world" else out.inv()
 
 
 # -- quaternion conventions beyond the layout ---------------------------------------------
