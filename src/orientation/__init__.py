@@ -10,7 +10,7 @@ Python, and batches compile (or load from numba's disk cache) on first use.
 Layers, each importing only those below it: ``_kernels`` (every formula) <-
 ``functional`` (arrays in, arrays out) <- ``Quaternion`` <- ``Rotation`` <- the modules
 built on it (``interpolation``, ``geometry``, ``statistics``, ``calculus``,
-``conventions``, ``pose``, ``scipy``, ``cli``). ``RigidTransform`` (``orientation.pose``)
+``conventions``, ``pose``, ``trajectory``, ``scipy``, ``cli``). ``RigidTransform`` (``orientation.pose``)
 acts on column vectors, ``p' = R p + t``, and ``T1 * T2`` applies ``T2`` first.
 """
 
@@ -21,7 +21,7 @@ from .quaternion import Quaternion
 from .rotation import Rotation, orthonormality_residual, orthonormalize
 
 # modules built on Rotation
-from . import calculus, conventions, euler, geometry, ops, statistics  # noqa: E402  isort: skip
+from . import calculus, conventions, euler, geometry, ops, statistics, trajectory  # noqa: E402  isort: skip
 from .interpolation import RotationSpline, Slerp, Squad, lerp, nlerp, sign_continuous, slerp  # noqa: E402
 from .pose import PoseSlerp, PoseSpline, RigidTransform, normalize_dual_quat, pose_slerp  # noqa: E402
 from .statistics import MeanInfo  # noqa: E402
@@ -30,7 +30,7 @@ __all__ = [
     "Quaternion", "Rotation", "OrientationWarning", "ConvergenceWarning", "orthonormalize", "orthonormality_residual",
     "EulerSequence", "unwrap_euler", "interpolate_euler",
     "lerp", "nlerp", "slerp", "sign_continuous", "Slerp", "Squad", "RotationSpline",
-    "MeanInfo", "functional", "calculus", "conventions", "geometry", "statistics",
+    "MeanInfo", "functional", "calculus", "conventions", "geometry", "statistics", "trajectory",
     "RigidTransform", "pose_slerp", "PoseSlerp", "PoseSpline", "normalize_dual_quat",
 ]  # fmt: skip
 __version__ = "0.1.0"
