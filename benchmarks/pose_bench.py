@@ -17,8 +17,9 @@ from typing import Any
 
 import numpy as np
 from scipy.spatial.transform import RigidTransform as SciTransform
+from scipy.spatial.transform import Rotation as SciRotation
 
-from orientation import RigidTransform
+from orientation import RigidTransform, calculus
 
 from .timing import compare, copier, format_time
 
@@ -45,7 +46,20 @@ OPERATIONS: dict[str, tuple[Callable[..., Any], Callable[..., Any], int, int]] =
     "as_dual_quat": (lambda p, q, x: lambda: p.as_dual_quat(scalar_first=False), lambda p, q, x: p.as_dual_quat,
                      POSE, DUAL),
     "mean": (lambda p, q, x: p.mean, lambda p, q, x: p.mean, POSE, POSE),
+    # what a scipy user writes for these: the twist of one pose to the next, and Kabsch on
+    # one set of N points (centroids, Rotation.align_vectors on the centred sets, t)
+    "twist": (lambda p, q, x: lambda: calculus.twist(p, q, 0.01),
+              lambda p, q, x: lambda: (p.inv() * q).as_exp_coords() / 0.01, 2 * POSE, TWIST),
+    "align_points": (lambda p, q, x: lambda: RigidTransform.align_points(x["cloud_a"], x["cloud_b"]),
+                     lambda p, q, x: lambda: _scipy_kabsch(x["cloud_a"], x["cloud_b"]), 2 * VEC, 0),
 }  # fmt: skip
+
+
+def _scipy_kabsch(a: np.ndarray, b: np.ndarray) -> tuple[Any, float]:
+    """scipy's way to the rigid motion taking points b onto a, and its RMS residual."""
+    ca, cb = a.mean(axis=0), b.mean(axis=0)
+    r, rssd = SciRotation.align_vectors(a - ca, b - cb)
+    return SciTransform.from_components(ca - r.apply(cb), r), rssd / np.sqrt(len(a))
 
 
 def _inputs(n: int) -> tuple[tuple[Any, Any], tuple[Any, Any], dict[str, Any]]:
@@ -63,6 +77,10 @@ def _inputs(n: int) -> tuple[tuple[Any, Any], tuple[Any, Any], dict[str, Any]]:
         "r": r,
         "sr": theirs[0].rotation,
     }
+    # one problem of N point pairs (at least 8: one pair has no unique rotation)
+    cloud = rng.standard_normal((max(n, 8), 3))
+    x["cloud_b"] = cloud
+    x["cloud_a"] = RigidTransform.random(rng=4).apply(cloud) + 1e-3 * rng.standard_normal(cloud.shape)
     return ours, theirs, x
 
 

@@ -70,3 +70,19 @@ def test_import_does_not_load_numba():
     after_import, after_single = cold_start.numba_imported()
     assert not after_import, "`import orientation` imported numba"
     assert not after_single, "converting a single rotation imported numba"
+
+
+def test_pose_bench_entries_compute_the_same_as_scipys():
+    """The rigid-transform benchmark's two sides are the same operation."""
+    from benchmarks import pose_bench
+
+    for n in (1, 50):
+        ours, theirs, x = pose_bench._inputs(n)
+        for name in ("twist", "align_points"):
+            mine, scipys, _, _ = pose_bench.OPERATIONS[name]
+            a, b = mine(*ours, x)(), scipys(*theirs, x)()
+            if name == "align_points":
+                assert np.abs(a[0].as_matrix() - b[0].as_matrix()).max() <= 1e-12
+                assert abs(float(a[1]) - float(b[1])) <= 1e-12
+            else:
+                assert np.abs(a - b).max() <= 1e-9 * max(1.0, np.abs(a).max())

@@ -337,7 +337,7 @@ def pose_align_points(
         raise ValueError("expected some positive weight in every problem, got all-zero weights")
     q, t, s, rms, gap, spread = np.empty((p, 4)), np.empty((p, 3)), np.empty(p), np.empty(p), np.empty(p), np.empty((p, 3))
     loop = _kp.align_points_rows
-    if p == 1 and n <= 8:  # one small problem: the loop as Python, quicker than compiling
+    if p == 1 and n <= 4:  # one tiny problem: the loop as Python (as align_vectors'), no compiling
         loop = loop.py
     with np.errstate(all="ignore"):  # as the compiled loop: overflow is inf, checked below
         loop(ra, rb, wb, n, bool(scale), np.empty_like(ra), np.empty_like(rb), q, t, s, rms, gap, spread)
