@@ -115,7 +115,10 @@ def test_kitti_printed_digits_are_accepted_and_non_rotations_refused(rng):
             trajectory.read_kitti(io.StringIO(bad))
 
 
-def test_kitti_times():
+def test_kitti_times(tmp_path):
+    times = np.cumsum(np.full(5, 0.103))
+    trajectory.write_times(tmp_path / "times.txt", times)
+    assert np.array_equal(trajectory.read_times(tmp_path / "times.txt"), times)
     assert np.array_equal(trajectory.read_times(io.StringIO("0.0\n1.03e-01\n\n0.2\n")), [0.0, 0.103, 0.2])
     with pytest.raises(ValueError, match="line 2: expected 1 numbers"):
         trajectory.read_times(io.StringIO("0.0\n0.1 0.2\n"))

@@ -7,7 +7,7 @@ Formats (the poses are camera or body to world, ``T_world_body``, in every one):
   are comments (https://cvg.cit.tum.de/data/datasets/rgbd-dataset/file_formats).
 * **KITTI** odometry: one pose a line, the 12 numbers of the 3x4 matrix ``[R | t]`` row by
   row, no timestamps (those are a separate ``times.txt``, one number a line: read it with
-  :func:`read_times`); the pose of camera ``i`` in camera 0's frame (the devkit's readme).
+  :func:`read_times`, write it with :func:`write_times`); the pose of camera ``i`` in camera 0's frame (the devkit's readme).
 * **EuRoC** MAV ground truth (``state_groundtruth_estimate0/data.csv``): comma-separated,
   a header line starting with ``#``, then ``timestamp [ns], p x y z [m], q w x y z``
   (scalar first) and, in the full file, velocity, gyroscope and accelerometer biases
@@ -41,7 +41,7 @@ from .rotation import Rotation
 
 __all__ = [
     "Block", "iter_tum", "read_tum", "write_tum", "iter_kitti", "read_kitti", "write_kitti",
-    "iter_euroc", "read_euroc", "write_euroc", "read_times",
+    "iter_euroc", "read_euroc", "write_euroc", "read_times", "write_times",
 ]  # fmt: skip
 
 BLOCK_ROWS = 1 << 16
@@ -318,3 +318,12 @@ def write_euroc(dest: Any, stamps: ArrayLike | None, poses: Any, extra: ArrayLik
                 cols.append(ee)
             numbers = _text(np.column_stack(cols), ",").splitlines()
             f.write("".join(f"{int(a)},{b}\n" for a, b in zip(ss.tolist(), numbers)))
+
+
+def write_times(dest: Any, times: ArrayLike) -> None:
+    """Write a KITTI ``times.txt``: one time in seconds a line (:func:`read_times`' inverse)."""
+    t = np.asarray(times, dtype=np.float64)
+    if t.ndim != 1 or not np.isfinite(t).all():
+        raise ValueError(f"expected finite times of shape (n,), got shape {t.shape}")
+    with _target(dest) as f:
+        f.write(_text(t[:, None], " "))
