@@ -37,7 +37,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation as ScipyRotation
 
 from orientation import (
-    PoseSlerp, Quaternion, RigidTransform, Rotation, RotationSpline, Slerp, Squad, calculus, geometry, lerp, nlerp,
+    PoseSlerp, PoseSpline, Quaternion, RigidTransform, Rotation, RotationSpline, Slerp, Squad, calculus, conventions,
+    geometry, lerp, nlerp,
     normalize_dual_quat, ops, pose_slerp, slerp,
 )  # fmt: skip
 from orientation.euler import EulerSequence
@@ -782,4 +783,72 @@ OPERATIONS += [
     Operation(f"pose_slerp_keys_{path}", lambda q: (np.linspace(-0.5, 2.5, len(q)).astype(q.dtype),),
               lambda x, path=path: _pose_arrays(_key_frames(path)(x)))
     for path in ("decoupled", "screw")
+]  # fmt: skip
+
+# -- SE(3) calculus ------------------------------------------------------------------------
+
+
+def _twist_inputs(q: np.ndarray) -> tuple[Any, ...]:
+    return (_pose(q).as_exp_coords(),)
+
+
+OPERATIONS += [
+    Operation(f"se3_{name}", _twist_inputs, getattr(calculus, f"se3_{name}"))
+    for name in ("left_jacobian", "right_jacobian", "left_jacobian_inv", "right_jacobian_inv", "hat")
+] + [
+    Operation("se3_adjoint", _poses, calculus.se3_adjoint),
+    Operation("se3_log", _poses, calculus.se3_log),
+    Operation("twist_body", _pose_pair, lambda a, b: calculus.twist(a, b, 0.25)),
+    Operation("twist_spatial", _pose_pair, lambda a, b: calculus.twist(a, b, 0.25, "spatial")),
+    Operation("integrate_twist", lambda q: (_pose(q), np.roll(_pose(q).as_exp_coords(), 1, axis=0)),
+              lambda p, xi: _pose_arrays(calculus.integrate_twist(p, xi, 0.5))),  # fmt: skip
+    Operation("integrate_twist_spatial", lambda q: (_pose(q), np.roll(_pose(q).as_exp_coords(), 1, axis=0)),
+              lambda p, xi: _pose_arrays(calculus.integrate_twist(p, xi, 0.5, "spatial"))),  # fmt: skip
+]  # fmt: skip
+
+
+def _point_sets(q: np.ndarray) -> tuple[Any, ...]:
+    """Six point pairs a problem, one problem a row: b, and a = T b slightly perturbed."""
+    g = np.random.default_rng(len(q) + 1)
+    b = (g.standard_normal((len(q), 6, 3)) * 3.0 + 10.0).astype(q.dtype)
+    # translations of moderate size: at 1e9 a float32 set of spread 3 is one point
+    pose = RigidTransform.from_components(np.roll(q[:, 1:], 1, axis=0) * 5.0, Rotation.from_quat(q))
+    a = pose[:, None].apply(b) + (1e-3 * g.standard_normal(b.shape)).astype(q.dtype)
+    return a, b
+
+
+OPERATIONS += [
+    Operation("pose_align_points", _point_sets,
+              lambda a, b: (_pose_arrays(RigidTransform.align_points(a, b)[0]), RigidTransform.align_points(a, b)[1])),
+    Operation("pose_align_points_scaled", _point_sets,
+              lambda a, b: (lambda r: (_pose_arrays(r[0]), r[1], r[2]))(RigidTransform.align_points(a, b, scale=True))),
+]  # fmt: skip
+
+
+def _pose_spline() -> PoseSpline:
+    """Six key poses, unevenly spaced, extrapolated beyond both ends."""
+    poses = RigidTransform.from_exp_coords(np.random.default_rng(8).standard_normal((6, 6)) * 1.5)
+    return PoseSpline([0.0, 0.3, 1.0, 1.1, 2.0, 2.2], poses, extrapolate=True)
+
+
+def _spline_times(q: np.ndarray) -> tuple[Any, ...]:
+    return (np.linspace(-0.5, 2.7, len(q)).astype(q.dtype),)
+
+
+OPERATIONS += [Operation("pose_spline", _spline_times, lambda x: _pose_arrays(_pose_spline()(x)))] + [
+    Operation(f"pose_spline_rates_{order}_{frame}", _spline_times,
+              lambda x, order=order, frame=frame: _pose_spline()(x, order, frame=frame))
+    for order in (1, 2) for frame in ("body", "spatial", "world")
+]  # fmt: skip
+
+# -- pose conventions -----------------------------------------------------------------------
+
+OPERATIONS += [
+    Operation("convert_pose_ros_unreal", _poses,
+              lambda p: _pose_arrays(conventions.convert_pose(p, from_="ros", to="unreal"))),
+    Operation("convert_pose_array_unity_mujoco", lambda q: (conventions.UNITY.pose_to_array(_pose(q)),),
+              lambda v: conventions.convert_pose_array(v, from_="unity", to="mujoco")),
+    Operation("convert_camera_opengl_opencv", _poses,
+              lambda p: _pose_arrays(conventions.convert_camera(p, from_="opengl", to="opencv",
+                                                                to_direction="world_to_camera"))),
 ]  # fmt: skip

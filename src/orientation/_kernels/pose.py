@@ -18,6 +18,10 @@ Every rotation formula here is one of the rotation kernels (:mod:`.quaternion`,
   "Dual quaternions for rigid transformation blending", tech. report TCD-CS-2006-46,
   Trinity College Dublin, 2006), so
   ``t = 2 vec(d r*)``;
+* point-set registration (Kabsch, Umeyama): the rotation of the centred sets by
+  Davenport's q-method, as :func:`.geometry.align_rows` finds it for vectors;
+* the translation of the pose spline: the cubic spline of the rotation spline's
+  construction with the identity for its Jacobian (:func:`cubic_rates`);
 * the screw path ``a (a^-1 b)^s``: the rotation by :func:`.interpolation.slerp` (the
   same bits as the rotation slerp), the translation along the constant twist of
   ``a^-1 b``. This is ScLERP, the dual quaternion power ``q0 (q0* q1)^s`` of Kavan et al.,
@@ -33,6 +37,7 @@ import math
 
 from . import kernel, rows, scalar
 from .calculus import left_jacobian, left_jacobian_inv
+from .geometry import _residual_sum, _row_sums, davenport_top
 from .interpolation import SHORT, locate, slerp
 from .matrix import matrix_from_quat, quat_from_matrix
 from .quaternion import geodesic, multiply, norm3, norm4, normalize, rotate, unit_fast
@@ -283,6 +288,149 @@ def pose_distance(aw, ax, ay, az, atx, aty, atz, bw, bx, by, bz, btx, bty, btz, 
     a = geodesic(aw, ax, ay, az, bw, bx, by, bz)
     d = norm3(btx - atx, bty - aty, btz - atz)
     return a, d, norm3(d, length_scale * a, 0.0)
+
+
+# -- point-set registration --------------------------------------------------------------------
+
+
+@kernel
+def align_points_rows(a, b, w, n, with_scale, ac, bc, q, t, s, rms, gap, spread):
+    """``min sum_i w_i |a_i - (s R b_i + t)|^2`` over rigid motions (``s = 1``) or, with
+    ``with_scale``, similarities, for ``P`` problems of ``n`` point pairs.
+
+    ``a, b, ac, bc`` are ``(P n, 3)`` (``ac, bc`` scratch for the centred points), ``w``
+    ``(P n,)`` finite and nonnegative with a positive sum per problem (validated by the
+    caller). Fills ``q (P, 4)`` (``w >= 0``), ``t (P, 3)``, ``s (P,)``, the weighted RMS
+    residual ``rms (P,)``, the top eigenvalue gap of Davenport's matrix ``gap (P,)`` (0 when
+    the rotation is not unique, collinear or coincident points) and ``spread (P, 3)``: the
+    weighted mean squared distances of ``a`` and ``b`` to their centroids and
+    ``sqrt(sum w |a_c|^2 sum w |b_c|^2)``, the scale ``gap`` is measured against.
+
+    The centroids are removed first (Arun, Huang & Blostein, "Least-squares fitting of two
+    3-D point sets", IEEE TPAMI 9(5), 1987): the rotation is then Wahba's problem for the
+    centred points (here by Davenport's q-method, which returns a proper rotation; Kabsch's
+    SVD needs its determinant correction for that), ``s = lambda_max / sum w |b_c|^2``
+    (Umeyama, "Least-squares estimation of transformation parameters between two point
+    patterns", IEEE TPAMI 13(4), 1991, eq. 42, the trace of ``D S`` being lambda_max) and
+    ``t = mean(a) - s R mean(b)``. Centroids are summed relative to the first point, so
+    sets far from the origin keep the digits of their spread; the residual is summed
+    directly over the centred points.
+    """
+    for p in range(q.shape[0]):
+        start = p * n
+        end = start + n
+        a0x, a0y, a0z = a[start, 0], a[start, 1], a[start, 2]
+        b0x, b0y, b0z = b[start, 0], b[start, 1], b[start, 2]
+        total, sax, say, saz, sbx, sby, sbz = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        for i in range(start, end):
+            wi = w[i]
+            total += wi
+            sax += wi * (a[i, 0] - a0x)
+            say += wi * (a[i, 1] - a0y)
+            saz += wi * (a[i, 2] - a0z)
+            sbx += wi * (b[i, 0] - b0x)
+            sby += wi * (b[i, 1] - b0y)
+            sbz += wi * (b[i, 2] - b0z)
+        cax, cay, caz = a0x + sax / total, a0y + say / total, a0z + saz / total
+        cbx, cby, cbz = b0x + sbx / total, b0y + sby / total, b0z + sbz / total
+        for i in range(start, end):
+            ac[i, 0], ac[i, 1], ac[i, 2] = a[i, 0] - cax, a[i, 1] - cay, a[i, 2] - caz
+            bc[i, 0], bc[i, 1], bc[i, 2] = b[i, 0] - cbx, b[i, 1] - cby, b[i, 2] - cbz
+        sums = _row_sums(ac, bc, w, start, end, False)
+        saa, sbb = sums[2], sums[3]
+        lmax, l2, q0, q1, q2, q3 = davenport_top(
+            sums[4], sums[5], sums[6], sums[7], sums[8], sums[9], sums[10], sums[11], sums[12]
+        )
+        if q0 < 0.0:
+            q0, q1, q2, q3 = -q0, -q1, -q2, -q3
+        k = lmax / sbb if with_scale and sbb > 0.0 else 1.0
+        m = matrix_from_quat(q0, q1, q2, q3)
+        ms = (k * m[0], k * m[1], k * m[2], k * m[3], k * m[4], k * m[5], k * m[6], k * m[7], k * m[8])
+        q[p, 0], q[p, 1], q[p, 2], q[p, 3] = q0, q1, q2, q3
+        rx, ry, rz = _matvec(ms, cbx, cby, cbz)
+        t[p, 0], t[p, 1], t[p, 2] = cax - rx, cay - ry, caz - rz
+        s[p] = k
+        rms[p] = math.sqrt(_residual_sum(ms, ac, bc, w, start, end, True) / total)
+        gap[p] = lmax - l2
+        spread[p, 0] = saa / total
+        spread[p, 1] = sbb / total
+        spread[p, 2] = math.sqrt(saa * sbb)
+
+
+# -- the translation spline ----------------------------------------------------------------------
+#
+# On segment k the translation is the cubic Hermite curve through t_k and t_k+1 with rates
+# v_k and v_k+1 at its ends. The inner rates make the acceleration continuous: continuity
+# at key j is 2 v_j-1 / h_j-1 + 4 (1/h_j-1 + 1/h_j) v_j + 2 v_j+1 / h_j
+# = 6 (d_j-1 / h_j-1^2 + d_j / h_j^2) with d_k = t_k+1 - t_k, the rotation spline's system
+# (.interpolation.spline_rates) with J = I, and the end rates are the end segments' mean
+# rates d / h, as the rotation spline's are.
+
+
+@kernel
+def cubic_rates(y, h, rates, scratch):
+    """Rates ``rates (m + 1, 3)`` at the keys ``y (m + 1, 3)`` (intervals ``h (m,)``) of the
+    C2 cubic spline whose end rates are the end segments' mean rates, by the Thomas
+    algorithm (the system is strictly diagonally dominant: no pivoting). ``scratch (m, 4)``."""
+    m = h.shape[0]
+    for r in range(3):
+        rates[0, r] = (y[1, r] - y[0, r]) / h[0]
+        rates[m, r] = (y[m, r] - y[m - 1, r]) / h[m - 1]
+    # forward sweep over the inner keys 1 .. m - 1: scratch[j] holds the eliminated
+    # super-diagonal and right-hand sides of row j
+    for j in range(1, m):
+        lo, up = 2.0 / h[j - 1], 2.0 / h[j]
+        diag = 4.0 * (1.0 / h[j - 1] + 1.0 / h[j])
+        rhs0 = 6.0 * ((y[j, 0] - y[j - 1, 0]) / h[j - 1] ** 2 + (y[j + 1, 0] - y[j, 0]) / h[j] ** 2)
+        rhs1 = 6.0 * ((y[j, 1] - y[j - 1, 1]) / h[j - 1] ** 2 + (y[j + 1, 1] - y[j, 1]) / h[j] ** 2)
+        rhs2 = 6.0 * ((y[j, 2] - y[j - 1, 2]) / h[j - 1] ** 2 + (y[j + 1, 2] - y[j, 2]) / h[j] ** 2)
+        if j == 1:
+            rhs0 -= lo * rates[0, 0]
+            rhs1 -= lo * rates[0, 1]
+            rhs2 -= lo * rates[0, 2]
+        else:
+            diag -= lo * scratch[j - 1, 0]
+            rhs0 -= lo * scratch[j - 1, 1]
+            rhs1 -= lo * scratch[j - 1, 2]
+            rhs2 -= lo * scratch[j - 1, 3]
+        if j == m - 1:
+            rhs0 -= up * rates[m, 0]
+            rhs1 -= up * rates[m, 1]
+            rhs2 -= up * rates[m, 2]
+            up = 0.0
+        scratch[j, 0] = up / diag
+        scratch[j, 1] = rhs0 / diag
+        scratch[j, 2] = rhs1 / diag
+        scratch[j, 3] = rhs2 / diag
+    for j in range(m - 1, 0, -1):
+        for r in range(3):
+            x = scratch[j, 1 + r]
+            if j < m - 1:
+                x -= scratch[j, 0] * rates[j + 1, r]
+            rates[j, r] = x
+
+
+@kernel
+def cubic_keys_rows(y, rates, times, x, order, out):
+    """The cubic Hermite spline through ``y (n, 3)`` with ``rates (n, 3)`` at ``times``:
+    its value (``order`` 0), rate (1) or acceleration (2) at each ``x``; before the first
+    key and after the last, the end segments' cubics continue."""
+    k = 0
+    for i in range(out.shape[0]):
+        k = locate(times, x[i], k)
+        h = times[k + 1] - times[k]
+        tau = x[i] - times[k]
+        for r in range(3):
+            v0, v1 = rates[k, r], rates[k + 1, r]
+            slope = (y[k + 1, r] - y[k, r]) / h
+            c1 = (3.0 * slope - 2.0 * v0 - v1) / h
+            c0 = (v0 + v1 - 2.0 * slope) / (h * h)
+            if order == 0:
+                out[i, r] = y[k, r] + ((c0 * tau + c1) * tau + v0) * tau
+            elif order == 1:
+                out[i, r] = (3.0 * c0 * tau + 2.0 * c1) * tau + v0
+            else:
+                out[i, r] = 6.0 * c0 * tau + 2.0 * c1
 
 
 # -- loops -------------------------------------------------------------------------------------

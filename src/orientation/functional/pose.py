@@ -22,17 +22,20 @@ from typing import Any, Literal
 import numpy as np
 
 from .._kernels import pose as _kp
-from .._validate import as_array, choice
+from .._validate import as_array, choice, warn
 from .._kernels.status import NONFINITE
 from ._plumbing import F32, F64, OK, as_rows, fail, map_rows, out_dtype, shaped
 from .matrix import matrix_from_quat
-from .quaternion import quat_rotate
+from .quaternion import quat_conjugate, quat_rotate
+from .geometry import DEGENERATE_GAP, pair_batch, pair_weights
+from .interpolation import key_quats, spline_coefficients, spline_keys, spline_time_exponent
 from .statistics import _axes, mean
 
 __all__ = [
     "pose_from_matrix", "matrix_from_pose", "pose_from_components", "pose_multiply", "pose_inverse", "pose_apply",
     "pose_from_exp_coords", "exp_coords_from_pose", "pose_from_dual_quat", "dual_quat_from_pose",
     "normalize_dual_quat", "pose_power", "pose_slerp", "pose_slerp_keys", "pose_mean", "pose_distance",
+    "pose_align_points", "pose_spline_coefficients", "pose_spline_keys",
 ]  # fmt: skip
 
 Path = Literal["decoupled", "screw"]
@@ -275,3 +278,188 @@ def pose_distance(
         map_rows(_kp.pose_distance, _kp.pose_distance_rows, [(qa, 1), (ta, 1), (qb, 1), (tb, 1), (s, 0)],
                  [(), (), ()])  # fmt: skip
     )
+
+
+# A set's RMS spread about its centroid below this multiple of the input's eps times its
+# largest coordinate is within the rounding of the coordinates: coincident points.
+_COINCIDENT = 64.0
+
+
+def pose_align_points(
+    a: Any, b: Any, weights: Any = None, *, scale: bool = False, degenerate: str = "warn"
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The rigid motions ``(q, t)`` (with ``scale``, similarities ``s R b + t``) that best
+    map points ``b`` onto points ``a``: ``min sum_i w_i |a_i - (s R b_i + t)|^2``.
+
+    Parameters
+    ----------
+    a, b : array_like, shape (..., n, 3)
+        Corresponding points; leading batch axes broadcast and give independent problems.
+    weights : array_like, shape (..., n), optional
+        Finite and nonnegative, some positive in each problem; ones by default.
+    scale : bool
+        Also fit a uniform scale ``s > 0`` (Umeyama); otherwise ``s = 1`` (Kabsch).
+    degenerate : {"warn", "raise", "ignore"}
+        What to do about problems whose rotation is not determined: coincident points
+        (in ``a`` or ``b``: any rotation fits, the identity is returned) or collinear ones
+        (the turn about the line is free; one optimal rotation is returned).
+
+    Returns
+    -------
+    q, t, s, rms : arrays of shapes (..., 4), (..., 3), (...), (...)
+        Unit quaternions (``w >= 0``, always a proper rotation: a mirrored set is fitted
+        by the best rotation, never a reflection), translations, scales (ones without
+        ``scale``) and the weighted RMS residuals ``sqrt(sum w |a - s R b - t|^2 / sum w)``.
+    """
+    choice(degenerate, "degenerate", ("warn", "raise", "ignore"))
+    pa, pb = as_array(a, (3,), "points a"), as_array(b, (3,), "points b")
+    if pa.ndim < 2 or pb.ndim < 2 or pa.shape[-2] != pb.shape[-2]:
+        raise ValueError(f"expected point sets a and b of shapes (..., n, 3) with the same n, got {pa.shape} and {pb.shape}")
+    n = pa.shape[-2]
+    if n == 0:
+        raise ValueError("expected at least one pair of points, got none")
+    for name, v in (("a", pa), ("b", pb)):
+        if not np.isfinite(v).all():
+            where = tuple(int(i) for i in np.argwhere(~np.isfinite(v).all(axis=-1))[0])
+            raise ValueError(f"expected finite points, got NaN or infinity in {name} at index {where}")
+    if weights is None:
+        w = np.ones(n)
+    else:
+        w = pair_weights(weights, n, "point pair")
+        if not (np.isfinite(w).all() and (w >= 0).all()):
+            raise ValueError("expected finite nonnegative weights, got negative, infinite or NaN values")
+    batch = pair_batch(pa, pb, w)
+    wb = np.ascontiguousarray(np.broadcast_to(w, batch + (n,)), dtype=np.float64).reshape(-1)
+    ra = np.ascontiguousarray(np.broadcast_to(pa, batch + (n, 3)), dtype=np.float64).reshape(-1, 3)
+    rb = np.ascontiguousarray(np.broadcast_to(pb, batch + (n, 3)), dtype=np.float64).reshape(-1, 3)
+    p = ra.shape[0] // n
+    if not np.all(wb.reshape(p, n).any(axis=-1)):
+        raise ValueError("expected some positive weight in every problem, got all-zero weights")
+    q, t, s, rms, gap, spread = np.empty((p, 4)), np.empty((p, 3)), np.empty(p), np.empty(p), np.empty(p), np.empty((p, 3))
+    loop = _kp.align_points_rows
+    if p == 1 and n <= 4:  # one tiny problem: the loop as Python (as align_vectors'), no compiling
+        loop = loop.py
+    with np.errstate(all="ignore"):  # as the compiled loop: overflow is inf, checked below
+        loop(ra, rb, wb, n, bool(scale), np.empty_like(ra), np.empty_like(rb), q, t, s, rms, gap, spread)
+    if not (np.isfinite(t).all() and np.isfinite(rms).all() and np.isfinite(spread).all()):
+        raise ValueError("the points are too large: their weighted sums overflow")
+    dtype = out_dtype(pa, pb)
+    if degenerate != "ignore":
+        _report_degenerate(ra, rb, spread, gap, batch, n, degenerate, float(np.finfo(dtype).eps))
+    s_out, rms_out = shaped(s, batch, (), dtype), shaped(rms, batch, (), dtype)
+    if not batch:  # a single problem: numpy scalars, as every single-item result
+        s_out, rms_out = s_out[()], rms_out[()]
+    return shaped(q, batch, (4,), dtype), shaped(t, batch, (3,), dtype), s_out, rms_out
+
+
+def _report_degenerate(
+    a: np.ndarray, b: np.ndarray, spread: np.ndarray, gap: np.ndarray, batch: tuple[int, ...], n: int, mode: str,
+    eps: float,
+) -> None:
+    """Count the problems whose rotation the points do not determine, and warn or raise."""
+    p = gap.shape[0]
+    size_a = np.abs(a.reshape(p, n, 3)).max(axis=(1, 2))
+    size_b = np.abs(b.reshape(p, n, 3)).max(axis=(1, 2))
+    tol = _COINCIDENT * eps
+    coincident = (np.sqrt(spread[:, 0]) <= tol * size_a) | (np.sqrt(spread[:, 1]) <= tol * size_b)
+    collinear = ~coincident & (gap <= DEGENERATE_GAP * spread[:, 2])
+    k_same, k_line = int(np.count_nonzero(coincident)), int(np.count_nonzero(collinear))
+    if not (k_same or k_line):
+        return
+    parts = []
+    if k_same:
+        parts.append(f"{k_same} with coincident points (any rotation fits; the one returned is arbitrary)")
+    if k_line:
+        parts.append(f"{k_line} with collinear points (the turn about their line is not determined)")
+    first = np.unravel_index(int(np.argmax(coincident | collinear)), batch) if batch else ()
+    where = f", the first at index {tuple(map(int, first))}" if batch else ""
+    message = f"{k_same + k_line} of {p} point-set alignments have no unique rotation: " + " and ".join(parts) + where
+    if mode == "raise":
+        raise ValueError(message + "; degenerate='warn' or 'ignore' returns one optimal motion instead")
+    warn(message + "; degenerate='ignore' silences this, degenerate='raise' makes it an error")
+
+
+# -- the pose spline -------------------------------------------------------------------------
+
+SplineFrame = Literal["body", "spatial", "world"]
+
+
+def pose_spline_coefficients(q: np.ndarray, t: np.ndarray, times: np.ndarray) -> tuple[Any, ...]:
+    """The pose spline through key poses ``q (n, 4)``, ``t (n, 3)`` at strictly increasing
+    float64 ``times (n,)``, as :func:`pose_spline_keys` takes it.
+
+    The rotation is the rotation spline (:func:`.interpolation.spline_coefficients`, the
+    same curve as :class:`orientation.RotationSpline`); the translation is the C2 cubic
+    spline whose rates at the end keys are the end segments' mean rates, the rotation
+    spline's construction with the identity for its Jacobian (``_kernels.pose``). Both
+    are computed in the time unit :func:`.interpolation.spline_time_exponent` chooses.
+    ValueError where the rotation spline has none, or the translations overflow.
+    """
+    keys = key_quats(q)
+    exponent = spline_time_exponent(times)
+    scaled = np.ldexp(times, exponent) if exponent else times
+    rotation = spline_coefficients(keys, scaled)
+    y = np.ascontiguousarray(t, dtype=np.float64)
+    rates = np.empty_like(y)
+    with np.errstate(all="ignore"):  # overflow is reported below
+        _kp.cubic_rates(y, np.diff(scaled), rates, np.empty((len(y) - 1, 4)))
+    if not np.isfinite(rates).all():
+        raise ValueError("expected key translations a cubic spline can represent: its rates overflow the float range")
+    return keys, scaled, exponent, rotation, y, rates
+
+
+def _cubic(spline: tuple[Any, ...], x: np.ndarray, order: int) -> np.ndarray:
+    """The translation spline's value, rate or acceleration ``x.shape + (3,)`` at float64
+    ``x`` (in the caller's time unit: rates converted back from the spline's)."""
+    _, scaled, exponent, _, y, rates = spline
+    flat = np.ascontiguousarray((np.ldexp(x, exponent) if exponent else x).reshape(-1), dtype=np.float64)
+    out = np.empty((flat.shape[0], 3))
+    if flat.shape[0]:
+        _kp.cubic_keys_rows(y, rates, scaled, flat, order, out)
+    out = out.reshape(x.shape + (3,))
+    if not (exponent and order):
+        return out
+    with np.errstate(over="ignore"):
+        return np.ldexp(out, exponent * order)
+
+
+def pose_spline_keys(
+    spline: tuple[Any, ...], x: np.ndarray, order: int = 0, frame: SplineFrame = "body"
+) -> Any:
+    """The pose spline of :func:`pose_spline_coefficients` at float64 times ``x (...)``:
+    poses ``(q, t)`` (``order=0``), or twists ``x.shape + (6,)`` (1) or their time
+    derivatives (2), rotation part first. Outside the key times the end segments continue.
+
+    ``frame`` for the rates: ``"body"``, the body twist ``T^-1 dT/dt = (omega_b, R^T t')``;
+    ``"spatial"``, the spatial twist ``dT/dt T^-1 = (omega_s, t' - omega_s x t)`` with
+    ``omega_s = R omega_b``; ``"world"``, ``(omega_s, t')``: the angular velocity in world
+    axes and the velocity of the body's origin. ``order=2`` gives the time derivative of
+    the same six numbers: body ``(alpha_b, R^T t'' - omega_b x R^T t')``, spatial
+    ``(alpha_s, t'' - alpha_s x t - omega_s x t')`` with ``alpha_s = R alpha_b``, world
+    ``(alpha_s, t'')``.
+    """
+    choice(frame, "frame", ("body", "spatial", "world"))
+    keys, scaled, exponent, rotation = spline[:4]
+    q = spline_keys(keys, rotation, scaled, x, 0, exponent)
+    if order == 0:
+        return q, _cubic(spline, x, 0)
+    omega = spline_keys(keys, rotation, scaled, x, 1, exponent)
+    v = _cubic(spline, x, 1)
+    if order == 1:
+        if frame == "body":
+            return np.concatenate([omega, quat_rotate(quat_conjugate(q), v)], axis=-1)
+        omega_s = quat_rotate(q, omega)
+        linear = v if frame == "world" else v - np.cross(omega_s, _cubic(spline, x, 0))
+        return np.concatenate([omega_s, linear], axis=-1)
+    alpha = spline_keys(keys, rotation, scaled, x, 2, exponent)
+    acc = _cubic(spline, x, 2)
+    if frame == "body":
+        qc = quat_conjugate(q)
+        linear = quat_rotate(qc, acc) - np.cross(omega, quat_rotate(qc, v))
+        return np.concatenate([alpha, linear], axis=-1)
+    alpha_s = quat_rotate(q, alpha)
+    if frame == "world":
+        return np.concatenate([alpha_s, acc], axis=-1)
+    omega_s = quat_rotate(q, omega)
+    linear = acc - np.cross(alpha_s, _cubic(spline, x, 0)) - np.cross(omega_s, v)
+    return np.concatenate([alpha_s, linear], axis=-1)
