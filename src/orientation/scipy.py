@@ -17,9 +17,11 @@ normalised, degenerate means and alignments raise, ...) are listed in ``docs/sci
 
 from __future__ import annotations
 
+import ast
 import inspect
 import math
 import operator
+import re
 import warnings
 from collections.abc import Iterable, Iterator
 from typing import Any
@@ -34,7 +36,7 @@ from .functional import RAD_PER_DEG
 from .rotation import Rotation as _Rotation
 from .rotation import _wrap
 
-__all__ = ["Rotation", "Slerp", "RotationSpline"]
+__all__ = ["Rotation", "Slerp", "RotationSpline", "RigidTransform"]
 
 _F64 = np.dtype(np.float64)
 _XYZW = np.array([1, 2, 3, 0])
@@ -73,6 +75,71 @@ def _f64(x: Any, name: str, tail: int) -> np.ndarray:
     return x
 
 
+_AT_INDEX = re.compile(r" at index (\d+|\([\d, ]*\))")
+
+
+def _flat_index(message: str, batch: tuple[int, ...]) -> int:
+    """The flat index (scipy's "matrix 3") of the item an orientation message names."""
+    found = _AT_INDEX.search(message)
+    if not found:
+        return 0
+    index = ast.literal_eval(found.group(1))
+    return int(np.ravel_multi_index(index, batch)) if isinstance(index, tuple) else int(index)
+
+
+def _scipy_error(exc: ValueError, batch: tuple[int, ...]) -> ValueError:
+    """orientation's ValueError ``exc`` about an item of a batch of shape ``batch``, with
+    scipy's phrase for that failure in front (code and tests match on it)."""
+    text = str(exc)
+    if "is a reflection" in text or "is singular" in text:
+        return ValueError(
+            "Non-positive determinant (left-handed or null coordinate frame) in rotation matrix "
+            f"{_flat_index(text, batch)}: {text}"
+        )
+    if "does not have the last row" in text:
+        return ValueError(
+            f"Expected last row of transformation matrix {_flat_index(text, batch)} to be exactly [0, 0, 0, 1]: {text}"
+        )
+    if "quaternion" in text and " is zero" in text:
+        return ValueError(f"Found zero norm quaternions in `quat`: {text}")
+    return exc
+
+
+def _scipy_sign(q: np.ndarray) -> np.ndarray:
+    """The quaternions ``q`` (scalar-first) or their negatives: the sign scipy's
+    ``from_matrix`` gives, whose largest component (of ``x, y, z, w``, ties to the first)
+    is positive. scipy's ``align_vectors`` and everything its ``RigidTransform`` hands out
+    go through its ``from_matrix``."""
+    if q.ndim == 1:
+        w, x, y, z = q.tolist()
+        big = max((x, y, z, w), key=abs)
+        return -q if big < 0 else q.copy()
+    xyzw = q[..., _XYZW]
+    k = np.argmax(np.abs(xyzw), axis=-1)[..., None]
+    return np.where(np.take_along_axis(xyzw, k, axis=-1) < 0, -q, q)
+
+
+def _scipy_shape(num: Any, shape: Any, count: Any = int) -> tuple[int, ...]:
+    """A batch shape from scipy's ``num`` / ``shape`` arguments, with scipy's rules and words
+    (``count`` reads ``num``: ``int`` for Rotation, which takes ``2.0``; ``operator.index``
+    for RigidTransform, which does not)."""
+    if num is not None and shape is not None:
+        raise ValueError(f"Only one of `num` {'or' if count is int else 'and'} `shape` can be specified.")
+    if num is None and shape is None:
+        return ()
+    if shape is None:
+        dims: tuple[int, ...] = (count(num),)
+    elif isinstance(shape, tuple):
+        dims = tuple(map(operator.index, shape))
+    elif hasattr(shape, "__index__") and not isinstance(shape, bool):
+        dims = (operator.index(shape),)
+    else:
+        raise ValueError("`shape` must be an int or a tuple of ints or None.")
+    if any(d < 0 for d in dims):
+        raise ValueError("negative dimensions are not allowed")
+    return dims
+
+
 def _new(q: np.ndarray) -> Rotation:
     """A drop-in rotation around unit scalar-first quaternions (not copied or checked)."""
     rot = object.__new__(Rotation)
@@ -84,14 +151,58 @@ def _from_xyzw(q: np.ndarray) -> np.ndarray:
     return _F.quat_normalize(q, scalar_first=False)
 
 
-def _scipy_angles(angles: Any, n: int, what: str) -> np.ndarray:
+def _quat_arg(quat: Any, scalar_first: bool) -> np.ndarray:
+    q = _f64(quat, "quat", 4)
+    try:
+        return _F.quat_normalize(q) if scalar_first else _from_xyzw(q)
+    except ValueError as exc:
+        raise _scipy_error(exc, q.shape[:-1]) from None
+
+
+def _scipy_angles(angles: Any) -> np.ndarray:
     """Angles ``(..., n)`` the way scipy reads them: a scalar is one angle, and ``(n,)`` is single."""
     a = _f64(angles, "angles", 0)
-    if a.ndim == 0:
-        a = a[None]
-    if a.shape[-1] != n:
-        raise ValueError(f"Expected last dimension of `angles` to match the {n} {what}, got {a.shape}.")
-    return a
+    return a[None] if a.ndim == 0 else a
+
+
+def _scipy_seq(seq: Any, n_axes: int | None = None) -> str:
+    """An Euler sequence checked by scipy's rules, in scipy's words (TypeError for a non-string)."""
+    if not isinstance(seq, str):
+        raise TypeError(f"expected the Euler sequence as a string such as 'xyz', got {seq!r}")
+    if n_axes is not None and len(seq) != n_axes:
+        raise ValueError(f"Expected {n_axes} axes, got {seq}.")
+    if not 1 <= len(seq) <= 3:
+        raise ValueError(f"Expected axis specification to be a non-empty string of upto 3 characters, got {seq}")
+    if not (set(seq) <= set("xyz") or set(seq) <= set("XYZ")):
+        raise ValueError(f"Expected axes from `seq` to be from ['x', 'y', 'z'] or ['X', 'Y', 'Z'], got {seq}")
+    if any(a == b for a, b in zip(seq, seq[1:])):
+        raise ValueError(f"Expected consecutive axes to be different, got {seq}")
+    return seq
+
+
+def _per_axes_set(axes: np.ndarray, width: int, fn: Any) -> np.ndarray:
+    """``fn(axes_set (n, 3), rows)`` ``(len(rows), width)`` for each distinct set of axes
+    among ``axes`` ``(M, n, 3)``, gathered into ``(M, width)``: batched Davenport axes go
+    to the functional layer one set at a time."""
+    sets, inverse = np.unique(axes.reshape(len(axes), -1), axis=0, return_inverse=True)
+    inverse = inverse.reshape(-1)
+    out = np.empty((len(axes), width))
+    for g in range(len(sets)):
+        rows = np.flatnonzero(inverse == g)
+        out[rows] = fn(sets[g].reshape(axes.shape[1:]), rows)
+    return out
+
+
+def _davenport_quat(unit: np.ndarray, kind: str, a: np.ndarray, degrees: bool) -> np.ndarray:
+    """Quaternions ``(..., 4)`` of angles ``a`` ``(..., n)`` about ``n`` (1 to 3) unit axes ``(n, 3)``."""
+    n = unit.shape[0]
+    if n == 1:
+        return _F.quat_from_axis_angle(unit[0], a[..., 0] * RAD_PER_DEG if degrees else a[..., 0])
+    if n == 2:
+        # a third rotation about the first axis by 0 makes it a three-axis sequence
+        unit = np.vstack([unit, unit[:1]])
+        a = np.concatenate([a, np.zeros(a.shape[:-1] + (1,))], axis=-1)
+    return _F.quat_from_davenport(unit, kind, a, degrees=degrees)
 
 
 def _legacy_random_state(seed: Any) -> Any:
@@ -130,16 +241,14 @@ class Rotation:
     _r: _Rotation
 
     def __init__(self, quat: ArrayLike, normalize: bool = True, copy: bool = True, scalar_first: bool = False):
-        q = _f64(quat, "quat", 4)
-        self._r = _wrap(_F.quat_normalize(q) if scalar_first else _from_xyzw(q))
+        self._r = _wrap(_quat_arg(quat, scalar_first))
 
     # -- construction ---------------------------------------------------------------------
 
     @staticmethod
     def from_quat(quat: ArrayLike, *, scalar_first: bool = False) -> Rotation:
         """Rotations from quaternions ``(..., 4)``, normalised; zero or non-finite ones raise ValueError."""
-        q = _f64(quat, "quat", 4)
-        return _new(_F.quat_normalize(q) if scalar_first else _from_xyzw(q))
+        return _new(_quat_arg(quat, scalar_first))
 
     @staticmethod
     def from_matrix(matrix: ArrayLike, *, assume_valid: bool = False) -> Rotation:
@@ -147,15 +256,19 @@ class Rotation:
 
         ``assume_valid`` is accepted for compatibility; valid matrices give the same result either way.
         """
-        m = _f64(matrix, "matrix", 3)
-        if m.ndim < 2 or m.shape[-2] != 3:
+        m = _f64(matrix, "matrix", 0)
+        if m.ndim < 2 or m.shape[-2:] != (3, 3):
             raise ValueError(f"Expected `matrix` to have shape (..., 3, 3), got {m.shape}")
-        return _new(_F.quat_from_matrix(m)[0])
+        try:
+            q = _F.quat_from_matrix(m)[0]
+        except ValueError as exc:
+            raise _scipy_error(exc, m.shape[:-2]) from None
+        return _new(_scipy_sign(q))
 
     @staticmethod
     def from_rotvec(rotvec: ArrayLike, degrees: bool = False) -> Rotation:
         """Rotations from rotation vectors ``(..., 3)`` (axis times angle)."""
-        v = _f64(rotvec, "rotvec", 3)
+        v = _f64(rotvec, "rot_vec", 3)
         return _new(_F.quat_from_rotvec(v * RAD_PER_DEG if degrees else v))
 
     @staticmethod
@@ -170,42 +283,49 @@ class Rotation:
         ``seq`` is scipy's string: UPPER CASE intrinsic, lower case extrinsic. A scalar angle
         is allowed for one axis; angles of shape ``(n,)`` give a single rotation.
         """
-        if not isinstance(seq, str):
-            raise TypeError(f"expected the Euler sequence as a string such as 'xyz', got {seq!r}")
-        n = len(seq)
-        if not 1 <= n <= 3:
-            raise ValueError(f"Expected axis specification to be a non-empty string of upto 3 characters, got {seq}")
-        a = _scipy_angles(angles, n, "sequence axes")
+        n = len(_scipy_seq(seq))
+        a = _scipy_angles(angles)
+        if a.shape[-1] != n:
+            raise ValueError(
+                "Expected last dimension of `angles` to match number of sequence axes specified, got "
+                f"{a.shape[-1]} (angles of shape {a.shape} for the {n} axes of {seq!r})."
+            )
         return _new(_F.quat_from_euler(seq, a[..., 0] if n == 1 else a, degrees=degrees))
 
     @staticmethod
     def from_davenport(axes: ArrayLike, order: str, angles: ArrayLike | float, degrees: bool = False) -> Rotation:
-        """Rotations by ``angles`` ``(..., n)`` about ``n`` (1 to 3) axes ``(n, 3)``, each
-        orthogonal to the next; ``order`` is "e"/"extrinsic" or "i"/"intrinsic"."""
+        """Rotations by ``angles`` ``(..., n)`` about ``n`` (1 to 3) axes ``(..., n, 3)``, each
+        orthogonal to the next; ``order`` is "e"/"extrinsic" or "i"/"intrinsic". The batch
+        shapes of ``axes`` and ``angles`` broadcast, as in scipy 1.17."""
         kind = _davenport_kind(order)
-        ax = _f64(axes, "axes", 3)
+        ax = _f64(axes, "axes", 0)
+        if ax.ndim == 0 or ax.shape[-1] != 3:
+            raise ValueError(f"Axes must be vectors of length 3, got axes of shape {ax.shape}.")
         ax = ax[None] if ax.ndim == 1 else ax
-        if ax.ndim != 2 or not 1 <= ax.shape[0] <= 3:
-            raise ValueError(f"Expected up to 3 axes of shape (3,), got {ax.shape}")
+        n = ax.shape[-2]
+        if not 1 <= n <= 3:
+            raise ValueError(f"Expected up to 3 axes, got {n}")
         unit = ax / np.linalg.norm(ax, axis=-1, keepdims=True)
-        if np.any(np.abs(np.sum(unit[:-1] * unit[1:], axis=-1)) > 1e-7):
+        if np.any(np.abs(np.sum(unit[..., :-1, :] * unit[..., 1:, :], axis=-1)) > 1e-7):
             raise ValueError("Consecutive axes must be orthogonal.")
-        n = ax.shape[0]
-        a = _scipy_angles(angles, n, "axes")
-        if n == 1:
-            return _new(_F.quat_from_axis_angle(unit[0], a[..., 0] * RAD_PER_DEG if degrees else a[..., 0]))
-        if n == 2:
-            # a third rotation about the first axis by 0 makes it a three-axis sequence
-            unit = np.vstack([unit, unit[:1]])
-            a = np.concatenate([a, np.zeros(a.shape[:-1] + (1,))], axis=-1)
-        return _new(_F.quat_from_davenport(unit, kind, a, degrees=degrees))
+        a = _scipy_angles(angles)
+        try:
+            batch = np.broadcast_shapes(ax.shape[:-2], a.shape[:-1]) if a.shape[-1] == n else None
+        except ValueError:
+            batch = None
+        if batch is None:
+            raise ValueError(f"Expected `angles` to match number of axes, got {a.shape} angles and {ax.shape} axes.")
+        if ax.ndim == 2:
+            return _new(_davenport_quat(unit, kind, a, degrees))
+        rows = np.broadcast_to(a, batch + (n,)).reshape(-1, n)
+        axes_b = np.broadcast_to(unit, batch + (n, 3)).reshape(-1, n, 3)
+        q = _per_axes_set(axes_b, 4, lambda u, i: _davenport_quat(u, kind, rows[i], degrees))
+        return _new(q.reshape(batch + (4,)))
 
     @staticmethod
     def identity(num: int | None = None, *, shape: int | tuple[int, ...] | None = None) -> Rotation:
         """Identity rotations: single by default, ``num`` of them, or of batch ``shape``."""
-        if num is not None and shape is not None:
-            raise ValueError("Only one of `num` or `shape` can be specified.")
-        batch = () if num is None and shape is None else (int(num),) if shape is None else _shape(shape)
+        batch = _scipy_shape(num, shape)
         q = np.zeros(batch + (4,))
         q[..., 0] = 1.0
         return _new(q)
@@ -221,15 +341,13 @@ class Rotation:
         """
         bound = _RANDOM.bind(*args, **kwargs).arguments
         num, rng, shape = bound.get("num"), bound.get("rng"), bound.get("shape")
-        if num is not None and shape is not None:
-            raise ValueError("Only one of `num` or `shape` can be specified.")
+        batch = _scipy_shape(num, shape)
         if "random_state" in bound:
             if "rng" in bound:
                 raise TypeError("random() got both `rng` and `random_state`; pass only `rng`")
             gen = _legacy_random_state(bound["random_state"])
         else:
             gen = _legacy_random_state(rng) if len(args) >= 2 else np.random.default_rng(rng)
-        batch = () if num is None and shape is None else (int(num),) if shape is None else _shape(shape)
         return _new(_from_xyzw(gen.normal(size=batch + (4,))))
 
     random.__func__.__signature__ = _RANDOM  # type: ignore[attr-defined]
@@ -281,27 +399,51 @@ class Rotation:
 
     def as_euler(self, seq: str, degrees: bool = False, *, suppress_warnings: bool = False) -> NDArray[np.float64]:
         """Euler angles ``(..., 3)`` for a three-axis ``seq``; at gimbal lock the third angle is 0
-        and a UserWarning is given unless ``suppress_warnings``."""
-        if not isinstance(seq, str):
-            raise TypeError(f"expected the Euler sequence as a string such as 'xyz', got {seq!r}")
-        return self._r.as_euler(seq, degrees=degrees, gimbal="ignore" if suppress_warnings else "warn")
+        and a warning beginning "Gimbal lock detected" (a UserWarning) is given unless
+        ``suppress_warnings``."""
+        return self._r.as_euler(_scipy_seq(seq, 3), degrees=degrees, gimbal="ignore" if suppress_warnings else "warn")
 
     def as_davenport(
         self, axes: ArrayLike, order: str, degrees: bool = False, *, suppress_warnings: bool = False
     ) -> NDArray[np.float64]:
-        """Davenport angles ``(..., 3)`` about three axes ``(3, 3)``, each orthogonal to the next."""
+        """Davenport angles ``(..., 3)`` about three axes ``(..., 3, 3)``, each orthogonal to
+        the next; batched axes broadcast with the rotations, as in scipy 1.17."""
         kind = _davenport_kind(order)
-        ax = _f64(axes, "axes", 3)
-        if ax.shape != (3, 3):
-            raise ValueError(f"Expected 3 axes, got {ax.shape}.")
-        return self._r.as_davenport(ax, kind, degrees=degrees, gimbal="ignore" if suppress_warnings else "warn")
+        ax = _f64(axes, "axes", 0)
+        if ax.ndim < 2 or ax.shape[-2] != 3:
+            raise ValueError(f"Expected 3 axes, got {ax.shape[-2] if ax.ndim >= 2 else ax.shape}.")
+        if ax.shape[-1] != 3:
+            raise ValueError(f"Axes must be vectors of length 3, got axes of shape {ax.shape}.")
+        gimbal = "ignore" if suppress_warnings else "warn"
+        if ax.ndim == 2:
+            return self._r.as_davenport(ax, kind, degrees=degrees, gimbal=gimbal)
+        q = self._r._q
+        try:
+            batch = np.broadcast_shapes(ax.shape[:-2], q.shape[:-1])
+        except ValueError:
+            raise ValueError(
+                f"Expected `axes` to match number of rotations, got {ax.shape} axes and {q.shape[:-1]} rotations."
+            ) from None
+        rows = np.broadcast_to(q, batch + (4,)).reshape(-1, 4)
+        axes_b = np.broadcast_to(ax, batch + (3, 3)).reshape(-1, 3, 3)
+        angles = _per_axes_set(
+            axes_b, 3, lambda u, i: _F.davenport_from_quat(rows[i], u, kind, degrees=degrees, gimbal=gimbal)
+        )
+        return angles.reshape(batch + (3,))
 
     # -- operations -----------------------------------------------------------------------
 
     def __mul__(self, other: Rotation) -> Rotation:
         if not isinstance(other, Rotation):
             return NotImplemented
-        return _new(_F.quat_compose(self._r._q, other._r._q))
+        try:
+            return _new(_F.quat_compose(self._r._q, other._r._q))
+        except ValueError as exc:
+            if "do not broadcast" not in str(exc):
+                raise
+            raise ValueError(
+                f"Cannot broadcast {self.shape} rotations in first to {other.shape} rotations in second object."
+            ) from None
 
     def __pow__(self, n: float | ArrayLike, modulus: None = None) -> Rotation:
         if modulus is not None:
@@ -324,9 +466,16 @@ class Rotation:
 
     def apply(self, vectors: ArrayLike, inverse: bool = False) -> NDArray[np.float64]:
         """Rotate vectors ``(..., 3)`` (by the inverses with ``inverse``); batch shapes broadcast."""
-        v = _f64(vectors, "vectors", 3)
+        v = _f64(vectors, "vectors", 0)
+        if v.ndim == 0 or v.shape[-1] != 3:
+            raise ValueError(f"Expected input of shape (..., 3), got {v.shape}.")
         q = self._r._q
-        return _F.quat_rotate(_F.quat_conjugate(q) if inverse else q, v)
+        try:
+            return _F.quat_rotate(_F.quat_conjugate(q) if inverse else q, v)
+        except ValueError as exc:
+            if "do not broadcast" not in str(exc):
+                raise
+            raise ValueError(f"Cannot broadcast {self.shape} rotations to {v.shape[:-1]} vectors.") from None
 
     def magnitude(self) -> NDArray[np.float64]:
         """Rotation angles in [0, pi]."""
@@ -393,11 +542,19 @@ class Rotation:
         va, vb = _f64(a, "a", 3), _f64(b, "b", 3)
         va, vb = (va[None] if va.ndim == 1 else va), (vb[None] if vb.ndim == 1 else vb)
         if va.shape != vb.shape or va.ndim > 2:
-            raise ValueError(f"Expected inputs `a` and `b` to have the same shape (3,) or (N, 3), got {va.shape} and {vb.shape}")
+            raise ValueError(
+                f"Expected inputs `a` and `b` to have same shapes, got {va.shape} and {vb.shape} respectively "
+                "(both (3,) or (N, 3))."
+            )
         n = va.shape[0]
         w = np.ones(n) if weights is None else _f64(weights, "weights", 0)
-        if w.ndim != 1 or (n > 1 and w.shape[0] != n):
-            raise ValueError(f"Expected `weights` of shape ({n},), got {w.shape}.")
+        if w.ndim != 1:
+            raise ValueError(f"Expected `weights` to be 1 dimensional, got shape {w.shape}.")
+        if n > 1 and w.shape[0] != n:
+            raise ValueError(
+                "Expected `weights` to have number of values equal to number of input vectors, got "
+                f"{w.shape[0]} values and {n} vectors."
+            )
         if np.any(w < 0):
             raise ValueError("`weights` may not contain negative values")
         n_inf = 1 if n == 1 else int(np.count_nonzero(np.isinf(w)))
@@ -406,12 +563,29 @@ class Rotation:
         if n_inf and return_sensitivity:
             raise ValueError("Cannot return sensitivity matrix with an infinite weight or one vector pair")
         w = np.broadcast_to(w, (n,))
-        q, rms, *sens = _F.align_vectors(va, vb, w, return_sensitivity=return_sensitivity)
+        try:
+            q, rms, *sens = _F.align_vectors(va, vb, w, return_sensitivity=return_sensitivity)
+        except ValueError as exc:
+            primary = 0 if n == 1 else int(np.argmax(np.isinf(w))) if n_inf else -1
+            if re.search(rf"zero vector in [ab] at index \({primary},\)", str(exc)):
+                raise ValueError(f"Cannot align zero length primary vectors: {exc}") from None
+            raise
+        if not n_inf:
+            q = _scipy_sign(q)  # scipy solves through its from_matrix
         finite = float(np.sum(w[np.isfinite(w)]))
         rssd = np.float64(float(rms) * math.sqrt(finite) if finite > 0 else 0.0)
         return (_new(q), rssd, *sens)
 
     # -- batch behaviour ------------------------------------------------------------------
+
+    @property
+    def _quat(self) -> NDArray[np.float64]:
+        """The quaternions as scipy stores them, scalar-last, ``(1, 4)`` for a single rotation;
+        read-only (a copy: ``Rotation`` keeps them scalar-first)."""
+        q = self._r._q
+        out = _F.xyzw_from_quat(q.reshape(1, 4) if q.ndim == 1 else q)
+        out.flags.writeable = False
+        return out
 
     @property
     def single(self) -> bool:
@@ -448,7 +622,9 @@ class Rotation:
             raise TypeError("Single rotation is not subscriptable.")
         if not isinstance(value, Rotation):
             raise TypeError("value must be a Rotation object")
+        q = q.copy()  # copy on write: the stored array may be shared with another object
         q[indexer, ...] = value._r._q
+        self._r = _wrap(q)
 
     def __iter__(self) -> Iterator[Rotation]:
         q = self._r._q
@@ -470,10 +646,6 @@ class Rotation:
         m = f"{self.as_matrix()!r}".splitlines()
         m[1:] = [" " * 21 + line for line in m[1:]]
         return "Rotation.from_matrix(" + "\n".join(m) + ")"
-
-
-def _shape(shape: Any) -> tuple[int, ...]:
-    return (operator.index(shape),) if not isinstance(shape, tuple | list) else tuple(map(operator.index, shape))
 
 
 # -- finite rotation groups (the element order of scipy's _rotation_groups) --------------
@@ -632,3 +804,6 @@ class RotationSpline:
             raise ValueError("expected finite times, got NaN or infinity")
         out = self._spline._at(t, order)
         return _new(out._q) if order == 0 else out
+
+
+from ._scipy_rigid import RigidTransform  # noqa: E402  (it builds on Rotation above)

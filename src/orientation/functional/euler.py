@@ -191,7 +191,9 @@ def _plan(seq: Any) -> tuple[EulerSequence, int, int, int, bool]:
 def _report(n_locked: int, size: int, seq: Any, gimbal: str) -> None:
     if n_locked and gimbal != "ignore":
         message = (
-            f"{n_locked} of {size} rotations are at gimbal lock for {seq}: only the sum or difference of the "
+            # "Gimbal lock detected" first: the words scipy's warning begins with, which filters match
+            f"Gimbal lock detected: {n_locked} of {size} rotations are at gimbal lock for {seq}: only the sum "
+            "or difference of the "
             "first and third angles is determined, so the third angle was set to 0 and the first carries "
             "the whole rotation about the locked axis"
         )
