@@ -266,10 +266,14 @@ class RigidTransform:
         p = self._p
         if p._q.ndim == 1:
             raise TypeError("Single transform is not subscriptable.")
-        if isinstance(indexer, np.ndarray) and indexer.dtype.kind in "iu" and p._q.shape[0] == 0:
-            raise IndexError("cannot take from an empty array")
-        item = p[indexer]
-        return _make(_pose(item._q.copy(), item._t.copy()))
+        # scipy's rule: one indexer, as if indexing a 1-D sequence (a tuple is an index array)
+        if isinstance(indexer, np.ndarray) and indexer.dtype.kind in "iu":
+            if p._q.shape[0] == 0:
+                raise IndexError("cannot take from an empty array")
+            return _make(_pose(np.take(p._q, indexer, axis=0), np.take(p._t, indexer, axis=0)))
+        if isinstance(indexer, np.ndarray) and indexer.dtype == bool:
+            return _make(_pose(p._q[indexer], p._t[indexer]))
+        return _make(_pose(p._q[indexer, ...].copy(), p._t[indexer, ...].copy()))
 
     def __setitem__(self, indexer: Any, value: RigidTransform) -> None:
         p = self._p
