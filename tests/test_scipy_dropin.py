@@ -501,3 +501,159 @@ def test_dropin_more_exact():
         warnings.simplefilter("error")
         angles = r.as_euler("xyz")  # scipy warns within 1e-7 of the lock and zeroes the third angle
     same_rotations(sst.Rotation.from_quat(r.as_quat()), ost.Rotation.from_euler("xyz", angles))
+
+
+# -- scipy's words: exception classes, message phrases, warnings ----------------------------------
+
+
+def raises_alike(fn, phrase, exc=ValueError):
+    """Both raise ``exc`` (scipy's class) and both messages contain scipy's ``phrase``."""
+    for m in MODULES.values():
+        with pytest.raises(exc) as info:
+            fn(m)
+        assert phrase in str(info.value), (m.__name__, str(info.value))
+
+
+R = lambda m: m.Rotation  # noqa: E731
+ROTATION_BAD = [
+    (lambda m: R(m).from_quat([1, 2, 3]), "Expected `quat` to have shape", ValueError),
+    (lambda m: R(m).from_quat([0, 0, 0, 0]), "Found zero norm quaternions in `quat`", ValueError),
+    (lambda m: R(m).from_quat([[0, 0, 0, 1], [0, 0, 0, 0]]), "Found zero norm quaternions in `quat`", ValueError),
+    (lambda m: R(m)([1, 2, 3]), "Expected `quat` to have shape", ValueError),
+    (lambda m: R(m).from_matrix(np.eye(4)), "Expected `matrix` to have shape", ValueError),
+    (lambda m: R(m).from_matrix(np.diag([-1.0, 1, 1])), "Non-positive determinant (left-handed or null coordinate frame) in rotation matrix 0", ValueError),
+    (lambda m: R(m).from_matrix(np.stack([np.eye(3), np.diag([1.0, 1, -1])])), "Non-positive determinant (left-handed or null coordinate frame) in rotation matrix 1", ValueError),
+    (lambda m: R(m).from_matrix(np.zeros((3, 3))), "Non-positive determinant", ValueError),
+    (lambda m: R(m).from_rotvec([1, 2]), "Expected `rot_vec` to have shape", ValueError),
+    (lambda m: R(m).from_rotvec(np.zeros((2, 4))), "Expected `rot_vec` to have shape", ValueError),
+    (lambda m: R(m).from_mrp([1, 2]), "Expected `mrp` to have shape", ValueError),
+    (lambda m: R(m).from_euler("xyzz", [1, 2, 3, 4]), "Expected axis specification to be a non-empty string of upto 3 characters", ValueError),
+    (lambda m: R(m).from_euler("xYz", [1, 2, 3]), "Expected axes from `seq` to be from ['x', 'y', 'z'] or ['X', 'Y', 'Z'], got xYz", ValueError),
+    (lambda m: R(m).from_euler("abc", [1, 2, 3]), "Expected axes from `seq` to be from", ValueError),
+    (lambda m: R(m).from_euler("xxz", [1, 2, 3]), "Expected consecutive axes to be different, got xxz", ValueError),
+    (lambda m: R(m).from_euler("xyz", [1, 2]), "Expected last dimension of `angles` to match number of sequence axes specified, got 2", ValueError),
+    (lambda m: R(m).identity().as_euler("xy"), "Expected 3 axes, got xy.", ValueError),
+    (lambda m: R(m).identity().as_euler("xyx y"[:4]), "Expected 3 axes", ValueError),
+    (lambda m: R(m).identity().as_euler("xYz"), "Expected axes from `seq` to be from", ValueError),
+    (lambda m: R(m).from_davenport(np.eye(4)[:, :3], "e", [1, 2, 3, 4]), "Expected up to 3 axes, got 4", ValueError),
+    (lambda m: R(m).from_davenport(np.zeros((3, 4)), "e", [1, 2, 3]), "Axes must be vectors of length 3", ValueError),
+    (lambda m: R(m).from_davenport([[1, 0, 0], [1, 1, 0], [0, 0, 1]], "e", [1, 2, 3]), "Consecutive axes must be orthogonal.", ValueError),
+    (lambda m: R(m).from_davenport(np.eye(3), "e", [1, 2]), "Expected `angles` to match number of axes", ValueError),
+    (lambda m: R(m).from_davenport(np.tile(np.eye(3), (5, 1, 1)), "e", np.zeros((4, 3))), "Expected `angles` to match number of axes", ValueError),
+    (lambda m: R(m).from_davenport(np.eye(3), "x", [1, 2, 3]), "order should be 'e'/'extrinsic' for extrinsic sequences or 'i'/", ValueError),
+    (lambda m: R(m).identity().as_davenport(np.eye(3)[:2], "e"), "Expected 3 axes, got", ValueError),
+    (lambda m: R(m).identity().as_davenport(np.zeros((3, 4)), "e"), "Axes must be vectors of length 3", ValueError),
+    (lambda m: R(m).random(3).as_davenport(np.eye(3), "x"), "order should be 'e'/'extrinsic'", ValueError),
+    (lambda m: R(m).identity(shape=2.0), "`shape` must be an int or a tuple of ints or None.", ValueError),
+    (lambda m: R(m).identity(shape=[2, 3]), "`shape` must be an int or a tuple of ints or None.", ValueError),
+    (lambda m: R(m).identity(2, shape=2), "Only one of `num` or `shape` can be specified.", ValueError),
+    (lambda m: R(m).identity(-1), "negative dimensions are not allowed", ValueError),
+    (lambda m: R(m).random(shape=2.0), "`shape` must be an int or a tuple of ints or None.", ValueError),
+    (lambda m: R(m).random(shape=[2, 3]), "`shape` must be an int or a tuple of ints or None.", ValueError),
+    (lambda m: R(m).random(2, shape=2), "Only one of `num` or `shape` can be specified.", ValueError),
+    (lambda m: R(m).random(-1), "negative dimensions are not allowed", ValueError),
+    (lambda m: R(m).random(2) * R(m).random(3), "Cannot broadcast (2,) rotations in first to (3,) rotations in second object.", ValueError),
+    (lambda m: R(m).random(2).apply(np.zeros((3, 3))), "Cannot broadcast", ValueError),
+    (lambda m: R(m).random(2).apply(np.zeros((3, 2))), "Expected input of shape (..., 3), got (3, 2).", ValueError),
+    (lambda m: R(m).random(3).mean([1, 2]), "Expected `weights` to have number of values equal to number of rotations", ValueError),
+    (lambda m: R(m).random(3).mean(np.ones((3, 1))), "Expected `weights` to be 1 dimensional", ValueError),
+    (lambda m: R(m).random(3).mean([1, 2, -1]), "`weights` must be non-negative.", ValueError),
+    (lambda m: R(m).align_vectors(np.zeros((2, 3)), np.zeros((3, 3))), "Expected inputs `a` and `b` to have same shapes, got (2, 3) and (3, 3) respectively", ValueError),
+    (lambda m: R(m).align_vectors(np.eye(3), np.eye(3), weights=[1, 2]), "Expected `weights` to have number of values equal to number of input vectors, got 2 values and 3 vectors.", ValueError),
+    (lambda m: R(m).align_vectors(np.eye(3), np.eye(3), weights=[[1, 2, 3]]), "Expected `weights` to be 1 dimensional", ValueError),
+    (lambda m: R(m).align_vectors(np.eye(3), np.eye(3), weights=[1, 2, -1]), "`weights` may not contain negative values", ValueError),
+    (lambda m: R(m).align_vectors([[0, 0, 0]], [[1, 0, 0]]), "Cannot align zero length primary vectors", ValueError),
+    (lambda m: R(m).align_vectors([[1, 0, 0], [0, 1, 0]], [[0, 0, 0], [1, 0, 0]], weights=[np.inf, 1]), "Cannot align zero length primary vectors", ValueError),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("fn,phrase,exc", ROTATION_BAD, ids=[b[1][:40] for b in ROTATION_BAD])
+def test_errors_in_scipys_words(fn, phrase, exc):
+    raises_alike(fn, phrase, exc)
+
+
+@pytest.mark.parametrize("call_", [
+    lambda m: m.Rotation.from_euler("xyz", [0.1, np.pi / 2, 0.2]).as_euler("xyz"),
+    lambda m: m.Rotation.from_euler("ZXZ", [[0.1, 0.0, 0.2], [0.1, 0.5, 0.2]]).as_euler("ZXZ"),
+    lambda m: m.Rotation.from_euler("xyz", [0.1, np.pi / 2, 0.2]).as_davenport(np.eye(3), "e"),
+])  # fmt: skip
+def test_gimbal_warning_category_and_words(call_):
+    """scipy's filters keep working: the warning is a UserWarning beginning "Gimbal lock detected"."""
+    for m in MODULES.values():
+        with pytest.warns(UserWarning, match=r"^Gimbal lock detected"):
+            call_(m)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            warnings.filterwarnings("ignore", "Gimbal lock")
+            call_(m)
+
+
+def test_davenport_batched_axes():
+    rng = np.random.default_rng(2)
+    frames = sst.Rotation.random(5, rng=3).as_matrix()  # rows: orthonormal axes, batched
+    angles = rng.uniform(-1, 1, (5, 3))
+    for order in ("e", "intrinsic"):
+        agree(lambda m: m.Rotation.from_davenport(frames, order, angles), tol=8 * TOL)
+        agree(lambda m: m.Rotation.from_davenport(frames, order, angles[0]), tol=8 * TOL)  # angles broadcast
+        agree(lambda m: m.Rotation.from_davenport(frames[:, :2], order, angles[:, :2]), tol=8 * TOL)
+        agree(lambda m: m.Rotation.from_davenport(frames[:, :1], order, angles[:, :1]), tol=8 * TOL)
+        agree(lambda m: m.Rotation.from_davenport(np.stack([frames[0]] * 3 + [frames[1]] * 2), order, angles), tol=8 * TOL)
+        # scipy 1.17's NumPy path takes batched axes in as_davenport for rotations of 2+ batch axes
+        r = sst.Rotation.random(shape=(4, 5), rng=1)
+        agree(lambda m: m.Rotation.from_quat(r.as_quat()).as_davenport(frames, order), tol=64 * TOL)
+
+
+def test_difference_as_davenport_batched_axes_on_one_batch_axis():
+    """scipy 1.17 (NumPy) raises "Buffer has wrong number of dimensions" for batched axes
+    with a single rotation or a 1-D batch; the drop-in broadcasts them as scipy documents."""
+    frames = sst.Rotation.random(5, rng=3).as_matrix()
+    q = sst.Rotation.random(5, rng=4).as_quat()
+    with pytest.raises(ValueError, match="Buffer has wrong number of dimensions"):
+        sst.Rotation.from_quat(q).as_davenport(frames, "e")
+    got = ost.Rotation.from_quat(q).as_davenport(frames, "e")
+    want = [sst.Rotation.from_quat(q[i]).as_davenport(frames[i], "e") for i in range(5)]
+    np.testing.assert_allclose(got, want, rtol=0, atol=64 * TOL)
+    single = ost.Rotation.from_quat(q[0]).as_davenport(frames, "e")
+    np.testing.assert_allclose(single, [sst.Rotation.from_quat(q[0]).as_davenport(f, "e") for f in frames], rtol=0, atol=64 * TOL)
+
+
+@pytest.mark.parametrize("num,shape", [(None, None), (3, None), (3.0, None), (None, 4), (None, (2, 3)), (None, ()), (0, None)])
+def test_identity_and_random_shapes(num, shape):
+    agree(lambda m: m.Rotation.identity(num, shape=shape))
+    agree(lambda m: m.Rotation.random(num, rng=np.random.RandomState(5), shape=shape) if num != 3.0 else m.Rotation.identity())
+
+
+def test_quaternion_signs_of_from_matrix_and_align_vectors_are_scipys():
+    """scipy's from_matrix (and align_vectors, which solves through it) makes the largest
+    quaternion component positive; the drop-in returns the same arrays."""
+    exact = lambda fn: (lambda a, b: np.testing.assert_array_equal(np.sign(b), np.sign(a)))(fn(sst), fn(ost))  # noqa: E731
+    m = sst.Rotation.random(500, rng=7).as_matrix()
+    exact(lambda s: s.Rotation.from_matrix(m).as_quat())
+    agree(lambda s: s.Rotation.from_matrix(m).as_quat())
+    ties = sst.Rotation.from_rotvec(np.pi / 2 * np.vstack([np.eye(3), -np.eye(3)])).as_matrix()
+    agree(lambda s: s.Rotation.from_matrix(ties).as_quat())
+    agree(lambda s: s.Rotation.from_matrix(m[0]).as_quat())
+    pairs = np.random.default_rng(9).standard_normal((100, 2, 4, 3))
+    exact(lambda s: np.array([s.Rotation.align_vectors(a, b)[0].as_quat() for a, b in pairs]))
+    agree(lambda s: np.array([s.Rotation.align_vectors(a, b, weights=[np.inf, 1, 1, 1])[0].as_quat() for a, b in pairs]), tol=1e-12)
+    agree(lambda s: np.array([s.Rotation.align_vectors(a[0], b[0])[0].as_quat() for a, b in pairs]), tol=1e-12)
+
+
+def test_read_only_quat_attribute_as_scipy_stores_it():
+    for q in ([0, 0, 1, 1], np.random.default_rng(1).standard_normal((2, 3, 4))):
+        agree(lambda m: m.Rotation.from_quat(q)._quat)
+    r = ost.Rotation.from_quat([0.0, 0.0, 1.0, 1.0])
+    with pytest.raises(ValueError):
+        r._quat[0, 0] = 1.0  # a difference: scipy's is its writable storage
+    with pytest.raises(AttributeError):
+        r._quat = np.zeros((1, 4))
+
+
+def test_setitem_is_copy_on_write():
+    base = ost.Rotation.random(4, rng=0)
+    before, stored = base.as_quat(), base._r._q.copy()
+    alias = ost.RigidTransform.from_rotation(base)
+    base[0] = ost.Rotation.identity()
+    agree(lambda m: (lambda r: (r.__setitem__(slice(1, 3), m.Rotation.identity()), r.as_quat())[1])(m.Rotation.from_quat(before)))
+    np.testing.assert_array_equal(alias._p._q, stored)  # the transform kept the quaternions it was built from
+    np.testing.assert_array_equal(base.as_quat()[1:], before[1:])
