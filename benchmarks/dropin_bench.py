@@ -1,11 +1,14 @@
 """``python -m benchmarks.dropin_bench``: ``orientation.scipy`` against ``scipy.spatial.transform``.
 
 The same call, with the same arguments (scipy's scalar-last layout), through both
-``Rotation`` classes, for the foundation operations at N = 1 (single rotations) and
-N = 1 000 000. Times are medians of interleaved repeats (``benchmarks.timing``); the
-ratio is scipy's time over the drop-in's, and the target is 3 at both sizes.
+``Rotation`` classes, for the foundation operations, and through both ``RigidTransform``
+classes (operations named ``rt.*``), at N = 1 (single items) and N = 1 000 000. Times are
+medians of interleaved repeats (``benchmarks.timing``); the ratio is scipy's time over
+the drop-in's. Targets: 3 for rotations at both sizes; for rigid transforms 3 at 10^6 and
+4 for single calls, except where scipy's call is a copy of what it stores (its
+``as_matrix``): there within 2x of that copy (a ratio of 0.5).
 
-Options: ``--sizes 1 1000``, ``--ops from_quat compose``, ``--repeats 7``, ``--budget 0.05``.
+Options: ``--sizes 1 1000``, ``--ops from_quat rt.compose``, ``--repeats 7``, ``--budget 0.05``.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from orientation import scipy as dropin
 from .timing import compare, format_time
 
 TARGET = 3.0
+RIGID_SINGLE_TARGET = 4.0
 SIZES = (1, 1_000_000)
 
 
@@ -34,7 +38,12 @@ def _inputs(n: int) -> dict[str, Any]:
     rotvec = rng.standard_normal(batch + (3,))
     vectors = rng.standard_normal(batch + (3,))
     matrix = scipy_transform.Rotation.from_quat(quat).as_matrix()
-    return {"quat": quat, "rotvec": rotvec, "vectors": vectors, "matrix": matrix}
+    translation = rng.standard_normal(batch + (3,))
+    pose = scipy_transform.RigidTransform.from_components(translation, scipy_transform.Rotation.from_quat(quat))
+    return {
+        "quat": quat, "rotvec": rotvec, "vectors": vectors, "matrix": matrix, "translation": translation,
+        "pose_matrix": pose.as_matrix(), "exp_coords": pose.as_exp_coords(), "dual_quat": pose.as_dual_quat(),
+    }  # fmt: skip
 
 
 # name -> function of (Rotation class, prebuilt rotation, other rotation, inputs) returning a callable
@@ -51,6 +60,32 @@ OPERATIONS: dict[str, Callable[[Any, Any, Any, dict[str, Any]], Callable[[], Any
     "magnitude": lambda R, r, s, x: r.magnitude,
 }
 
+# name -> function of (module, prebuilt transform, other transform, inputs) returning a callable
+RIGID_OPERATIONS: dict[str, Callable[[Any, Any, Any, dict[str, Any]], Callable[[], Any]]] = {
+    "rt.from_matrix": lambda M, p, o, x: lambda: M.RigidTransform.from_matrix(x["pose_matrix"]),
+    "rt.as_matrix": lambda M, p, o, x: p.as_matrix,
+    "rt.from_components": lambda M, p, o, x: lambda: M.RigidTransform.from_components(x["translation"], o.rotation),
+    "rt.compose": lambda M, p, o, x: lambda: p * o,
+    "rt.inv": lambda M, p, o, x: p.inv,
+    "rt.apply": lambda M, p, o, x: lambda: p.apply(x["vectors"]),
+    "rt.from_exp_coords": lambda M, p, o, x: lambda: M.RigidTransform.from_exp_coords(x["exp_coords"]),
+    "rt.as_exp_coords": lambda M, p, o, x: p.as_exp_coords,
+    "rt.from_dual_quat": lambda M, p, o, x: lambda: M.RigidTransform.from_dual_quat(x["dual_quat"]),
+    "rt.as_dual_quat": lambda M, p, o, x: p.as_dual_quat,
+    "rt.pow": lambda M, p, o, x: lambda: p ** 0.5,
+    "rt.mean": lambda M, p, o, x: p.mean,
+}
+ALL = list(OPERATIONS) + list(RIGID_OPERATIONS)
+
+
+COPIES = {"rt.as_matrix"}  # scipy stores matrices: its as_matrix is a copy
+
+
+def _target(op: str, n: int) -> float:
+    if op in COPIES:
+        return 0.5
+    return RIGID_SINGLE_TARGET if op.startswith("rt.") and n == 1 else TARGET
+
 
 def run(sizes: tuple[int, ...], ops: list[str], repeats: int, budget: float) -> list[tuple[str, int, float, float]]:
     """``(operation, N, drop-in seconds, scipy seconds)`` for each operation and size."""
@@ -58,10 +93,15 @@ def run(sizes: tuple[int, ...], ops: list[str], repeats: int, budget: float) -> 
     for n in sizes:
         x = _inputs(n)
         calls = {}
-        for name, R in (("dropin", dropin.Rotation), ("scipy", scipy_transform.Rotation)):
+        for name, M in (("dropin", dropin), ("scipy", scipy_transform)):
+            R = M.Rotation
             r = R.from_quat(x["quat"])
             s = R.from_rotvec(x["rotvec"])
-            calls[name] = {op: OPERATIONS[op](R, r, s, x) for op in ops}
+            p = M.RigidTransform.from_matrix(x["pose_matrix"])
+            o = M.RigidTransform.from_components(x["vectors"], s)
+            calls[name] = {
+                op: RIGID_OPERATIONS[op](M, p, o, x) if op in RIGID_OPERATIONS else OPERATIONS[op](R, r, s, x) for op in ops
+            }
         for op in ops:
             fns = {"dropin": calls["dropin"][op], "scipy": calls["scipy"][op]}
             for fn in fns.values():
@@ -74,16 +114,16 @@ def run(sizes: tuple[int, ...], ops: list[str], repeats: int, budget: float) -> 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=list(SIZES))
-    parser.add_argument("--ops", nargs="+", default=list(OPERATIONS), choices=list(OPERATIONS))
+    parser.add_argument("--ops", nargs="+", default=ALL, choices=ALL)
     parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--budget", type=float, default=0.05, help="seconds per sample")
     args = parser.parse_args(argv)
     rows = run(tuple(args.sizes), args.ops, args.repeats, args.budget)
-    print(f"{'operation':<12} {'N':>9} {'orientation.scipy':>18} {'scipy':>10} {'ratio':>7}  target {TARGET:g}x")
+    print(f"{'operation':<18} {'N':>9} {'orientation.scipy':>18} {'scipy':>10} {'ratio':>7}  target")
     for op, n, ours, theirs in rows:
-        ratio = theirs / ours
-        mark = "met" if ratio >= TARGET else "MISSED"
-        print(f"{op:<12} {n:>9} {format_time(ours):>18} {format_time(theirs):>10} {ratio:>7.2f}  {mark}")
+        ratio, target = theirs / ours, _target(op, n)
+        mark = "met" if ratio >= target else "MISSED"
+        print(f"{op:<18} {n:>9} {format_time(ours):>18} {format_time(theirs):>10} {ratio:>7.2f}  {target:g}x {mark}")
     return 0
 
 

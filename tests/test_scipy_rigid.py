@@ -475,3 +475,11 @@ def test_n_dimensional_batches():
     agree(lambda s: s.RigidTransform.concatenate([s.RigidTransform.from_matrix(m), s.RigidTransform.from_matrix(m[:1])]))
     agree(lambda s: s.RigidTransform.from_matrix(m).as_dual_quat())
     agree(lambda s: s.RigidTransform.from_matrix(m).apply(np.ones(3)), tol=4 * TOL)
+
+
+def test_benchmark_runs_as_a_smoke_test():
+    from benchmarks import dropin_bench
+
+    rows = dropin_bench.run((1, 3), list(dropin_bench.RIGID_OPERATIONS), repeats=1, budget=1e-4)
+    assert {(op, n) for op, n, *_ in rows} == {(op, n) for op in dropin_bench.RIGID_OPERATIONS for n in (1, 3)}
+    assert all(ours > 0 and theirs > 0 for *_, ours, theirs in rows)

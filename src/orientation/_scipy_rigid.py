@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import functional as _F
 from .pose import RigidTransform as _Pose
 from .pose import _wrap as _pose
 from .rotation import Rotation as _Rotation
@@ -143,7 +144,9 @@ class RigidTransform:
     def mean(self, weights: ArrayLike | None = None, axis: None | int | tuple[int, ...] = None) -> RigidTransform:
         """The chordal mean rotation and the (weighted) mean translation over ``axis``
         (all batch axes by default)."""
-        p = self._p.reshape(1) if self._p.ndim == 0 else self._p
+        p = self._p
+        if p.ndim == 0:
+            p = _pose(p._q[None], p._t[None])
         batch = p.shape
         if batch[0] == 0:
             raise ValueError("Mean of an empty transform set is undefined.")
@@ -167,6 +170,8 @@ class RigidTransform:
                 raise ValueError(f"Expected `weights` to match transform shape, got shape {w.shape} for {batch} transformations.")
             if np.any(w < 0):
                 raise ValueError("`weights` must be non-negative.")
+        if batch == (1,) and axis != () and (w is None or w[0] > 0):
+            return _make(_pose(p._q[0], p._t[0]))  # one transform: its own mean, exactly
         return _make(p.mean(w, axis=axis))
 
     # -- export ---------------------------------------------------------------------------
@@ -187,7 +192,7 @@ class RigidTransform:
     def as_dual_quat(self, *, scalar_first: bool = False) -> NDArray[np.float64]:
         """Unit dual quaternions ``(..., 8)``, each half ``(x, y, z, w)`` unless ``scalar_first``."""
         p = self._p
-        return _pose(_scipy_sign(p._q), p._t).as_dual_quat(scalar_first=scalar_first)
+        return _F.dual_quat_from_pose(_scipy_sign(p._q), p._t, scalar_first=scalar_first)
 
     @property
     def rotation(self) -> Rotation:

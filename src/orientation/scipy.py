@@ -112,8 +112,9 @@ def _scipy_sign(q: np.ndarray) -> np.ndarray:
     go through its ``from_matrix``."""
     if q.ndim == 1:
         w, x, y, z = q.tolist()
-        big = max((x, y, z, w), key=abs)
-        return -q if big < 0 else q.copy()
+        ax, ay, az = abs(x), abs(y), abs(z)
+        big = x if ax >= ay and ax >= az and ax >= abs(w) else y if ay >= az and ay >= abs(w) else z if az >= abs(w) else w
+        return -q if big < 0 else q
     xyzw = q[..., _XYZW]
     k = np.argmax(np.abs(xyzw), axis=-1)[..., None]
     return np.where(np.take_along_axis(xyzw, k, axis=-1) < 0, -q, q)
