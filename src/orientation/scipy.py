@@ -106,18 +106,10 @@ def _scipy_error(exc: ValueError, batch: tuple[int, ...]) -> ValueError:
 
 
 def _scipy_sign(q: np.ndarray) -> np.ndarray:
-    """The quaternions ``q`` (scalar-first) or their negatives: the sign scipy's
-    ``from_matrix`` gives, whose largest component (of ``x, y, z, w``, ties to the first)
-    is positive. scipy's ``align_vectors`` and everything its ``RigidTransform`` hands out
-    go through its ``from_matrix``."""
-    if q.ndim == 1:
-        w, x, y, z = q.tolist()
-        ax, ay, az = abs(x), abs(y), abs(z)
-        big = x if ax >= ay and ax >= az and ax >= abs(w) else y if ay >= az and ay >= abs(w) else z if az >= abs(w) else w
-        return -q if big < 0 else q
-    xyzw = q[..., _XYZW]
-    k = np.argmax(np.abs(xyzw), axis=-1)[..., None]
-    return np.where(np.take_along_axis(xyzw, k, axis=-1) < 0, -q, q)
+    """The quaternions ``q`` (scalar-first) or their negatives, with the sign scipy's
+    ``from_matrix`` gives; scipy's ``align_vectors`` and everything its ``RigidTransform``
+    hands out go through its ``from_matrix``."""
+    return _F.quat_largest_positive(q)
 
 
 def _scipy_shape(num: Any, shape: Any, count: Any = int) -> tuple[int, ...]:

@@ -206,6 +206,25 @@ def canonical(w, x, y, z):
 
 
 @scalar
+def largest_positive(w, x, y, z):
+    """The one of ``q, -q`` whose component largest in magnitude is positive, ties going to
+    the first of (x, y, z, w): the sign scipy's ``from_matrix`` gives (it takes the square
+    root of the largest of its four candidates, in that order, with a positive sign)."""
+    ax, ay, az, aw = abs(x), abs(y), abs(z), abs(w)
+    if ax >= ay and ax >= az and ax >= aw:
+        big = x
+    elif ay >= az and ay >= aw:
+        big = y
+    elif az >= aw:
+        big = z
+    else:
+        big = w
+    if big < 0.0:
+        return -w, -x, -y, -z
+    return w, x, y, z
+
+
+@scalar
 def exp(w, x, y, z):
     """``e^q = e^w (cos|v| + v/|v| sin|v|)``."""
     t = norm3(x, y, z)
@@ -345,6 +364,9 @@ def rotation_angle_rows(q, out):
 
 
 canonical_rows = rows(canonical, (4,), (4,))
+
+
+largest_positive_rows = rows(largest_positive, (4,), (4,))
 
 
 exp_rows = rows(exp, (4,), (4,))

@@ -19,7 +19,7 @@ from ._plumbing import F32, F64, OK, as_rows, c_twin, fail, map1, map2, map_rows
 __all__ = [
     "quat_normalize", "xyzw_from_quat", "quat_dot", "quat_multiply", "quat_compose", "quat_conjugate", "quat_inverse",
     "quat_rotate", "quat_angle", "quat_canonical", "quat_norm", "quat_exp", "quat_log", "quat_real_power",
-    "quat_polar",
+    "quat_polar", "quat_largest_positive",
 ]  # fmt: skip
 
 _XYZW = np.array([1, 2, 3, 0])
@@ -115,6 +115,14 @@ def quat_angle(q: np.ndarray) -> np.ndarray:
 def quat_canonical(q: np.ndarray) -> np.ndarray:
     """Of ``q`` and ``-q``, the one whose first nonzero component is positive."""
     return map1(_kq.canonical, _kq.canonical_rows, q, 1, (4,))
+
+
+def quat_largest_positive(q: np.ndarray) -> np.ndarray:
+    """Of ``q`` and ``-q``, the one whose largest component (of x, y, z, w, ties to the
+    first) is positive: the sign scipy's ``Rotation.from_matrix`` gives."""
+    if q.ndim == 1 and q.dtype == F64:  # one item: the scalar function without map1's bookkeeping
+        return np.array(_kq.largest_positive(*q.tolist()))
+    return map1(_kq.largest_positive, _kq.largest_positive_rows, q, 1, (4,))
 
 
 def quat_norm(q: np.ndarray) -> np.ndarray:
