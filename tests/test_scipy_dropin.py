@@ -657,3 +657,21 @@ def test_setitem_is_copy_on_write():
     agree(lambda m: (lambda r: (r.__setitem__(slice(1, 3), m.Rotation.identity()), r.as_quat())[1])(m.Rotation.from_quat(before)))
     np.testing.assert_array_equal(alias._p._q, stored)  # the transform kept the quaternions it was built from
     np.testing.assert_array_equal(base.as_quat()[1:], before[1:])
+
+
+def test_difference_shape_takes_numpy_integers():
+    with pytest.raises(ValueError, match="`shape` must be an int or a tuple of ints or None."):
+        sst.Rotation.identity(shape=np.int64(2))
+    assert ost.Rotation.identity(shape=np.int64(2)).shape == ost.Rotation.random(shape=np.int64(2)).shape == (2,)
+    assert ost.RigidTransform.identity(shape=np.int64(2)).shape == (2,)
+
+
+def test_difference_as_davenport_refuses_axes_off_orthogonal_either_way():
+    """scipy's as_davenport compares the dot products with 1e-7 without their sign, so axes
+    at 135 degrees pass; the drop-in refuses them (and anything beyond 16 eps) in scipy's words."""
+    axes = np.array([[1.0, 0, 0], [-1, 1, 0], [0, 0, 1]])
+    assert sst.Rotation.random(3, rng=0).as_davenport(axes, "e").shape == (3, 3)
+    with pytest.raises(ValueError, match="^Consecutive axes must be orthogonal"):
+        ost.Rotation.random(3, rng=0).as_davenport(axes, "e")
+    with pytest.raises(ValueError, match="^Consecutive axes must be orthogonal"):
+        ost.Rotation.random(3, rng=0).as_davenport(np.stack([axes] * 3), "e")

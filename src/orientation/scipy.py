@@ -105,6 +105,17 @@ def _scipy_error(exc: ValueError, batch: tuple[int, ...]) -> ValueError:
     return exc
 
 
+def _orthogonal_axes(call: Any) -> Any:
+    """``call()``, orientation's refusal of Davenport axes that are not orthogonal given
+    scipy's words first."""
+    try:
+        return call()
+    except ValueError as exc:
+        if "orthogonal" not in str(exc):
+            raise
+        raise ValueError(f"Consecutive axes must be orthogonal: {exc}") from None
+
+
 def _scipy_sign(q: np.ndarray) -> np.ndarray:
     """The quaternions ``q`` (scalar-first) or their negatives, with the sign scipy's
     ``from_matrix`` gives; scipy's ``align_vectors`` and everything its ``RigidTransform``
@@ -309,10 +320,10 @@ class Rotation:
         if batch is None:
             raise ValueError(f"Expected `angles` to match number of axes, got {a.shape} angles and {ax.shape} axes.")
         if ax.ndim == 2:
-            return _new(_davenport_quat(unit, kind, a, degrees))
+            return _new(_orthogonal_axes(lambda: _davenport_quat(unit, kind, a, degrees)))
         rows = np.broadcast_to(a, batch + (n,)).reshape(-1, n)
         axes_b = np.broadcast_to(unit, batch + (n, 3)).reshape(-1, n, 3)
-        q = _per_axes_set(axes_b, 4, lambda u, i: _davenport_quat(u, kind, rows[i], degrees))
+        q = _orthogonal_axes(lambda: _per_axes_set(axes_b, 4, lambda u, i: _davenport_quat(u, kind, rows[i], degrees)))
         return _new(q.reshape(batch + (4,)))
 
     @staticmethod
@@ -409,7 +420,7 @@ class Rotation:
             raise ValueError(f"Axes must be vectors of length 3, got axes of shape {ax.shape}.")
         gimbal = "ignore" if suppress_warnings else "warn"
         if ax.ndim == 2:
-            return self._r.as_davenport(ax, kind, degrees=degrees, gimbal=gimbal)
+            return _orthogonal_axes(lambda: self._r.as_davenport(ax, kind, degrees=degrees, gimbal=gimbal))
         q = self._r._q
         try:
             batch = np.broadcast_shapes(ax.shape[:-2], q.shape[:-1])
@@ -419,8 +430,10 @@ class Rotation:
             ) from None
         rows = np.broadcast_to(q, batch + (4,)).reshape(-1, 4)
         axes_b = np.broadcast_to(ax, batch + (3, 3)).reshape(-1, 3, 3)
-        angles = _per_axes_set(
-            axes_b, 3, lambda u, i: _F.davenport_from_quat(rows[i], u, kind, degrees=degrees, gimbal=gimbal)
+        angles = _orthogonal_axes(
+            lambda: _per_axes_set(
+                axes_b, 3, lambda u, i: _F.davenport_from_quat(rows[i], u, kind, degrees=degrees, gimbal=gimbal)
+            )
         )
         return angles.reshape(batch + (3,))
 
