@@ -554,6 +554,7 @@ ROTATION_BAD = [
     (lambda m: R(m).random(-1), "negative dimensions are not allowed", ValueError),
     (lambda m: R(m).random(2) * R(m).random(3), "Cannot broadcast (2,) rotations in first to (3,) rotations in second object.", ValueError),
     (lambda m: R(m).random(2).apply(np.zeros((3, 3))), "Cannot broadcast", ValueError),
+    (lambda m: R(m).identity(2).approx_equal(R(m).identity(3)), "Expected broadcastable shapes in both rotations", ValueError),
     (lambda m: R(m).random(2).apply(np.zeros((3, 2))), "Expected input of shape (..., 3), got (3, 2).", ValueError),
     (lambda m: R(m).random(3).mean([1, 2]), "Expected `weights` to have number of values equal to number of rotations", ValueError),
     (lambda m: R(m).random(3).mean(np.ones((3, 1))), "Expected `weights` to be 1 dimensional", ValueError),

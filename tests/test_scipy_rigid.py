@@ -385,6 +385,7 @@ BAD = [
     (lambda s: T(s).identity().apply([1, 2]), "Expected vector to have shape", ValueError),
     (lambda s: T(s).identity(2).apply(np.zeros((3, 3))), "operands could not be broadcast together", ValueError),
     (lambda s: T(s).identity() ** np.array([1.0, 2.0]), "only 0-dimensional arrays can be converted to Python scalars", TypeError),
+    (lambda s: T(s).identity() ** "a", "must be real number, not str", TypeError),
     (lambda s: len(T(s).identity()), "Single transform has no len", TypeError),
     (lambda s: bool(T(s).identity()), "Single transform has no len", TypeError),
     (lambda s: T(s).identity()[0], "Single transform is not subscriptable.", TypeError),
@@ -483,3 +484,16 @@ def test_benchmark_runs_as_a_smoke_test():
     rows = dropin_bench.run((1, 3), list(dropin_bench.RIGID_OPERATIONS), repeats=1, budget=1e-4)
     assert {(op, n) for op, n, *_ in rows} == {(op, n) for op in dropin_bench.RIGID_OPERATIONS for n in (1, 3)}
     assert all(ours > 0 and theirs > 0 for *_, ours, theirs in rows)
+
+
+def test_attributes_may_be_set_as_on_scipys():
+    for m in MODULES:
+        for obj in (m.RigidTransform.identity(), m.Rotation.identity()):
+            obj.label = "base"
+            assert obj.label == "base"
+
+
+def test_difference_concatenate_takes_any_iterable():
+    with pytest.raises(TypeError):
+        sst.RigidTransform.concatenate(x for x in [sst.RigidTransform.identity()] * 2)
+    assert ost.RigidTransform.concatenate(x for x in [ost.RigidTransform.identity()] * 2).shape == (2,)

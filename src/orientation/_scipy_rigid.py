@@ -73,7 +73,7 @@ class RigidTransform:
         Accepted for compatibility: the input is always checked, projected and copied.
     """
 
-    __slots__ = ("_p", "__weakref__")
+    __slots__ = ("_p", "__weakref__", "__dict__")  # __dict__: attributes may be set, as on scipy's
     _p: _Pose
 
     def __init__(self, matrix: ArrayLike, normalize: bool = True, copy: bool = True):
@@ -217,6 +217,8 @@ class RigidTransform:
     def __pow__(self, n: float) -> RigidTransform:
         if not isinstance(n, int | float):
             a = np.asarray(n)
+            if a.dtype.kind not in "biuf":
+                raise TypeError(f"must be real number, not {type(n).__name__}")
             if a.ndim:
                 raise TypeError(
                     f"expected a real scalar exponent, got an array of shape {a.shape}: only 0-dimensional "

@@ -241,7 +241,7 @@ class Rotation:
         Whether the scalar part comes first.
     """
 
-    __slots__ = ("_r", "__weakref__")
+    __slots__ = ("_r", "__weakref__", "__dict__")  # __dict__: attributes may be set, as on scipy's
     _r: _Rotation
 
     def __init__(self, quat: ArrayLike, normalize: bool = True, copy: bool = True, scalar_first: bool = False):
@@ -495,7 +495,16 @@ class Rotation:
             atol = 1e-8
         elif degrees:
             atol = atol * RAD_PER_DEG
-        return np.atleast_1d(self._r.angle_to(other._r) < atol)
+        try:
+            angle = self._r.angle_to(other._r)
+        except ValueError as exc:
+            if "do not broadcast" not in str(exc):
+                raise
+            raise ValueError(
+                f"Expected broadcastable shapes in both rotations, got {self.shape} rotations in first and "
+                f"{other.shape} rotations in second object."
+            ) from None
+        return np.atleast_1d(angle < atol)
 
     def mean(self, weights: ArrayLike | None = None, axis: None | int | tuple[int, ...] = None) -> Rotation:
         """The chordal mean (Markley et al. 2007) over ``axis`` (all batch axes by default)."""
