@@ -650,14 +650,24 @@ def test_read_only_quat_attribute_as_scipy_stores_it():
         r._quat = np.zeros((1, 4))
 
 
-def test_setitem_is_copy_on_write():
+def test_setitem_reaches_no_other_object():
+    """Assignment is in place (as scipy's, O(1) for one item), and no other object shares
+    the array: results of operations, interpolators and transforms built from it stay."""
     base = ost.Rotation.random(4, rng=0)
     before, stored = base.as_quat(), base._r._q.copy()
-    alias = ost.RigidTransform.from_rotation(base)
+    derived = [ost.RigidTransform.from_rotation(base), ost.RigidTransform.from_components([1, 2, 3], base), base[1:3],
+               base[[0, 1]], base ** 1, ost.Rotation.concatenate(base), ost.Rotation.concatenate([base]), base.reduce()]
+    slerp, spline = ost.Slerp(np.arange(4.0), base), ost.RotationSpline(np.arange(4.0), base)
+    at, rate = slerp([0.5, 2.5]).as_quat(), spline([0.5, 2.5], 1)
+    kept = [d.as_matrix() for d in derived]
     base[0] = ost.Rotation.identity()
+    base[1:3] = ost.Rotation.identity()
     agree(lambda m: (lambda r: (r.__setitem__(slice(1, 3), m.Rotation.identity()), r.as_quat())[1])(m.Rotation.from_quat(before)))
-    np.testing.assert_array_equal(alias._p._q, stored)  # the transform kept the quaternions it was built from
-    np.testing.assert_array_equal(base.as_quat()[1:], before[1:])
+    assert all(np.array_equal(k, d.as_matrix()) for k, d in zip(kept, derived))
+    np.testing.assert_array_equal(derived[0]._p._q, stored)
+    np.testing.assert_array_equal(slerp([0.5, 2.5]).as_quat(), at)
+    np.testing.assert_array_equal(spline([0.5, 2.5], 1), rate)
+    np.testing.assert_array_equal(base.as_quat()[3], before[3])
 
 
 def test_difference_shape_takes_numpy_integers():

@@ -305,6 +305,9 @@ def test_setitem_does_not_reach_other_objects():
     tf = ost.RigidTransform.from_matrix(M5)
     before = tf.as_matrix()
     rot, part, copy = tf.rotation, tf[1:3], ost.RigidTransform.concatenate(tf)
+    items, one = list(tf), tf[:1].mean()
+    more = [tf ** 1, tf[[0, 1]], tf[np.array([True] * 5)], tf.inv().inv(), ost.RigidTransform.concatenate([tf])]
+    kept = [x.as_matrix() for x in items + [one] + more]
     r = ost.Rotation.from_rotvec([0.1, 0.2, 0.3])
     tf2 = ost.RigidTransform.from_rotation(r)
     tf[1] = ost.RigidTransform.identity()
@@ -313,6 +316,11 @@ def test_setitem_does_not_reach_other_objects():
     tf3 = ost.RigidTransform.from_components([1, 2, 3], r_all)
     r_all[0] = ost.Rotation.identity()
     np.testing.assert_array_equal(part.as_matrix(), before[1:3])
+    assert all(np.array_equal(k, x.as_matrix()) for k, x in zip(kept, items + [one] + more))
+    snapshot = tf.as_matrix()
+    with pytest.raises(ValueError):
+        tf[0:2] = ost.RigidTransform.from_translation(np.ones((3, 3)))
+    np.testing.assert_array_equal(tf.as_matrix(), snapshot)  # a failed assignment writes nothing
     np.testing.assert_array_equal(copy.as_matrix(), before)
     np.testing.assert_array_equal(tf.as_matrix()[2], before[2])
     np.testing.assert_array_equal(tf2.rotation.as_quat(), r.as_quat())

@@ -2,7 +2,8 @@
 error types over :class:`orientation.RigidTransform`.
 
 Each drop-in transform holds an :class:`orientation.RigidTransform` (``_p``: unit
-quaternions and translations, never shared with another object) and every call goes to
+quaternions and translations, never shared with another object, so ``__setitem__``
+writes into them in place, as scipy's does) and every call goes to
 it after scipy's argument checks; results come back in scipy's layouts (scalar-last dual
 quaternions unless ``scalar_first=True``; a transform built from one item is ``single``).
 Quaternions handed out (``rotation``, ``as_components``, ``as_dual_quat``) carry the sign
@@ -171,7 +172,7 @@ class RigidTransform:
             if np.any(w < 0):
                 raise ValueError("`weights` must be non-negative.")
         if batch == (1,) and axis != () and (w is None or w[0] > 0):
-            return _make(_pose(p._q[0], p._t[0]))  # one transform: its own mean, exactly
+            return _make(_pose(p._q[0].copy(), p._t[0].copy()))  # one transform: its own mean, exactly
         return _make(p.mean(w, axis=axis))
 
     # -- export ---------------------------------------------------------------------------
@@ -288,16 +289,17 @@ class RigidTransform:
             raise TypeError("Single transform is not subscriptable.")
         if not isinstance(value, RigidTransform):
             raise TypeError("value must be a RigidTransform object")
-        q, t = p._q.copy(), p._t.copy()
+        q, t = p._q, p._t
+        # q and t have the same batch shape, so the second assignment succeeds if the first
+        # did, and a refused one writes nothing
         q[indexer] = value._p._q
         t[indexer] = value._p._t
-        self._p = _pose(q, t)
 
     def __iter__(self) -> Iterator[RigidTransform]:
         if self._p._q.ndim == 1:
             raise TypeError("Single transform is not iterable.")
         for item in self._p:
-            yield _make(item)
+            yield _make(_pose(item._q.copy(), item._t.copy()))
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
         return (_restore, (self._p._q, self._p._t))

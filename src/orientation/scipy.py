@@ -637,9 +637,9 @@ class Rotation:
             raise TypeError("Single rotation is not subscriptable.")
         if not isinstance(value, Rotation):
             raise TypeError("value must be a Rotation object")
-        q = q.copy()  # copy on write: the stored array may be shared with another object
+        # in place, as scipy's: no other object shares the array (every constructor and
+        # operation of the drop-in makes a new one), so nothing else changes
         q[indexer, ...] = value._r._q
-        self._r = _wrap(q)
 
     def __iter__(self) -> Iterator[Rotation]:
         q = self._r._q
@@ -779,7 +779,7 @@ class Slerp:
             self.timedelta = np.diff(self.times)
         self.rotations = rotations[:-1]
         self.rotvecs = (self.rotations.inv() * rotations[1:]).as_rotvec()
-        self._slerp = _interp.Slerp(self.times, rotations._r)
+        self._slerp = _interp.Slerp(self.times, _wrap(rotations._r._q.copy()))  # later assignments to rotations leave it
 
     def __call__(self, times: ArrayLike) -> Rotation:
         """Rotations at ``times`` (a scalar or ``(M,)``) within ``[times[0], times[-1]]``."""
@@ -804,7 +804,7 @@ class RotationSpline:
 
     def __init__(self, times: ArrayLike, rotations: Rotation):
         self.times, self.rotations = _keys(times, rotations)
-        self._spline = _interp.RotationSpline(self.times, rotations._r)
+        self._spline = _interp.RotationSpline(self.times, _wrap(rotations._r._q.copy()))
 
     def __call__(self, times: ArrayLike, order: int = 0) -> Rotation | NDArray[np.float64]:
         """Rotations (``order=0``), angular rates (1) or angular accelerations (2) at ``times``.
