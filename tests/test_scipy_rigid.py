@@ -107,6 +107,22 @@ def test_matrix_round_trips_and_exports(m):
     agree(lambda s: (s.RigidTransform.from_matrix(m).shape, s.RigidTransform.from_matrix(m).single))
 
 
+@pytest.mark.parametrize("scale", [1e-9, 1e-3, 1.0, 1e3, 1e9])
+def test_random_transforms_at_every_scale(scale):
+    """Rotation parts to a few eps, translations to a few eps of their size."""
+    m = _rng_matrices((40,), seed=int(-np.log10(scale) + 20), scale=scale)
+    for fn in (lambda s: s.RigidTransform.from_matrix(m), lambda s: s.RigidTransform.from_matrix(m).inv(),
+               lambda s: s.RigidTransform.from_matrix(m) * s.RigidTransform.from_matrix(m[::-1])):  # fmt: skip
+        a, b = fn(sst), fn(ost)
+        close(a.rotation, b.rotation, 8 * TOL)
+        np.testing.assert_allclose(b.translation, a.translation, rtol=0, atol=8 * TOL * scale)
+    a, b = sst.RigidTransform.from_matrix(m), ost.RigidTransform.from_matrix(m)
+    np.testing.assert_allclose(b.as_exp_coords(), a.as_exp_coords(), rtol=0, atol=64 * TOL * max(scale, 1.0))
+    np.testing.assert_allclose(b.as_dual_quat(), a.as_dual_quat(), rtol=0, atol=8 * TOL * max(scale, 1.0))
+    v = np.random.default_rng(0).standard_normal((40, 3)) * scale
+    np.testing.assert_allclose(b.apply(v), a.apply(v), rtol=0, atol=16 * TOL * scale)
+
+
 def test_from_matrix_array_like_int_and_non_orthonormal():
     agree(lambda s: s.RigidTransform.from_matrix(np.eye(4, dtype=int).tolist()))
     skew = np.eye(4)

@@ -1,18 +1,22 @@
-"""A drop-in for ``scipy.spatial.transform``: ``Rotation``, ``Slerp`` and ``RotationSpline``
-with scipy 1.17's signatures, defaults and shapes, computed by ``orientation``.
+"""A drop-in for ``scipy.spatial.transform``: ``Rotation``, ``Slerp``, ``RotationSpline``
+and ``RigidTransform`` with scipy 1.17's signatures, defaults and shapes, computed by
+``orientation``.
 
-``from orientation.scipy import Rotation, Slerp, RotationSpline`` in place of the scipy
-import keeps code running: quaternions are scalar-last ``(x, y, z, w)`` unless
-``scalar_first=True``, a rotation built from one item (``(4,)``, ``(3, 3)``, ...) is
-``single`` with shape ``()``, Euler sequences follow scipy's case rule (UPPER CASE
-intrinsic, lower case extrinsic), angles are radians unless ``degrees=True``, and
-gimbal lock warns (a ``UserWarning``) unless ``suppress_warnings=True``.
+``from orientation.scipy import Rotation, Slerp, RotationSpline, RigidTransform`` in
+place of the scipy import keeps code running: quaternions are scalar-last ``(x, y, z,
+w)`` unless ``scalar_first=True``, a rotation built from one item (``(4,)``, ``(3, 3)``,
+...) is ``single`` with shape ``()``, Euler sequences follow scipy's case rule (UPPER
+CASE intrinsic, lower case extrinsic), angles are radians unless ``degrees=True``, and
+gimbal lock warns (a ``UserWarning`` beginning "Gimbal lock detected") unless
+``suppress_warnings=True``. Errors are scipy's exception classes with scipy's phrase at
+the start of the message, and quaternions derived from matrices have scipy's sign.
 
-Each class stores an :class:`orientation.Rotation` (scalar-first inside) and hands every
-call to orientation's functional layer (:mod:`orientation.functional`) after adapting the
-arguments. The deliberate
-differences from scipy (non-finite input raises ValueError, quaternions are always
-normalised, degenerate means and alignments raise, ...) are listed in ``docs/scipy.md``.
+Each class stores an :class:`orientation.Rotation` (scalar-first inside) or an
+:class:`orientation.RigidTransform` (``RigidTransform``, in ``_scipy_rigid``) and hands
+every call to orientation's functional layer (:mod:`orientation.functional`) after
+adapting the arguments. The deliberate differences from scipy (non-finite input raises
+ValueError, quaternions are always normalised, degenerate means and alignments raise,
+...) are listed in ``docs/scipy.md``.
 """
 
 from __future__ import annotations
@@ -822,3 +826,5 @@ class RotationSpline:
 
 
 from ._scipy_rigid import RigidTransform  # noqa: E402  (it builds on Rotation above)
+
+RigidTransform.__module__ = __name__  # where users import it from
