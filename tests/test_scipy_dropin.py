@@ -548,6 +548,7 @@ ROTATION_BAD = [
     (lambda m: R(m).identity(shape=[2, 3]), "`shape` must be an int or a tuple of ints or None.", ValueError),
     (lambda m: R(m).identity(2, shape=2), "Only one of `num` or `shape` can be specified.", ValueError),
     (lambda m: R(m).identity(-1), "negative dimensions are not allowed", ValueError),
+    (lambda m: R(m).identity("2"), "Argument 'num' has incorrect type (expected int, got str)", TypeError),
     (lambda m: R(m).random(shape=2.0), "`shape` must be an int or a tuple of ints or None.", ValueError),
     (lambda m: R(m).random(shape=[2, 3]), "`shape` must be an int or a tuple of ints or None.", ValueError),
     (lambda m: R(m).random(2, shape=2), "Only one of `num` or `shape` can be specified.", ValueError),
@@ -686,3 +687,16 @@ def test_difference_as_davenport_refuses_axes_off_orthogonal_either_way():
         ost.Rotation.random(3, rng=0).as_davenport(axes, "e")
     with pytest.raises(ValueError, match="^Consecutive axes must be orthogonal"):
         ost.Rotation.random(3, rng=0).as_davenport(np.stack([axes] * 3), "e")
+
+
+def test_sign_rule_single_item_is_its_row_of_a_batch():
+    """The kernel behind scipy's sign gives a single quaternion the bits of its row."""
+    from orientation import functional as F
+
+    q = np.concatenate([ost.Rotation.random(200, rng=3)._r._q, -np.eye(4), np.sqrt(0.5) * np.array(
+        [[1, 0, 0, -1], [0, 1, -1, 0], [-1, -1, 0, 0], [0, 0, 1, 1]])])  # fmt: skip
+    batch = F.quat_largest_positive(q)
+    assert all(np.array_equal(F.quat_largest_positive(q[i]), batch[i]) for i in range(len(q)))
+    k = np.argmax(np.abs(batch[:, [1, 2, 3, 0]]), axis=-1)  # the largest of x, y, z, w (first on ties)
+    assert np.all(batch[:, [1, 2, 3, 0]][np.arange(len(q)), k] > 0)
+    assert np.all((batch == q).all(axis=-1) | (batch == -q).all(axis=-1))

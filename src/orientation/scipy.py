@@ -127,12 +127,19 @@ def _scipy_sign(q: np.ndarray) -> np.ndarray:
     return _F.quat_largest_positive(q)
 
 
-def _scipy_shape(num: Any, shape: Any, count: Any = int) -> tuple[int, ...]:
+def _rotation_count(num: Any) -> int:
+    """``num`` as scipy's Rotation reads it: a number (``2.0`` and ``2.5`` are 2), not a string."""
+    if isinstance(num, str | bytes):
+        raise TypeError(f"Argument 'num' has incorrect type (expected int, got {type(num).__name__})")
+    return int(num)
+
+
+def _scipy_shape(num: Any, shape: Any, count: Any = _rotation_count) -> tuple[int, ...]:
     """A batch shape from scipy's ``num`` / ``shape`` arguments, with scipy's rules and words
-    (``count`` reads ``num``: ``int`` for Rotation, which takes ``2.0``; ``operator.index``
-    for RigidTransform, which does not)."""
+    (``count`` reads ``num``: Rotation's takes ``2.0``; RigidTransform's, ``operator.index``,
+    does not)."""
     if num is not None and shape is not None:
-        raise ValueError(f"Only one of `num` {'or' if count is int else 'and'} `shape` can be specified.")
+        raise ValueError(f"Only one of `num` {'or' if count is _rotation_count else 'and'} `shape` can be specified.")
     if num is None and shape is None:
         return ()
     if shape is None:
