@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from orientation import Quaternion, Rotation, ops
+from orientation import functional as F
 from orientation._kernels import jit_disabled, jit_enabled, kernel
 from orientation._kernels import matrix as km
 from orientation._kernels import quaternion as kq
@@ -37,6 +38,7 @@ OPERATIONS = {
     "quat_rotate": lambda: ops.quat_rotate(U, V),
     "quat_angle": lambda: ops.quat_angle(U),
     "quat_canonical": lambda: ops.quat_canonical(Q),
+    "quat_largest_positive": lambda: F.quat_largest_positive(Q),
     "quat_norm": lambda: ops.quat_norm(Q),
     "quat_exp": lambda: ops.quat_exp(Q),
     "quat_log": lambda: ops.quat_log(Q),
