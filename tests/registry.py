@@ -680,6 +680,7 @@ OPERATIONS += [
     Operation("as_quaternion", _rot, lambda r: r.as_quaternion()),
     Operation("from_basis", _basis, lambda x, y: Rotation.from_basis(x, y)),
     Operation("matrix_residual", _matrices, ops.matrix_residual),
+    Operation("quat_largest_positive", lambda q: (q * 0.5,), F.quat_largest_positive),
     Operation("hat", lambda q: (_vectors(q),), F.hat),
     Operation("vee", lambda q: (F.hat(_vectors(q)) + _matrices(q)[0],), F.vee),
     Operation("angular_velocity_from_euler_rates", _euler_rates,
@@ -796,6 +797,7 @@ OPERATIONS += [
     Operation(f"se3_{name}", _twist_inputs, getattr(calculus, f"se3_{name}"))
     for name in ("left_jacobian", "right_jacobian", "left_jacobian_inv", "right_jacobian_inv", "hat")
 ] + [
+    Operation("se3_vee", lambda q: (calculus.se3_hat(_twist_inputs(q)[0]),), calculus.se3_vee),
     Operation("se3_adjoint", _poses, calculus.se3_adjoint),
     Operation("se3_log", _poses, calculus.se3_log),
     Operation("twist_body", _pose_pair, lambda a, b: calculus.twist(a, b, 0.25)),

@@ -47,12 +47,7 @@ EXCLUDED: dict[str, str] = {
     "RigidTransform.reshape": _LAYOUT,
     "functional.angular_velocity_series": _SERIES,
     "functional.integrate_series": _SERIES,
-    "functional.sign_continuous": _SERIES,
     "functional.unwrap_euler": _SERIES,
-    "functional.key_quats": _KEY_SET,
-    "functional.slerp_arcs": _KEY_SET,
-    "functional.spline_coefficients": _KEY_SET,
-    "functional.spline_time_exponent": _KEY_SET,
     "functional.squad_controls": _KEY_SET,
 }
 """Public operations with no entry in the registry, each with the reason it has none."""
