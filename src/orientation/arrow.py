@@ -1,0 +1,380 @@
+"""Orientations in Apache Arrow memory: zero-copy views between pyarrow arrays and the kernels.
+
+``pip install 'orientation[arrow]'``. Arrow holds orientations in four layouts, and
+:func:`values` reads each as the ``(n, k)`` rows the functional layer takes:
+
+=====================================  ==========================================  ==========
+layout                                 example                                     input
+=====================================  ==========================================  ==========
+``FixedSizeList<double, k>``           ``pa.list_(pa.float64(), 4)``               zero-copy
+fixed-shape tensor extension           ``pa.fixed_shape_tensor(pa.float64(), (4,))``  zero-copy
+struct of ``k`` float fields           ``struct<qw, qx, qy, qz>``                  one copy
+``k`` float columns                    ``[table["qw"], ..., table["qz"]]``         one copy
+=====================================  ==========================================  ==========
+
+A list or tensor array is one buffer of ``n * k`` doubles, which is the kernels' row
+layout already, so reading it is a view (float32 as well, which the functional layer
+widens); a struct's fields and separate columns are ``k`` buffers, gathered into rows by
+one copy. Results go back the same ways: :func:`array` wraps the functional layer's
+``(n, k)`` output as a list or tensor array without copying, or as a struct (one
+transposed copy, since each field needs its own buffer).
+
+:func:`convert` converts between any two representations of the command line's
+registry (``"quat"``, ``"quat:xyzw"``, ``"matrix"``, ``"rotvec"``, ``"euler:ZYX"``, a
+convention such as ``"ros"`` or ``"unity"``, see ``orientation --help``) through unit
+quaternions, chunk by chunk for a ``ChunkedArray``. Nulls are never guessed at:
+``nulls="refuse"`` (default) raises a ValueError naming the first row with a null
+(counted across chunks), ``nulls="propagate"`` makes every row with a null in any
+component null in the output. Bad numbers (NaN, a zero quaternion, a reflection) are a
+ValueError naming the row, as everywhere in the library.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any, Literal
+
+import numpy as np
+import pyarrow as pa
+
+__all__ = ["values", "array", "convert", "convert_table", "representation"]
+
+Nulls = Literal["refuse", "propagate"]
+Layout = Literal["list", "tensor", "struct", "columns"]
+_FLOATS = {pa.float64(): np.float64, pa.float32(): np.float32}
+
+
+def representation(name: Any) -> Any:
+    """The representation called ``name`` (as ``--from`` / ``--to`` of the command line);
+    a Representation passes through. ValueError naming the known ones otherwise."""
+    from .cli.errors import InputError
+    from .cli.representations import Representation, lookup
+
+    if isinstance(name, Representation):
+        return name
+    try:
+        return lookup(str(name))
+    except InputError as exc:
+        raise ValueError(str(exc)) from None
+
+
+def _buffer_view(a: pa.Array) -> np.ndarray:
+    """The data buffer of a float array as numpy, null slots included, without copying."""
+    dtype = _FLOATS.get(a.type)
+    if dtype is None:
+        raise TypeError(f"expected float64 or float32 values, got {a.type}")
+    buf = a.buffers()[1]
+    if buf is None:  # an empty array may have no buffer
+        return np.empty(0, dtype)
+    return np.frombuffer(buf, dtype=dtype, count=a.offset + len(a))[a.offset :]
+
+
+def _valid(a: pa.Array) -> np.ndarray | None:
+    """Row validity of ``a`` as bools, or None when it has no null."""
+    if a.null_count == 0:
+        return None
+    return a.is_valid().to_numpy(zero_copy_only=False)
+
+
+def _and(a: np.ndarray | None, b: np.ndarray | None) -> np.ndarray | None:
+    if a is None:
+        return b
+    return a if b is None else a & b
+
+
+def _layout(data: Any) -> Layout:
+    if isinstance(data, (list, tuple)):
+        return "columns"
+    t = data.type
+    if isinstance(t, pa.FixedShapeTensorType):
+        return "tensor"
+    if pa.types.is_fixed_size_list(t):
+        return "list"
+    if pa.types.is_struct(t):
+        return "struct"
+    raise TypeError(
+        f"expected a FixedSizeList<float, k>, a fixed-shape tensor, a struct of float fields or a list of "
+        f"float columns, got {t}"
+    )
+
+
+def values(data: Any, *, nulls: Nulls = "refuse", offset: int = 0) -> tuple[np.ndarray, np.ndarray | None]:
+    """Rows ``(n, k)`` of one Arrow array (or a list of ``k`` float columns) and their validity.
+
+    Parameters
+    ----------
+    data : pyarrow.Array or sequence of pyarrow.Array
+        A ``FixedSizeList<float64|float32, k>`` or fixed-shape tensor array (a view is
+        returned, no copy), a struct array of ``k`` float fields, or ``k`` float arrays of
+        one length (one copy into rows).
+    nulls : {"refuse", "propagate"}
+        ``"refuse"``: ValueError at the first row with a null (``offset`` added to its
+        index, for chunks). ``"propagate"``: the mask of rows without one is returned.
+    offset : int
+        Index of the first row, in messages.
+
+    Returns
+    -------
+    rows : ndarray, shape (n, k)
+        Values of null rows are whatever Arrow holds there.
+    valid : ndarray of bool, shape (n,), or None
+        None when every row is valid.
+    """
+    if nulls not in ("refuse", "propagate"):
+        raise ValueError(f"expected nulls='refuse' or 'propagate', got {nulls!r}")
+    layout = _layout(data)
+    if isinstance(data, pa.ChunkedArray):
+        raise TypeError("expected one array; a ChunkedArray goes chunk by chunk through convert()")
+    if layout == "tensor":
+        data = data.storage
+    if layout in ("list", "tensor"):
+        k = data.type.list_size
+        child = data.values.slice(data.offset * k, len(data) * k)
+        rows = _buffer_view(child).reshape(len(data), k)
+        valid = _valid(data)
+        if child.null_count:
+            valid = _and(valid, _valid(child).reshape(len(data), k).all(axis=1))
+        names = [f"component {j}" for j in range(k)] if layout == "list" else [f"element {j}" for j in range(k)]
+    else:
+        if layout == "struct":
+            fields = [data.field(j) for j in range(data.type.num_fields)]
+            names = [data.type.field(j).name for j in range(data.type.num_fields)]
+            valid = _valid(data)
+        else:
+            fields = [c.combine_chunks() if isinstance(c, pa.ChunkedArray) else c for c in data]
+            names = [f"column {j}" for j in range(len(fields))]
+            valid = None
+            if len({len(f) for f in fields}) > 1:
+                raise ValueError(f"expected columns of one length, got lengths {[len(f) for f in fields]}")
+        views = [_buffer_view(f) for f in fields]
+        dtype = np.float32 if all(v.dtype == np.float32 for v in views) else np.float64
+        rows = np.empty((len(views[0]) if views else 0, len(views)), dtype)
+        for j, v in enumerate(views):
+            rows[:, j] = v
+        for f in fields:
+            valid = _and(valid, _valid(f))
+    if valid is not None and nulls == "refuse":
+        i = int(np.flatnonzero(~valid)[0])
+        raise ValueError(
+            f"row {offset + i} has a null ({_null_where(data, layout, i, names)}); "
+            "pass nulls='propagate' to give such rows a null result"
+        )
+    # a tensor of shape (3, 3) stays flat, (n, 9): the representations take matrices row by row
+    return rows, valid
+
+
+def _null_where(data: Any, layout: Layout, i: int, names: list[str]) -> str:
+    if layout in ("list", "tensor", "struct") and not data[i].is_valid:
+        return "the whole row"
+    if layout in ("list", "tensor"):
+        k = data.type.list_size
+        child = data.values.slice((data.offset + i) * k, k)
+    else:
+        child = pa.array([(data.field(j) if layout == "struct" else data[j])[i].as_py() for j in range(len(names))])
+    j = int(np.flatnonzero(~child.is_valid().to_numpy(zero_copy_only=False))[0])
+    return names[j]
+
+
+def array(
+    rows: np.ndarray,
+    layout: Layout = "list",
+    *,
+    names: Sequence[str] | None = None,
+    valid: np.ndarray | None = None,
+    shape: tuple[int, ...] | None = None,
+) -> Any:
+    """Rows ``(n, k)`` as an Arrow array; without copying for ``"list"`` and ``"tensor"``.
+
+    Parameters
+    ----------
+    rows : ndarray, shape (n, k)
+        float64 or float32. A C-contiguous array is wrapped as it is.
+    layout : {"list", "tensor", "struct", "columns"}
+        ``FixedSizeList<double, k>``, a fixed-shape tensor of ``shape`` (default
+        ``(k,)``), a struct with fields ``names``, or a list of ``k`` arrays.
+    valid : ndarray of bool, shape (n,), optional
+        Rows marked False are null (on the row for list, tensor and struct; in every
+        column for columns).
+    """
+    rows = np.asarray(rows)
+    if rows.ndim != 2 or rows.dtype.type not in (np.float64, np.float32):
+        raise ValueError(f"expected float rows of shape (n, k), got {rows.dtype} of shape {rows.shape}")
+    n, k = rows.shape
+    mask = None if valid is None or valid.all() else pa.array(~valid)
+    if layout in ("list", "tensor"):
+        flat = pa.array(np.ascontiguousarray(rows).reshape(-1))
+        out = pa.FixedSizeListArray.from_arrays(flat, k, mask=mask)
+        if layout == "list":
+            return out
+        tensor = pa.fixed_shape_tensor(flat.type, list(shape or (k,)))
+        return pa.ExtensionArray.from_storage(tensor, out)
+    columns = [pa.array(c, mask=mask) for c in np.ascontiguousarray(rows.T)]
+    if layout == "columns":
+        return columns
+    if layout != "struct":
+        raise ValueError(f"expected layout 'list', 'tensor', 'struct' or 'columns', got {layout!r}")
+    names = list(names) if names is not None else [f"f{j}" for j in range(k)]
+    if len(names) != k:
+        raise ValueError(f"expected {k} field names, got {len(names)}: {names}")
+    return pa.StructArray.from_arrays(columns, names=names, mask=mask)
+
+
+def _fill(rows: np.ndarray, valid: np.ndarray | None, source: Any, degrees: bool) -> np.ndarray:
+    """``rows`` with null rows replaced by the identity (a copy), so that they convert."""
+    if valid is None:
+        return rows
+    rows = rows.copy()
+    rows[~valid] = source.from_quat(np.array([1.0, 0.0, 0.0, 0.0]), degrees)
+    return rows
+
+
+def _first_bad(rows: np.ndarray, fn: Any) -> tuple[int, str]:
+    """Index of the first row on which ``fn`` raises ValueError, found by bisection, and why."""
+    lo, hi = 0, len(rows)
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        try:
+            fn(rows[lo:mid])
+            lo = mid
+        except ValueError:
+            hi = mid
+    try:
+        fn(rows[lo])
+    except ValueError as exc:
+        return lo, str(exc)
+    return lo, "is no rotation"
+
+
+def convert_rows(
+    rows: np.ndarray, source: Any, target: Any, *, degrees: bool | None = None, offset: int = 0
+) -> np.ndarray:
+    """Rows ``(n, k)`` of ``source`` as rows of ``target``, through unit quaternions.
+
+    ``degrees`` is the command line's ``--degrees`` (True) / ``--radians`` (False) for
+    representations holding angles (None: each one's own unit). A row that is no
+    rotation is a ValueError naming it (``offset`` added, for chunks).
+    """
+    from .cli.pipeline import _frame
+
+    source, target = representation(source), representation(target)
+    if rows.ndim != 2 or rows.shape[1] != source.width:
+        raise ValueError(
+            f"expected rows of {source.width} numbers for {source.name} ({', '.join(source.columns)}), "
+            f"got shape {rows.shape}"
+        )
+    deg = source.degrees(degrees)
+
+    def to_quat(v: np.ndarray) -> np.ndarray:
+        if not np.isfinite(v).all():
+            raise ValueError("expected finite numbers")
+        return source.to_quat(v, deg)
+
+    try:
+        q = to_quat(rows)
+    except ValueError:
+        i, why = _first_bad(rows, to_quat)
+        raise ValueError(f"row {offset + i}: {source.name}: {why}: got {rows[i].tolist()}") from None
+    return target.from_quat(_frame(q, source, target), target.degrees(degrees))
+
+
+def _convert_one(data: Any, source: Any, target: Any, degrees: bool | None, nulls: Nulls, layout: Layout | None, offset: int) -> Any:
+    rows, valid = values(data, nulls=nulls, offset=offset)
+    out = convert_rows(_fill(rows, valid, source, source.degrees(degrees)), source, target, degrees=degrees, offset=offset)
+    out = out.reshape(len(rows), -1)
+    layout = layout or _layout(data)
+    shape = target.shape if layout == "tensor" and target.shape else None
+    return array(out, layout, names=target.columns, valid=valid, shape=shape)
+
+
+def convert(
+    data: Any,
+    from_: Any = "quat",
+    to: Any = "euler:ZYX",
+    *,
+    degrees: bool | None = None,
+    nulls: Nulls = "refuse",
+    layout: Layout | None = None,
+) -> Any:
+    """Orientations of one representation as another, in Arrow memory.
+
+    Parameters
+    ----------
+    data : pyarrow.Array, pyarrow.ChunkedArray or sequence of pyarrow.Array
+        In any layout of :func:`values`, ``k`` numbers of ``from_`` a row.
+    from_, to : str
+        Representation names (``"quat"``, ``"euler:ZYX"``, ``"ros"``, ...).
+    degrees : bool, optional
+        For angles: True degrees, False radians, None each representation's own unit.
+    nulls : {"refuse", "propagate"}
+        See :func:`values`.
+    layout : {"list", "tensor", "struct", "columns"}, optional
+        Of the result; default that of ``data``. A struct's fields are named by
+        ``to``'s columns (``ZYX_1``, ...; ``ros_roll``, ...).
+
+    Returns
+    -------
+    pyarrow.Array, pyarrow.ChunkedArray (one chunk per chunk) or list of arrays
+    """
+    source, target = representation(from_), representation(to)
+    if isinstance(data, pa.ChunkedArray):
+        chunks, start = [], 0
+        for chunk in data.chunks:
+            chunks.append(_convert_one(chunk, source, target, degrees, nulls, layout, start))
+            start += len(chunk)
+        if (layout or _layout(data)) == "columns":
+            return [pa.chunked_array([c[j] for c in chunks]) for j in range(target.width)]
+        if not chunks:
+            probe = _convert_one(data.combine_chunks(), source, target, degrees, nulls, layout, 0)
+            return pa.chunked_array([], type=probe.type)
+        return pa.chunked_array(chunks)
+    if isinstance(data, (list, tuple)) and any(isinstance(c, pa.ChunkedArray) for c in data):
+        table = pa.table({str(j): c for j, c in enumerate(data)})
+        out = convert_table(table, [str(j) for j in range(len(data))], source, target, degrees=degrees, nulls=nulls, keep=False)
+        return [out.column(j) for j in range(out.num_columns)]
+    return _convert_one(data, source, target, degrees, nulls, layout, 0)
+
+
+def convert_table(
+    table: pa.Table,
+    columns: Sequence[str] | str | None,
+    from_: Any = "quat",
+    to: Any = "euler:ZYX",
+    *,
+    degrees: bool | None = None,
+    nulls: Nulls = "refuse",
+    out_columns: Sequence[str] | None = None,
+    keep: bool = True,
+) -> pa.Table:
+    """A table with ``to``'s columns computed from ``columns`` (``from_``), batch by batch.
+
+    ``columns`` names ``k`` float columns (default ``from_``'s own names, such as
+    ``qw, qx, qy, qz``) or one list, tensor or struct column. The new columns are named
+    ``out_columns`` (default ``to``'s names) and follow the table's columns (``keep``)
+    or stand alone.
+    """
+    source, target = representation(from_), representation(to)
+    names = [columns] if isinstance(columns, str) else list(columns or source.columns)
+    outs = list(out_columns or target.columns)
+    if len(outs) != target.width:
+        raise ValueError(f"expected {target.width} output column names for {target.name}, got {outs}")
+    missing = [c for c in names if c not in table.column_names]
+    if missing:
+        raise ValueError(f"expected columns {names} in the table, missing {missing}; it has {table.column_names}")
+    if keep and set(outs) & set(table.column_names):
+        raise ValueError(f"output columns {sorted(set(outs) & set(table.column_names))} are already in the table")
+    batches, start = [], 0
+    for batch in table.select(names).to_batches():
+        data = batch.column(0) if len(names) == 1 else [batch.column(j) for j in range(len(names))]
+        got = _convert_one(data, source, target, degrees, nulls, "columns", start)
+        batches.append(pa.record_batch(got, names=outs))
+        start += batch.num_rows
+    if batches:
+        result = pa.Table.from_batches(batches)
+    else:
+        empty = {c: pa.array([], pa.float64()) for c in outs}
+        result = pa.table(empty)
+    if not keep:
+        return result
+    for name in outs:
+        table = table.append_column(name, result.column(name))
+    return table

@@ -1,0 +1,160 @@
+"""orientation.arrow: the Arrow layouts read as the kernels' rows (views where claimed, checked
+by buffer address), results equal bit for bit to the same conversion through numpy, nulls
+refused with their row or propagated, chunked arrays chunk by chunk."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+pa = pytest.importorskip("pyarrow", reason="orientation.arrow needs pyarrow (the 'arrow' extra)")
+
+from orientation import Rotation  # noqa: E402
+from orientation import arrow as oa  # noqa: E402
+
+RNG = np.random.default_rng(16)
+Q = Rotation.random(50, rng=16).as_quat()  # (w, x, y, z)
+EULER = Rotation.from_quat(Q).as_euler("ZYX")  # the numpy path: the oracle of the views
+
+
+def _list(rows: np.ndarray) -> pa.FixedSizeListArray:
+    return pa.FixedSizeListArray.from_arrays(pa.array(rows.reshape(-1)), rows.shape[1])
+
+
+def _address(a: pa.Array) -> int:
+    """Address of the first value of a float array (its offset counted)."""
+    return a.buffers()[1].address + a.offset * a.type.bit_width // 8
+
+
+def test_core_import_loads_no_optional_stack():
+    code = "import sys, orientation; print(sorted(m for m in ('pyarrow', 'polars', 'dask', 'distributed', 'pandas') if m in sys.modules))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
+
+
+def test_fixed_size_list_is_read_without_copy_and_converts_as_numpy():
+    arr = _list(Q)
+    rows, valid = oa.values(arr)
+    assert valid is None and rows.ctypes.data == _address(arr.values)
+    out = oa.convert(arr, "quat", "euler:ZYX")
+    assert out.type == pa.list_(pa.float64(), 3)
+    np.testing.assert_array_equal(np.asarray(out.values).reshape(-1, 3), EULER)
+
+
+def test_a_slice_is_a_view_at_its_offset():
+    arr = _list(Q).slice(7, 20)
+    rows, _ = oa.values(arr)
+    assert rows.ctypes.data == _address(_list(Q).values) + 7 * 4 * 8
+    np.testing.assert_array_equal(rows, Q[7:27])
+    np.testing.assert_array_equal(oa.convert(arr, "quat", "euler:ZYX").flatten().to_numpy().reshape(-1, 3), EULER[7:27])
+
+
+def test_float32_list_is_a_view_too():
+    q32 = Q.astype(np.float32)
+    arr = _list(q32)
+    rows, _ = oa.values(arr)
+    assert rows.dtype == np.float32 and rows.ctypes.data == _address(arr.values)
+
+
+def test_tensor_extension_in_and_out_without_copy():
+    arr = pa.FixedShapeTensorArray.from_numpy_ndarray(Q)
+    rows, _ = oa.values(arr)
+    assert rows.ctypes.data == _address(arr.storage.values)
+    out = oa.convert(arr, "quat", "matrix")
+    assert isinstance(out.type, pa.FixedShapeTensorType) and list(out.type.shape) == [3, 3]
+    np.testing.assert_array_equal(out.to_numpy_ndarray(), Rotation.from_quat(Q).as_matrix())
+    back = oa.convert(out, "matrix", "quat")
+    np.testing.assert_array_equal(back.to_numpy_ndarray(), Rotation.from_matrix(out.to_numpy_ndarray()).as_quat())
+
+
+def test_results_are_wrapped_without_copy():
+    rows = np.ascontiguousarray(EULER)
+    out = oa.array(rows, "list")
+    assert _address(out.values) == rows.ctypes.data
+    tensor = oa.array(rows, "tensor")
+    assert _address(tensor.storage.values) == rows.ctypes.data
+
+
+def test_struct_and_columns_layouts():
+    names = ["qw", "qx", "qy", "qz"]
+    cols = [pa.array(Q[:, j]) for j in range(4)]
+    struct = pa.StructArray.from_arrays(cols, names=names)
+    out = oa.convert(struct, "quat", "euler:ZYX")
+    assert out.type.names == ["ZYX_1", "ZYX_2", "ZYX_3"]
+    np.testing.assert_array_equal(np.column_stack([out.field(j) for j in range(3)]), EULER)
+    got = oa.convert(cols, "quat", "euler:ZYX")
+    assert isinstance(got, list) and len(got) == 3
+    np.testing.assert_array_equal(np.column_stack(got), EULER)
+
+
+def test_convention_by_name_and_degrees():
+    arr = _list(Q)
+    ros = oa.convert(arr, "quat", "ros")
+    expected = Rotation.from_quat(Q).as_euler("ZYX")[:, ::-1]  # ROS: roll, pitch, yaw about fixed x, y, z
+    np.testing.assert_allclose(ros.flatten().to_numpy().reshape(-1, 3), expected, rtol=0, atol=8 * np.finfo(float).eps)
+    deg = oa.convert(arr, "quat", "euler:ZYX", degrees=True)
+    np.testing.assert_array_equal(deg.flatten().to_numpy().reshape(-1, 3), Rotation.from_quat(Q).as_euler("ZYX", degrees=True))
+
+
+def test_chunked_array_chunk_by_chunk():
+    chunked = pa.chunked_array([_list(Q[:20]), _list(Q[20:21]), _list(Q[21:])])
+    out = oa.convert(chunked, "quat", "euler:ZYX")
+    assert [len(c) for c in out.chunks] == [20, 1, 29]
+    np.testing.assert_array_equal(np.concatenate([c.flatten().to_numpy() for c in out.chunks]).reshape(-1, 3), EULER)
+
+
+def test_nulls_refused_with_their_row_across_chunks():
+    rows = Q[20:].reshape(-1).tolist()
+    rows[5 * 4 + 2] = None  # a null component in row 5 of the second chunk
+    chunked = pa.chunked_array([_list(Q[:20]), pa.FixedSizeListArray.from_arrays(pa.array(rows), 4)])
+    with pytest.raises(ValueError, match=r"row 25 has a null \(component 2\).*nulls='propagate'"):
+        oa.convert(chunked, "quat", "euler:ZYX")
+    struct = pa.StructArray.from_arrays([pa.array(Q[:, 0]), pa.array([None if i == 3 else v for i, v in enumerate(Q[:, 1])])], names=["a", "b"])
+    with pytest.raises(ValueError, match=r"row 3 has a null \(b\)"):
+        oa.values(struct)
+
+
+def test_nulls_propagated_row_wise():
+    mask = np.zeros(len(Q), bool)
+    mask[[0, 9, 49]] = True
+    arr = pa.FixedSizeListArray.from_arrays(pa.array(Q.reshape(-1)), 4, mask=pa.array(mask))
+    cols = [pa.array(Q[:, j], mask=mask if j == 1 else None) for j in range(4)]
+    for data in (arr, cols, pa.StructArray.from_arrays(cols, names=list("wxyz"))):
+        out = oa.convert(data, "quat", "euler:ZYX", nulls="propagate", layout="list")
+        assert out.is_null().to_numpy(zero_copy_only=False).tolist() == mask.tolist()
+        np.testing.assert_array_equal(np.asarray(out.values).reshape(-1, 3)[~mask], EULER[~mask])
+
+
+def test_bad_rows_named_across_chunks():
+    bad = Q.copy()
+    bad[33] = 0.0
+    chunked = pa.chunked_array([_list(bad[:30]), _list(bad[30:])])
+    with pytest.raises(ValueError, match=r"row 33: quat: .*got \[0.0, 0.0, 0.0, 0.0\]"):
+        oa.convert(chunked, "quat", "euler:ZYX")
+    bad[33] = [np.nan, 0, 0, 1]
+    with pytest.raises(ValueError, match=r"row 33: quat: expected finite numbers"):
+        oa.convert(_list(bad), "quat", "euler:ZYX")
+
+
+def test_wrong_layouts_say_what_arrived():
+    with pytest.raises(TypeError, match=r"expected a FixedSizeList.*got string"):
+        oa.values(pa.array(["a"]))
+    with pytest.raises(ValueError, match=r"expected rows of 4 numbers for quat .*got shape \(50, 3\)"):
+        oa.convert(_list(EULER), "quat", "matrix")
+    with pytest.raises(TypeError, match="expected float64 or float32 values, got int64"):
+        oa.values(pa.FixedSizeListArray.from_arrays(pa.array([1, 2, 3, 4]), 4))
+
+
+def test_convert_table_by_batches():
+    table = pa.Table.from_batches([
+        pa.record_batch([pa.array(Q[a:b, j]) for j in range(4)] + [pa.array(np.arange(a, b))], names=["qw", "qx", "qy", "qz", "id"])
+        for a, b in ((0, 10), (10, 50))
+    ])  # fmt: skip
+    out = oa.convert_table(table, None, "quat", "euler:ZYX")
+    assert out.column_names == ["qw", "qx", "qy", "qz", "id", "ZYX_1", "ZYX_2", "ZYX_3"]
+    np.testing.assert_array_equal(np.column_stack([out[c].to_numpy() for c in ("ZYX_1", "ZYX_2", "ZYX_3")]), EULER)
+    with pytest.raises(ValueError, match=r"missing \['rw'\]"):
+        oa.convert_table(table, ["rw", "qx", "qy", "qz"])
