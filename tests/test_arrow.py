@@ -126,6 +126,11 @@ def test_nulls_propagated_row_wise():
         out = oa.convert(data, "quat", "euler:ZYX", nulls="propagate", layout="list")
         assert out.is_null().to_numpy(zero_copy_only=False).tolist() == mask.tolist()
         np.testing.assert_array_equal(np.asarray(out.values).reshape(-1, 3)[~mask], EULER[~mask])
+    struct = oa.convert(arr, "quat", "euler:ZYX", nulls="propagate", layout="struct")
+    columns = oa.convert(arr, "quat", "euler:ZYX", nulls="propagate", layout="columns")
+    assert struct.is_null().to_numpy(zero_copy_only=False).tolist() == mask.tolist()
+    assert all(c.is_null().to_numpy(zero_copy_only=False).tolist() == mask.tolist() for c in columns)
+    np.testing.assert_array_equal(np.column_stack([struct.field(j) for j in range(3)])[~mask], EULER[~mask])
 
 
 def test_bad_rows_named_across_chunks():

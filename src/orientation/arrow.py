@@ -208,9 +208,9 @@ def array(
             return out
         tensor = pa.fixed_shape_tensor(flat.type, list(shape or (k,)))
         return pa.ExtensionArray.from_storage(tensor, out)
-    columns = [pa.array(c, mask=mask) for c in np.ascontiguousarray(rows.T)]
     if layout == "columns":
-        return columns
+        return [pa.array(c, mask=None if mask is None else ~valid) for c in np.ascontiguousarray(rows.T)]
+    columns = [pa.array(c) for c in np.ascontiguousarray(rows.T)]
     if layout != "struct":
         raise ValueError(f"expected layout 'list', 'tensor', 'struct' or 'columns', got {layout!r}")
     names = list(names) if names is not None else [f"f{j}" for j in range(k)]
