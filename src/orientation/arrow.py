@@ -37,11 +37,19 @@ from typing import Any, Literal
 import numpy as np
 import pyarrow as pa
 
-__all__ = ["values", "array", "convert", "convert_table", "representation"]
+__all__ = ["values", "array", "convert", "convert_rows", "convert_table", "representation", "BadRowError"]
 
 Nulls = Literal["refuse", "propagate"]
 Layout = Literal["list", "tensor", "struct", "columns"]
 _FLOATS = {pa.float64(): np.float64, pa.float32(): np.float32}
+
+
+class BadRowError(ValueError):
+    """A row that is no rotation: ``row`` its index, ``reason`` why (the message says both)."""
+
+    def __init__(self, row: int, reason: str) -> None:
+        super().__init__(f"row {row}: {reason}")
+        self.row, self.reason = row, reason
 
 
 def representation(name: Any) -> Any:
@@ -252,7 +260,7 @@ def convert_rows(
 
     ``degrees`` is the command line's ``--degrees`` (True) / ``--radians`` (False) for
     representations holding angles (None: each one's own unit). A row that is no
-    rotation is a ValueError naming it (``offset`` added, for chunks).
+    rotation is a :class:`BadRowError` naming it (``offset`` added, for chunks).
     """
     from .cli.pipeline import _frame
 
@@ -273,7 +281,7 @@ def convert_rows(
         q = to_quat(rows)
     except ValueError:
         i, why = _first_bad(rows, to_quat)
-        raise ValueError(f"row {offset + i}: {source.name}: {why}: got {rows[i].tolist()}") from None
+        raise BadRowError(offset + i, f"{source.name}: {why}: got {rows[i].tolist()}") from None
     return target.from_quat(_frame(q, source, target), target.degrees(degrees))
 
 

@@ -51,6 +51,7 @@ Examples:
   orientation convert --from quat --to euler:ZYX,matrix -i poses.csv -o angles.csv
   cat poses.csv | orientation convert --from quat --to euler:zyx --degrees -i - -o - > out.csv
   orientation convert --from matrix --to quat -i frames.npy -o quats.parquet --skip-invalid
+  orientation convert --from quat --to euler:ZYX -i 'logs/*.parquet' -o angles/ --engine dask
 """
 
 
@@ -93,6 +94,9 @@ def _common(fn: Any) -> Any:
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar and no warnings.")
 @click.option("--csv-engine", type=click.Choice(["auto", "arrow", "python"]), default="auto", show_default=True,
               help="pyarrow.csv when installed (fast), or the csv module.")
+@click.option("--engine", type=click.Choice(["local", "dask"]), default="local", show_default=True,
+              help="For a dataset (-i DIR or GLOB, -o DIR): this process, or a Dask cluster.")
+@click.option("--scheduler", metavar="ADDRESS", help="With --engine dask: an existing cluster (default: a local one).")
 @click.argument("values", nargs=-1)
 def convert(values: tuple[str, ...], **opts: Any) -> None:
     """Convert orientations from one representation to others.
@@ -101,6 +105,10 @@ def convert(values: tuple[str, ...], **opts: Any) -> None:
     text), or from a file with --input (CSV with a header naming the columns, .npy, or
     Parquet). Other columns of a file pass through untouched.
     """
+    from . import dataset
+
+    if opts["engine"] != "local" or opts["scheduler"] or dataset.is_dataset(opts["input_path"]):
+        return dataset.dataset_command(values, **opts)
     from .commands import convert_command
 
     convert_command(values, **opts)
