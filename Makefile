@@ -26,12 +26,13 @@ test: $(VENV)/.installed-test
 	$(BIN)/python -m pytest -q
 
 # the library against scipy, the scipy drop-in against scipy, rigid transforms against scipy's,
-# the command on a 10-million-row CSV
+# the command on a 10-million-row CSV, on a 10^8-row Parquet dataset (local, Dask), Polars' to_euler
 bench: $(VENV)/.installed-bench
 	$(BIN)/python -m benchmarks
 	$(BIN)/python -m benchmarks.dropin_bench
 	$(BIN)/python -m benchmarks.pose_bench
 	$(BIN)/python -m benchmarks.cli_bench --rows 10000000 --repeats 5
+	$(BIN)/python -m benchmarks.dataset_bench --rows 100000000 --files 100 --polars-rows 10000000
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info .pytest_cache .hypothesis

@@ -142,7 +142,7 @@ def _digest() -> Any:
 
 def _update(digest: Any, columns: list[np.ndarray]) -> None:
     for c in columns:
-        digest.update(np.ascontiguousarray(c, dtype=np.float64).tobytes())
+        digest.update(memoryview(np.ascontiguousarray(c, dtype=np.float64)))  # no copy of a contiguous column
 
 
 def verified(part: str, identity: dict[str, Any], names: list[str]) -> bool:
@@ -198,7 +198,7 @@ def convert_part(path: str, part: str, job: Job, resume: bool = True) -> dict[st
 
     try:
         for batch in batches:
-            values = np.column_stack([batch.column(i).to_numpy(zero_copy_only=False) for i in where]).astype(np.float64)
+            values = np.column_stack([batch.column(i).to_numpy(zero_copy_only=False) for i in where]).astype(np.float64, copy=False)
             try:
                 q = convert_rows(values, source, lookup("quat"), degrees=deg)
             except BadRowError as exc:
