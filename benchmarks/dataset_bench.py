@@ -176,7 +176,7 @@ def polars_bench(rows: int, repeats: int) -> None:
 
     import orientation.polars  # noqa: F401  (registers the namespace)
     from benchmarks.timing import compare
-    from orientation.functional import euler_from_quat
+    from orientation.functional import euler_from_quat, quat_normalize
 
     rng = np.random.default_rng(1)
     q = rng.standard_normal((rows, 4))
@@ -192,6 +192,7 @@ def polars_bench(rows: int, repeats: int) -> None:
     ]
     fns = {
         "numpy euler_from_quat": lambda: euler_from_quat(q, "ZYX"),
+        "numpy normalise, then euler": lambda: euler_from_quat(quat_normalize(q), "ZYX"),
         "polars .orientation.to_euler": lambda: df.select(pl.col("q").orientation.to_euler("ZYX")),
         "  ... output='array'": lambda: df.select(pl.col("q").orientation.to_euler("ZYX", output="array")),
         "polars by hand (atan2, asin)": lambda: df.select(by_hand),
@@ -199,6 +200,8 @@ def polars_bench(rows: int, repeats: int) -> None:
     for fn in fns.values():
         fn()
     times = compare(fns, repeats=max(repeats, 5), budget=0.2)
+    # to_euler from "quat" normalises its input, as every reader of quaternions here does:
+    # "normalise, then euler" is the same numbers through numpy
     print(f"\nPolars, {rows:,} rows quat -> ZYX (median of interleaved samples):")
     for name, t in times.items():
         print(f"  {name:32s} {t * 1e3:9.1f} ms  {rows / t:10.3g} rows/s  {t / times['numpy euler_from_quat']:5.2f}x numpy")

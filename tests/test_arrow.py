@@ -140,7 +140,7 @@ def test_bad_rows_named_across_chunks():
     with pytest.raises(ValueError, match=r"row 33: quat: .*got \[0.0, 0.0, 0.0, 0.0\]"):
         oa.convert(chunked, "quat", "euler:ZYX")
     bad[33] = [np.nan, 0, 0, 1]
-    with pytest.raises(ValueError, match=r"row 33: quat: expected finite numbers"):
+    with pytest.raises(ValueError, match=r"row 33: quat: quaternion is not finite \(contains NaN or infinity\): got \[nan, 0.0, 0.0, 1.0\]"):
         oa.convert(_list(bad), "quat", "euler:ZYX")
 
 

@@ -77,7 +77,7 @@ def test_glob_and_errors(tmp_path, capsys):
     bad.loc[17, "qy"] = np.nan
     pq.write_table(pa.Table.from_pandas(bad, preserve_index=False), src / "part-5.parquet")
     status, err = _run("-i", str(src), "-o", str(tmp_path / "b"), capsys=capsys)
-    assert status == 2 and err == f"orientation: error: {src / 'part-5.parquet'}: row 18: quat: expected finite numbers: got {bad.loc[17, COLS].tolist()}\n".replace("nan", "nan")
+    assert status == 2 and err == f"orientation: error: {src / 'part-5.parquet'}: row 18: quat: quaternion is not finite (contains NaN or infinity): got {bad.loc[17, COLS].tolist()}\n"
     assert not (tmp_path / "b" / "part-5.parquet").exists() and not list((tmp_path / "b").rglob("*.tmp-*"))
     status, err = _run("-i", str(tmp_path / "nothing-*.csv"), "-o", str(tmp_path / "n"), capsys=capsys)
     assert status == 2 and "no Parquet or CSV files there" in err

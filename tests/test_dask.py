@@ -63,7 +63,7 @@ def test_dataframe_meta_and_values(client):
     alone = odask.convert_dataframe(df, COLS, "quat", "rotvec", out_columns=["a", "b", "c"], keep=False)
     assert list(alone.compute().columns) == ["a", "b", "c"]
     pdf.loc[600, "qx"] = np.nan
-    with pytest.raises(ValueError, match=r"partition 2, row 100: quat: expected finite numbers"):
+    with pytest.raises(ValueError, match=r"partition 2, row 100: quat: quaternion is not finite \(contains NaN or infinity\): got \["):
         odask.convert_dataframe(dd.from_pandas(pdf, npartitions=4)).compute()
 
 

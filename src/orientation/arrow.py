@@ -35,7 +35,15 @@ from collections.abc import Sequence
 from typing import Any, Literal
 
 import numpy as np
-import pyarrow as pa
+
+try:
+    import pyarrow as pa
+except ImportError as exc:  # an optional stack: say which extra brings it
+    raise ImportError("orientation.arrow needs pyarrow: pip install 'orientation[arrow]'") from exc
+
+from .cli.errors import InputError
+from .cli.pipeline import _frame
+from .cli.representations import Representation, lookup
 
 __all__ = ["values", "array", "convert", "convert_rows", "convert_table", "representation", "BadRowError"]
 
@@ -48,16 +56,16 @@ class BadRowError(ValueError):
     """A row that is no rotation: ``row`` its index, ``reason`` why (the message says both)."""
 
     def __init__(self, row: int, reason: str) -> None:
-        super().__init__(f"row {row}: {reason}")
+        super().__init__(row, reason)  # as args, so that pickling and copies rebuild it
         self.row, self.reason = row, reason
+
+    def __str__(self) -> str:
+        return f"row {self.row}: {self.reason}"
 
 
 def representation(name: Any) -> Any:
     """The representation called ``name`` (as ``--from`` / ``--to`` of the command line);
     a Representation passes through. ValueError naming the known ones otherwise."""
-    from .cli.errors import InputError
-    from .cli.representations import Representation, lookup
-
     if isinstance(name, Representation):
         return name
     try:
@@ -250,7 +258,7 @@ def _first_bad(rows: np.ndarray, fn: Any) -> tuple[int, str]:
         fn(rows[lo])
     except ValueError as exc:
         return lo, str(exc)
-    return lo, "is no rotation"
+    return lo, f"is no rotation: got {rows[lo].tolist()}"
 
 
 def convert_rows(
@@ -262,8 +270,6 @@ def convert_rows(
     representations holding angles (None: each one's own unit). A row that is no
     rotation is a :class:`BadRowError` naming it (``offset`` added, for chunks).
     """
-    from .cli.pipeline import _frame
-
     source, target = representation(source), representation(target)
     if rows.ndim != 2 or rows.shape[1] != source.width:
         raise ValueError(
@@ -273,15 +279,13 @@ def convert_rows(
     deg = source.degrees(degrees)
 
     def to_quat(v: np.ndarray) -> np.ndarray:
-        if not np.isfinite(v).all():
-            raise ValueError("expected finite numbers")
         return source.to_quat(v, deg)
 
     try:
-        q = to_quat(rows)
+        q = to_quat(rows)  # NaN, infinity, a zero quaternion, a reflection: a ValueError
     except ValueError:
         i, why = _first_bad(rows, to_quat)
-        raise BadRowError(offset + i, f"{source.name}: {why}: got {rows[i].tolist()}") from None
+        raise BadRowError(offset + i, f"{source.name}: {why}") from None
     return target.from_quat(_frame(q, source, target), target.degrees(degrees))
 
 

@@ -27,16 +27,25 @@ compiled and how many it loaded from the cache.
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Sequence
 from typing import Any
 
-import dask
-import dask.array as da
-import dask.dataframe as dd
 import numpy as np
-import pandas as pd
 
+try:
+    import dask
+    import dask.array as da
+    import dask.dataframe as dd
+    import pandas as pd
+except ImportError as exc:  # an optional stack: say which extra brings it
+    raise ImportError("orientation.dask needs dask[dataframe] and distributed: pip install 'orientation[dask]'") from exc
+
+from . import _kernels
 from . import arrow as _arrow
+from .functional import quat_canonical
+from .interpolation import RotationSpline, Slerp
+from .rotation import Rotation
 
 __all__ = ["convert_array", "convert_dataframe", "resample", "kernel_counts"]
 
@@ -146,9 +155,6 @@ def _resample_part(
     before: pd.DataFrame | None, own: pd.DataFrame, after: pd.DataFrame | None,
     track: str, time: str, columns: list[str], step: float, method: str, number: int,
 ) -> pd.DataFrame:  # fmt: skip
-    from .interpolation import RotationSpline, Slerp
-    from .rotation import Rotation
-
     out: dict[str, list[np.ndarray]] = {track: [], time: [], **{c: [] for c in columns}}
     for g, rows in own.groupby(track, sort=False):
         keys = [rows]
@@ -177,8 +183,6 @@ def _resample_part(
             keys_q = Rotation.from_quat(k[columns].to_numpy(np.float64))
             curve = Slerp(t, keys_q) if method == "slerp" else RotationSpline(t, keys_q)
             q = curve(grid).as_quat()
-        from .functional import quat_canonical
-
         q = quat_canonical(q.reshape(-1, 4))  # the keys' signs depend on where a track was cut
         out[track].append(np.full(len(grid), g, dtype=object if rows[track].dtype == object else rows[track].dtype))
         out[time].append(grid)
@@ -255,10 +259,6 @@ def kernel_counts() -> dict[str, Any]:
     "kernels": {name: signatures}}``. ``compiled`` counts the kernels numba compiled here
     and ``from_cache`` those it loaded from the disk cache; each kernel's count stays 1 however
     many tasks use it. Run on every worker with ``client.run(kernel_counts)``."""
-    import sys
-
-    from . import _kernels
-
     compiled = cached = 0
     kernels, seen = {}, set()
     for name, module in list(sys.modules.items()):

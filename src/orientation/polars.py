@@ -32,7 +32,11 @@ from collections.abc import Sequence
 from typing import Any, Literal
 
 import numpy as np
-import polars as pl
+
+try:
+    import polars as pl
+except ImportError as exc:  # an optional stack: say which extra brings it
+    raise ImportError("orientation.polars needs polars and pyarrow: pip install 'orientation[polars]'") from exc
 
 from . import arrow as _arrow
 
@@ -62,7 +66,10 @@ def _batch(series: pl.Series, source: Any, target: Any, degrees: bool | None, nu
     rows, valid = _arrow.values(data, nulls=nulls)  # type: ignore[arg-type]
     if rows.shape[1] != source.width:
         raise ValueError(f"expected {source.width} numbers a row for {source.name}, got {rows.shape[1]}")
-    out = _arrow.convert_rows(_arrow._fill(rows, valid, source, source.degrees(degrees)), source, target, degrees=degrees)
+    try:
+        out = _arrow.convert_rows(_arrow._fill(rows, valid, source, source.degrees(degrees)), source, target, degrees=degrees)
+    except _arrow.BadRowError as exc:  # Polars rebuilds a UDF's error from its message alone
+        raise ValueError(str(exc)) from None
     out = np.asarray(out, dtype=np.float64).reshape(len(rows), -1)
     result = _arrow.array(out, "list" if output == "array" else "struct", names=target.columns, valid=valid)
     return pl.Series(series.name, result)
