@@ -149,6 +149,14 @@ def dataset(args: argparse.Namespace, folder: str) -> None:
                     cpu += sum(client.run(_worker_cpu).values()) - before
                 samples[name].append((wall, cpu, rss, peak.peak if "dask" in name else 0))
                 shutil.rmtree(out, ignore_errors=True)
+        from orientation.dask import kernel_counts
+
+        counts = client.run(kernel_counts)
+        tasks = (len(samples[names[2]]) + 1) * args.files  # the runs and the warm-up
+        print(
+            f"kernels of each worker after {tasks} part tasks in all: "
+            + "; ".join(f"compiled {c['compiled']}, loaded from the cache {c['from_cache']}" for c in counts.values())
+        )
     print(f"{'':34s} {'wall s':>8s} {'rows/s':>10s} {'CPU s':>8s} {'rows/CPU s':>11s} {'peak RSS':>9s} {'per worker':>11s}")
     base = statistics.median(s[0] for s in samples[names[0]])
     local = statistics.median(s[0] for s in samples[names[1]])

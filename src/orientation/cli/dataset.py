@@ -41,7 +41,9 @@ _BATCH = 1 << 20  # rows read and converted at a time: peak memory bounded by th
 
 def is_dataset(path: str | None) -> bool:
     """Whether ``--input`` names a dataset (a directory or a glob) rather than one file."""
-    return bool(path) and path != "-" and (os.path.isdir(path) or glob.has_magic(path))
+    if not path or path == "-" or os.path.isfile(path):  # a file named "poses[1].csv" is one file
+        return False
+    return os.path.isdir(path) or glob.has_magic(path)
 
 
 @dataclass(frozen=True)
