@@ -25,7 +25,7 @@ from .pose import RigidTransform as _Pose
 from .pose import _wrap as _pose
 from .rotation import Rotation as _Rotation
 from .rotation import _wrap as _rotation
-from .scipy import Rotation, _f64, _new, _scipy_error, _scipy_shape, _scipy_sign
+from ._scipy_rotation import Rotation, _f64, _new, _scipy_error, _scipy_shape, _scipy_sign
 
 __all__ = ["RigidTransform"]
 
