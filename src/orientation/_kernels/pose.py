@@ -57,8 +57,6 @@ APPLY, ROTATE, APPLY_INVERSE, ROTATE_INVERSE = 0, 1, 2, 3
 # product of the rotations, as Rotation composes them).
 _DRIFT = 16.0 * 2.220446049250313e-16
 
-_WIDTH_ERROR = "expected rows of 4 quaternion components, 3 translation components and 16 matrix entries"
-
 
 @scalar(inline=True)
 def _matvec(m, x, y, z):
@@ -460,21 +458,7 @@ pose_multiply_rows = rows(pose_multiply, (4, 3, 4, 3), (4, 3))
 pose_inverse_rows = rows(pose_inverse, (4, 3), (4, 3))
 
 
-@kernel
-def pose_apply_rows(p, q, t, mode, out):
-    """Index of the first non-finite point, or -1."""
-    if p.shape[1] != 3 or q.shape[1] != 4 or t.shape[1] != 3 or out.shape[1] != 3:
-        raise ValueError(_WIDTH_ERROR)
-    for i in range(out.shape[0]):
-        a, b, c, status = pose_apply(
-            p[i, 0], p[i, 1], p[i, 2], q[i, 0], q[i, 1], q[i, 2], q[i, 3], t[i, 0], t[i, 1], t[i, 2], mode
-        )
-        if status != OK:
-            return i
-        out[i, 0] = a
-        out[i, 1] = b
-        out[i, 2] = c
-    return -1
+pose_apply_rows = rows(pose_apply, (3, 4, 3), (3,), status=True, params=("mode",))
 
 
 pose_from_translation_rows = rows(pose_from_translation, (3, 4), (4, 3), status=True)
@@ -486,78 +470,22 @@ pose_from_exp_coords_rows = rows(pose_from_exp_coords, (6,), (4, 3), status=True
 exp_coords_from_pose_rows = rows(exp_coords_from_pose, (4, 3), (6,))
 
 
-@kernel
-def dual_quat_from_pose_rows(q, t, scalar_first, out):
-    if q.shape[1] != 4 or t.shape[1] != 3 or out.shape[1] != 8:
-        raise ValueError(_WIDTH_ERROR)
-    for i in range(q.shape[0]):
-        d = dual_quat_from_pose(q[i, 0], q[i, 1], q[i, 2], q[i, 3], t[i, 0], t[i, 1], t[i, 2], scalar_first)
-        for j in range(8):
-            out[i, j] = d[j]
+dual_quat_from_pose_rows = rows(dual_quat_from_pose, (4, 3), (8,), params=("scalar_first",))
 
 
-@kernel
-def pose_from_dual_quat_rows(d, scalar_first, q, t, norm_res, cos_res):
-    """Index of the first invalid row, or -1."""
-    for i in range(d.shape[0]):
-        w, x, y, z, a, b, c, n, k, status = pose_from_dual_quat(
-            d[i, 0], d[i, 1], d[i, 2], d[i, 3], d[i, 4], d[i, 5], d[i, 6], d[i, 7], scalar_first
-        )
-        if status != OK:
-            return i
-        _store(q, t, i, w, x, y, z, a, b, c)
-        norm_res[i] = n
-        cos_res[i] = k
-    return -1
+pose_from_dual_quat_rows = rows(pose_from_dual_quat, (8,), (4, 3, 0, 0), status=True, params=("scalar_first",))
 
 
-@kernel
-def normalize_dual_quat_rows(d, scalar_first, out):
-    """Index of the first invalid row, or -1."""
-    for i in range(d.shape[0]):
-        a0, a1, a2, a3, b0, b1, b2, b3, status = normalize_dual_quat(
-            d[i, 0], d[i, 1], d[i, 2], d[i, 3], d[i, 4], d[i, 5], d[i, 6], d[i, 7], scalar_first
-        )
-        if status != OK:
-            return i
-        out[i, 0] = a0
-        out[i, 1] = a1
-        out[i, 2] = a2
-        out[i, 3] = a3
-        out[i, 4] = b0
-        out[i, 5] = b1
-        out[i, 6] = b2
-        out[i, 7] = b3
-    return -1
+normalize_dual_quat_rows = rows(normalize_dual_quat, (8,), (8,), status=True, params=("scalar_first",))
 
 
-@kernel
-def pose_slerp_rows(qa, ta, qb, tb, s, path, q, t):
-    for i in range(q.shape[0]):
-        w, x, y, z, a, b, c = pose_slerp(
-            qa[i, 0], qa[i, 1], qa[i, 2], qa[i, 3], ta[i, 0], ta[i, 1], ta[i, 2],
-            qb[i, 0], qb[i, 1], qb[i, 2], qb[i, 3], tb[i, 0], tb[i, 1], tb[i, 2], s[i], path,
-        )  # fmt: skip
-        _store(q, t, i, w, x, y, z, a, b, c)
+pose_slerp_rows = rows(pose_slerp, (4, 3, 4, 3, 0), (4, 3), params=("path",))
 
 
-@kernel
-def pose_power_rows(qa, ta, s, q, t):
-    for i in range(q.shape[0]):
-        w, x, y, z, a, b, c = pose_power(qa[i, 0], qa[i, 1], qa[i, 2], qa[i, 3], ta[i, 0], ta[i, 1], ta[i, 2], s[i])
-        _store(q, t, i, w, x, y, z, a, b, c)
+pose_power_rows = rows(pose_power, (4, 3, 0), (4, 3))
 
 
-@kernel
-def pose_distance_rows(qa, ta, qb, tb, length_scale, angle, distance, combined):
-    for i in range(angle.shape[0]):
-        a, d, c = pose_distance(
-            qa[i, 0], qa[i, 1], qa[i, 2], qa[i, 3], ta[i, 0], ta[i, 1], ta[i, 2],
-            qb[i, 0], qb[i, 1], qb[i, 2], qb[i, 3], tb[i, 0], tb[i, 1], tb[i, 2], length_scale[i],
-        )  # fmt: skip
-        angle[i] = a
-        distance[i] = d
-        combined[i] = c
+pose_distance_rows = rows(pose_distance, (4, 3, 4, 3, 0), (0, 0, 0))
 
 
 @kernel

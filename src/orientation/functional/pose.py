@@ -57,10 +57,10 @@ def _pose(values: tuple[float, ...], dtype: np.dtype) -> tuple[np.ndarray, np.nd
 # of its cost: it calls the same scalar function map_rows would.
 
 
-def _coded(fn: Any, loop: Any, code: int, inputs: int) -> tuple[Any, Any]:
-    """``fn`` and its ``loop`` with the integer option ``code`` bound: the scalar function
-    takes it last, the loop after its ``inputs`` input arrays."""
-    return (lambda *v: fn(*v, code)), (lambda *a: loop(*a[:inputs], code, *a[inputs:]))
+def _coded(fn: Any, loop: Any, code: int) -> tuple[Any, Any]:
+    """``fn`` and its ``loop`` with the integer option ``code`` bound: both take it last
+    (the loop after its output arrays, as :func:`orientation._kernels.rows` makes it)."""
+    return (lambda *v: fn(*v, code)), (lambda *a: loop(*a, code))
 
 
 def pose_from_matrix(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -148,7 +148,7 @@ def pose_apply(
         else:
             out = quat_rotate(q, p) + t if translate else quat_rotate(q, p)
         return out if dtype == F64 else out.astype(F32)
-    fn, loop = _coded(_kp.pose_apply, _kp.pose_apply_rows, mode, 3)
+    fn, loop = _coded(_kp.pose_apply, _kp.pose_apply_rows, mode)
     return map_rows(fn, loop, [(p, 1), (q, 1), (t, 1)], [(3,)], "point" if translate else "vector", status=True)[0]
 
 
@@ -175,7 +175,7 @@ def dual_quat_from_pose(q: np.ndarray, t: np.ndarray, *, scalar_first: bool = Tr
     with ``scalar_first=False``. The sign is the stored quaternion's."""
     if q.ndim == 1 and t.ndim == 1:
         return np.array(_kp.dual_quat_from_pose(*q.tolist(), *t.tolist(), scalar_first), _dtype(q, t))
-    fn, loop = _coded(_kp.dual_quat_from_pose, _kp.dual_quat_from_pose_rows, int(scalar_first), 2)
+    fn, loop = _coded(_kp.dual_quat_from_pose, _kp.dual_quat_from_pose_rows, int(scalar_first))
     return map_rows(fn, loop, [(q, 1), (t, 1)], [(8,)])[0]
 
 
@@ -189,7 +189,7 @@ def pose_from_dual_quat(
     The pose is that of the nearest unit dual quaternion (:func:`normalize_dual_quat`).
     ValueError for a zero real part or NaN or infinity.
     """
-    fn, loop = _coded(_kp.pose_from_dual_quat, _kp.pose_from_dual_quat_rows, int(scalar_first), 1)
+    fn, loop = _coded(_kp.pose_from_dual_quat, _kp.pose_from_dual_quat_rows, int(scalar_first))
     return tuple(map_rows(fn, loop, [(d, 1)], [(4,), (3,), (), ()], "dual quaternion", status=True))
 
 
@@ -198,7 +198,7 @@ def normalize_dual_quat(d: np.ndarray, *, scalar_first: bool = True) -> np.ndarr
     real part's norm, then the dual part's component along the real part removed (scipy's
     normalisation), in the input's layout. ValueError for a zero real part or NaN or
     infinity (scipy silently returns the identity for a zero real part)."""
-    fn, loop = _coded(_kp.normalize_dual_quat, _kp.normalize_dual_quat_rows, int(scalar_first), 1)
+    fn, loop = _coded(_kp.normalize_dual_quat, _kp.normalize_dual_quat_rows, int(scalar_first))
     return map_rows(fn, loop, [(d, 1)], [(8,)], "dual quaternion", status=True)[0]
 
 
@@ -221,7 +221,7 @@ def pose_slerp(
     interpolation ``q0 (q0* q1)^s``), a helix about the screw axis. Values of ``s`` outside
     [0, 1] extrapolate along the same path.
     """
-    fn, loop = _coded(_kp.pose_slerp, _kp.pose_slerp_rows, _PATHS[choice(path, "path", tuple(_PATHS))], 5)
+    fn, loop = _coded(_kp.pose_slerp, _kp.pose_slerp_rows, _PATHS[choice(path, "path", tuple(_PATHS))])
     return tuple(map_rows(fn, loop, [(qa, 1), (ta, 1), (qb, 1), (tb, 1), (s, 0)], [(4,), (3,)]))
 
 
