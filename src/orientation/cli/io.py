@@ -16,6 +16,7 @@ import csv
 import io
 import os
 import queue
+import stat
 import sys
 import threading
 from collections.abc import Callable, Iterator
@@ -35,6 +36,8 @@ BLOCK_BYTES = 1 << 21
 """Bytes per block for the pyarrow CSV engine (about 26 000 rows of quaternions)."""
 PARSERS = 2
 """Blocks the pyarrow CSV engine parses at once (each with pyarrow's own threads too)."""
+PARQUET_BUFFER = 1 << 20
+"""Bytes of a Parquet column chunk read at a time (a page or a few)."""
 
 
 @dataclass
@@ -483,7 +486,16 @@ class NpyReader(_Reader):
 
 
 class ParquetReader(_Reader):
-    """A Parquet file, by record batches; the other columns keep their types."""
+    """A Parquet file, by record batches; the other columns keep their types.
+
+    Read in bounded memory whatever the file's length or its row groups' size: pyarrow
+    by default fetches a whole row group's column chunks at once (``pre_buffer``) and
+    keeps what it fetched until the file is closed, so its memory grows with the file
+    (apache/arrow#39808); with ``pre_buffer`` off and a read buffer of
+    :data:`PARQUET_BUFFER` bytes it decodes page by page. Standard input, which Parquet
+    cannot be read from without seeking, and other files that are not regular (a FIFO)
+    are spooled to a temporary file first.
+    """
 
     unit = "rows"
 
@@ -493,9 +505,16 @@ class ParquetReader(_Reader):
         import pyarrow.parquet as pq
 
         super().__init__(path)
-        source = pa.BufferReader(self.file.read()) if path == "-" else self.file
+        if self.stat is None or not stat.S_ISREG(self.stat.st_mode):
+            import shutil
+            import tempfile
+
+            spool = tempfile.TemporaryFile()
+            shutil.copyfileobj(self.file, spool, BLOCK_BYTES)
+            spool.seek(0)
+            self.file = spool
         try:
-            self.pf = pq.ParquetFile(source)
+            self.pf = pq.ParquetFile(self.file, pre_buffer=False, buffer_size=PARQUET_BUFFER)
         except pa.ArrowException as exc:
             raise InputError(f"{path}: not a Parquet file ({exc})") from None
         schema = self.pf.schema_arrow
@@ -509,6 +528,10 @@ class ParquetReader(_Reader):
 
     def done(self) -> int:
         return self._done
+
+    def close(self) -> None:
+        self.pf.close()
+        super().close()
 
     def __iter__(self) -> Iterator[Chunk]:
         import pyarrow as pa
@@ -525,8 +548,9 @@ class ParquetReader(_Reader):
                     values[:, j] = pc.cast(col, pa.float64()).to_numpy(zero_copy_only=False)
                 except (pa.ArrowInvalid, pa.ArrowNotImplementedError):
                     values[:, j] = _floats(col.to_pylist(), name, bad)
-                for r in np.flatnonzero(col.is_null().to_numpy(zero_copy_only=False)):
-                    bad.setdefault(int(r), f"column {name}: a missing value")
+                if col.null_count:
+                    for r in np.flatnonzero(col.is_null().to_numpy(zero_copy_only=False)).tolist():
+                        bad.setdefault(r, f"column {name}: a missing value")
             yield Chunk(values, batch.select(self.rest_idx), start, bad)
             start += m
             self._done = start
