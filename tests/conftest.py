@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import contextlib
-
 import numpy as np
 import pytest
 from hypothesis import settings
 
-from orientation._kernels import jit_disabled
+from orientation._kernels import compiled_only, jit_disabled
 
 settings.register_profile("default", max_examples=60, deadline=None)
 settings.load_profile("default")
@@ -35,7 +33,8 @@ def orthonormality_error(m: np.ndarray) -> float:
 @pytest.fixture(params=["jit", "python"])
 def jit(request):
     """Run the test body with compiled kernels and again with the plain-Python kernels."""
-    ctx = jit_disabled() if request.param == "python" else contextlib.nullcontext()
+    # compiled_only: small test batches would otherwise run as Python until the process's allowance is spent
+    ctx = jit_disabled() if request.param == "python" else compiled_only()
     with ctx:
         yield request.param
 

@@ -70,8 +70,9 @@ def _copy(root: Path, step: str = "1.0") -> Path:
 def _env(root: Path, home: Path, **numba: str) -> dict[str, str]:
     env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_") and k != "PYTHONPATH"}
     env.update(
-        PYTHONPATH=str(root), PYTHONDONTWRITEBYTECODE="1", HOME=str(home), XDG_CACHE_HOME=str(home / "cache")
-    )
+        PYTHONPATH=str(root), PYTHONDONTWRITEBYTECODE="1", HOME=str(home), XDG_CACHE_HOME=str(home / "cache"),
+        ORIENTATION_INTERPRETED_ELEMENTS="0",  # the probe's tiny arrays compiled, not interpreted
+    )  # fmt: skip
     env.update({f"NUMBA_{k}": v for k, v in numba.items()})
     return env
 

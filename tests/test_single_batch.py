@@ -16,8 +16,16 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from orientation import Quaternion, Rotation, RotationSpline, Slerp, Squad
+from orientation._kernels import compiled_only
 from tests import edge_cases
 from tests.registry import OPERATIONS
+
+
+@pytest.fixture(autouse=True)
+def _batches_compiled():
+    """The batches here run compiled, however small (a first small batch would be interpreted)."""
+    with compiled_only():
+        yield
 
 
 def _plain(x):

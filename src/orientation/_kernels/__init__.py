@@ -12,6 +12,16 @@ Two kinds of function live in this package:
 
 When a kernel is compiled, the scalar functions it names are swapped for their compiled
 twins (compiled the same way, recursively), so one Python source serves both paths.
+
+A process's first small batches run the kernels as Python instead: importing numba and
+loading even one cached kernel costs about as much as interpreting a few hundred
+thousand numbers, so a script or a command that converts a thousand rotations should
+never pay it. Each process interprets up to :data:`INTERPRETED_ELEMENTS` numbers (the
+sizes of a call's arrays, added over its calls), then compiles every kernel it calls,
+from the first call too large for what is left on: at most about twice the cost of
+the better choice made in hindsight. Interpreted or compiled, a kernel runs the same
+scalar functions, so it gives the same bits (``tests/test_kernel_tier.py``);
+``ORIENTATION_INTERPRETED_ELEMENTS=0`` or :func:`compiled_only` always compiles.
 ``NUMBA_DISABLE_JIT=1``, or :func:`jit_disabled`, runs every kernel as plain Python, which
 lets tests see inside the kernel bodies.
 
@@ -35,10 +45,16 @@ from typing import Any
 
 from .status import OK
 
-__all__ = ["scalar", "kernel", "rows", "jit_disabled", "jit_enabled"]
+__all__ = ["scalar", "kernel", "rows", "jit_disabled", "jit_enabled", "compiled_only", "INTERPRETED_ELEMENTS"]
 
 _ENV_DISABLED = os.environ.get("NUMBA_DISABLE_JIT", "0").strip() not in ("", "0")
-_state = {"jit": not _ENV_DISABLED}
+INTERPRETED_ELEMENTS = 100_000
+"""Numbers a process's kernels interpret before they compile (loading numba and a cached
+kernel takes about as long as interpreting 2-5 x 10^5 of them)."""
+_state = {
+    "jit": not _ENV_DISABLED,
+    "interpret": int(os.environ.get("ORIENTATION_INTERPRETED_ELEMENTS", INTERPRETED_ELEMENTS)),
+}
 
 _SCALAR_MARK = "_orientation_scalar"
 _INLINE = "_orientation_inline"
@@ -116,13 +132,30 @@ class kernel:
         return self._compiled
 
     def __call__(self, *args: Any) -> Any:
-        if _state["jit"]:
+        if _state["jit"] and (self._compiled is not None or not _interpret(args)):
             return self.compiled()(*args)
         import numpy as np
 
         # as compiled with error_model="numpy": overflow and 0/0 give inf/nan quietly
         with np.errstate(all="ignore"):
             return self.py(*args)
+
+
+def _interpret(args: tuple[Any, ...]) -> bool:
+    """Whether a call of a kernel not compiled yet runs as Python, drawing on the process's allowance.
+
+    Its work is the size of its arrays (a loop's rows times their widths). The first
+    call that does not fit ends the allowance: numba is loaded from then on.
+    """
+    left = _state["interpret"]
+    if left <= 0:
+        return False
+    size = sum(a.size for a in args if hasattr(a, "ndim"))
+    if size > left:
+        _state["interpret"] = 0
+        return False
+    _state["interpret"] = left - size
+    return True
 
 
 def rows(
@@ -183,6 +216,17 @@ def rows(
 def jit_enabled() -> bool:
     """Whether kernels currently run compiled."""
     return _state["jit"]
+
+
+@contextlib.contextmanager
+def compiled_only() -> Iterator[None]:
+    """Run every kernel compiled inside the ``with`` block, however small its arrays (for tests)."""
+    previous = _state["interpret"]
+    _state["interpret"] = 0
+    try:
+        yield
+    finally:
+        _state["interpret"] = previous
 
 
 @contextlib.contextmanager
