@@ -268,7 +268,6 @@ class ArrowCsvReader(_CsvReader):
         Blocks are made in several threads at once, and numbered in order by :meth:`_number`.
         """
         import pyarrow as pa
-        import pyarrow.compute as pc
 
         fast = True
         try:
@@ -288,7 +287,7 @@ class ArrowCsvReader(_CsvReader):
                         bad.setdefault(r, f"column {name}: an empty field is not a number")
                 continue
             try:
-                values[:, j] = pc.cast(col, pa.float64()).to_numpy()
+                values[:, j] = col.cast(pa.float64()).to_numpy()
             except pa.ArrowInvalid:
                 values[:, j] = _floats(col.to_pylist(), name, bad)
         breaks = line_breaks(block)
@@ -474,14 +473,17 @@ class NpyReader(_Reader):
     def __iter__(self) -> Iterator[Chunk]:
         cols, item = self.k, self.dtype.itemsize
         start = 0
+        native = self.dtype == np.float64  # read straight into the chunk's array
         while start < self.n:
             m = min(CHUNK_ROWS, self.n - start)
-            data = self.file.read(m * cols * item)
-            if len(data) != m * cols * item:
-                got = start + len(data) // (cols * item)
-                raise InputError(f"{self.path}: the file ends after {got} of its {self.n} rows")
-            values = np.frombuffer(data, dtype=self.dtype).reshape(m, cols).astype(np.float64)
-            yield Chunk(values, None, start)
+            data = np.empty((m, cols), dtype=self.dtype)
+            view, got = memoryview(data).cast("B"), 0
+            while got < len(view) and (n := self.file.readinto(view[got:])):  # a pipe gives what has arrived
+                got += n
+            view.release()
+            if got != m * cols * item:
+                raise InputError(f"{self.path}: the file ends after {start + got // (cols * item)} of its {self.n} rows")
+            yield Chunk(data if native else data.astype(np.float64), None, start)
             start += m
 
 
@@ -535,7 +537,6 @@ class ParquetReader(_Reader):
 
     def __iter__(self) -> Iterator[Chunk]:
         import pyarrow as pa
-        import pyarrow.compute as pc
 
         start = 0
         for batch in self.pf.iter_batches(batch_size=CHUNK_ROWS):
@@ -545,7 +546,8 @@ class ParquetReader(_Reader):
             for j, (i, name) in enumerate(zip(self.cols, self.names)):
                 col = batch.column(i)
                 try:
-                    values[:, j] = pc.cast(col, pa.float64()).to_numpy(zero_copy_only=False)
+                    as_float = col if col.type == pa.float64() else col.cast(pa.float64())
+                    values[:, j] = as_float.to_numpy(zero_copy_only=False)
                 except (pa.ArrowInvalid, pa.ArrowNotImplementedError):
                     values[:, j] = _floats(col.to_pylist(), name, bad)
                 if col.null_count:

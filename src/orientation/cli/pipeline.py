@@ -215,8 +215,7 @@ class _Convert:
     def write(self, places: Any, q: np.ndarray, good: np.ndarray, rest: Any) -> None:
         plan, report = self.plan, self.report
         outs, locks = _outputs(plan, q)
-        # One transposed copy makes every column contiguous, so pyarrow takes it without copying.
-        columns = [c for a in outs for c in np.ascontiguousarray(a.T)]
+        blocks = [a.reshape(len(a), -1) for a in outs]
         any_lock = np.zeros(len(q), dtype=bool)
         for name, mask in locks.items():
             report.locked[name] += int(np.count_nonzero(mask))
@@ -225,8 +224,8 @@ class _Convert:
             place = places.row(int(np.flatnonzero(good)[np.flatnonzero(any_lock)[0]]))
             raise InputError(f"{self.reader.path}: {place}: at gimbal lock (--gimbal error)")
         if plan.gimbal_column:
-            columns.append(any_lock.astype(np.uint8))
-        self.writer.write(rest, columns)
+            blocks.append(any_lock.astype(np.uint8))
+        self.writer.write(rest, blocks)
 
 
 def run(reader: Any, writer: Any, plan: Plan, names: list[str], progress: Callable[[int], None]) -> Report:
