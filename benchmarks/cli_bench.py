@@ -1,4 +1,4 @@
-"""``python -m benchmarks.cli_bench``: the command line's speed on a large CSV of quaternions.
+"""``python -m benchmarks.cli_bench``: the command line's speed on large CSV, ``.npy`` and Parquet files.
 
 Writes a CSV of random unit quaternions (10 million rows by default) in a temporary
 folder, then times, each as a fresh process:
@@ -11,9 +11,19 @@ folder, then times, each as a fresh process:
 It prints rows per second, CPU time (all threads; steadier than the wall time on a
 shared machine), peak memory (maximum resident set) of each process, and the
 conversion's time over each baseline. The issue's target is a conversion within 20% of
-the time needed merely to read and write the same file. Options: ``--rows N``,
-``--repeats R`` (median of R runs, default 1), ``--dir PATH`` (keep the files there;
-by default a temporary folder in /dev/shm where it exists).
+the time needed merely to read and write the same file.
+
+Then the columnar formats: for quaternions to ZYX angles, quaternions to matrices,
+matrices to quaternions and ZYX angles to quaternions, each of Parquet -> Parquet,
+``.npy`` -> ``.npy``, Parquet -> ``.npy`` and ``.npy`` -> Parquet, the command against
+``python -c`` merely reading the input's columns and writing as many as the conversion
+writes with pyarrow / numpy (:data:`_COLUMNAR`: the same chunks, the same Parquet
+file layout: a row group per chunk, plain encoding), whole-process wall time, the
+commands in interleaved turns, medians.
+
+Options: ``--rows N``, ``--repeats R`` (median of R runs, default 1), ``--dir PATH``
+(keep the files there; by default a temporary folder in /dev/shm where it exists),
+``--suite csv|columnar|all`` (default all).
 """
 
 from __future__ import annotations
@@ -46,6 +56,149 @@ writer.close()
 """
 
 
+_COLUMNAR = """
+import sys, numpy as np
+src, dst, k_out = sys.argv[1], sys.argv[2], int(sys.argv[3])
+rows = 1 << 17  # the command's chunk
+if src.endswith(".npy"):
+    f = open(src, "rb")
+    fmt = np.lib.format
+    read = fmt.read_array_header_1_0 if fmt.read_magic(f) == (1, 0) else fmt.read_array_header_2_0
+    shape, _, dtype = read(f)
+    k_in, n = int(np.prod(shape[1:])), shape[0]
+    def chunks():  # (m, k_in) arrays
+        for start in range(0, n, rows):
+            m = min(rows, n - start)
+            a = np.empty((m, k_in))
+            f.readinto(memoryview(a).cast("B"))
+            yield a
+else:
+    import pyarrow.parquet as pq
+    pf = pq.ParquetFile(src, pre_buffer=False, buffer_size=1 << 20)
+    def chunks():  # record batches
+        yield from pf.iter_batches(batch_size=rows)
+if dst.endswith(".npy"):
+    out = open(dst, "wb")
+    np.lib.format.write_array_header_1_0(out, {"descr": "<f8", "fortran_order": False, "shape": (0, k_out)})
+    for a in chunks():
+        if not isinstance(a, np.ndarray):
+            a = np.column_stack([c.to_numpy() for c in a.columns])
+        out.write(np.ascontiguousarray(a[:, [j % a.shape[1] for j in range(k_out)]]).data.cast("B"))
+    out.close()
+else:
+    import pyarrow as pa, pyarrow.parquet as pq
+    schema = pa.schema([(f"c{j}", pa.float64()) for j in range(k_out)])
+    with pq.ParquetWriter(dst, schema, use_dictionary=False) as writer:
+        for a in chunks():
+            if isinstance(a, np.ndarray):
+                cols = [np.ascontiguousarray(a[:, j % a.shape[1]]) for j in range(k_out)]
+                arrays = [pa.Array.from_buffers(pa.float64(), len(c), [None, pa.py_buffer(c)]) for c in cols]
+            else:
+                arrays = [a.column(j % a.num_columns) for j in range(k_out)]
+            writer.write_table(pa.Table.from_arrays(arrays, schema=schema))
+"""
+"""Reading a file's columns and writing ``k_out`` of them (column ``j % k`` of the input's ``k``)."""
+
+CONVERSIONS = {
+    # name: (--from, --to, columns read, columns written)
+    "quat -> ZYX": ("quat", "euler:ZYX", 4, 3),
+    "quat -> matrix": ("quat", "matrix", 4, 9),
+    "matrix -> quat": ("matrix", "quat", 9, 4),
+    "ZYX -> quat": ("euler:ZYX", "quat", 3, 4),
+}
+PAIRS = [("parquet", "parquet"), ("npy", "npy"), ("parquet", "npy"), ("npy", "parquet")]
+
+
+def make_columnar(folder: str, rows: int, seed: int = 1) -> dict[tuple[str, str], str]:
+    """Files of ``rows`` quaternions, matrices and ZYX angles, as ``.npy`` and Parquet: ``{(rep, fmt): path}``."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from orientation import ops
+    from orientation.cli.representations import lookup
+
+    rng = np.random.default_rng(seed)
+    paths, writers, files = {}, {}, {}
+    reps = {"quat": lookup("quat"), "matrix": lookup("matrix"), "euler:ZYX": lookup("euler:ZYX")}
+    for name, rep in reps.items():
+        for fmt in ("npy", "parquet"):
+            paths[name, fmt] = os.path.join(folder, f"{name.replace(':', '_')}.{fmt}")
+        schema = pa.schema([(c, pa.float64()) for c in rep.columns])
+        writers[name] = pq.ParquetWriter(paths[name, "parquet"], schema, use_dictionary=False)
+        files[name] = np.lib.format.open_memmap(paths[name, "npy"], "w+", np.float64, (rows, rep.width))
+    for start in range(0, rows, 1_000_000):
+        m = min(1_000_000, rows - start)
+        q = ops.quat_normalize(rng.standard_normal((m, 4)))
+        blocks = {
+            "quat": q,
+            "matrix": ops.matrix_from_quat(q).reshape(m, 9),
+            "euler:ZYX": rng.uniform(-3.0, 3.0, (m, 3)) * [1.0, 0.5, 1.0],
+        }
+        for name, block in blocks.items():
+            files[name][start : start + m] = block
+            writers[name].write_table(pa.Table.from_arrays(list(block.T), schema=writers[name].schema))
+    for name in reps:
+        writers[name].close()
+        files[name].flush()
+        del files[name]
+    return paths
+
+
+def _head(path: str, rows: int) -> np.ndarray:
+    if path.endswith(".npy"):
+        a = np.load(path, mmap_mode="r")
+        return np.array(a[:rows]).reshape(min(rows, len(a)), -1)
+    import pyarrow.parquet as pq
+
+    batch = next(pq.ParquetFile(path).iter_batches(batch_size=rows))
+    return np.column_stack([c.to_numpy() for c in batch.columns])
+
+
+def check_columnar(src: str, dst: str, source: str, target: str, rows: int = 10_000) -> None:
+    """The first ``rows`` results equal the library's, bit for bit."""
+    from orientation.cli.representations import lookup
+
+    a, b = lookup(source), lookup(target)
+    want = b.from_quat(a.to_quat(_head(src, rows), False), False).reshape(rows, -1)
+    if not np.array_equal(_head(dst, rows), want):
+        raise SystemExit(f"{source} -> {target} ({src} -> {dst}): the output differs from the library's")
+
+
+def columnar(folder: str, rows: int, repeats: int) -> bool:
+    """The table of the columnar formats; whether every conversion is within :data:`TARGET`."""
+    py = sys.executable
+    t0 = time.perf_counter()
+    paths = make_columnar(folder, rows)
+    print(f"\n{rows:,} rows of quaternions, matrices and ZYX angles as .npy and Parquet, "
+          f"written in {time.perf_counter() - t0:.1f} s")  # fmt: skip
+    runs, cases = {}, []
+    for name, (source, target, _, k_out) in CONVERSIONS.items():
+        for fin, fout in PAIRS:
+            src, dst = paths[source, fin], os.path.join(folder, f"out.{fout}")
+            label = f"{name}, {fin} -> {fout}"
+            runs[label] = [py, "-m", "orientation", "convert", "--from", source, "--to", target, "-i", src, "-o", dst, "-q"]
+            runs[f"  io {label}"] = [py, "-c", _COLUMNAR, src, dst, str(k_out)]
+            cases.append((label, source, target, src, dst))
+    # compiled kernels loaded once (or compiled) before any timing
+    for label, *_ in cases[:: len(PAIRS)]:
+        subprocess.run(runs[label], check=True)
+    got = measure(runs, repeats)
+    print(f"\n{'':38s} {'command':>8s} {'io only':>8s} {'ratio':>7s} {'peak RSS':>9s} {'io':>8s}")
+    ok = True
+    for label, *_ in cases:
+        (t, _, mem), (t_io, _, mem_io) = got[label], got[f"  io {label}"]
+        ok &= t / t_io < TARGET
+        print(f"{label:38s} {t:7.2f}s {t_io:7.2f}s {t / t_io:6.2f}x {mem:5.0f} MiB {mem_io:4.0f} MiB")
+    print(f"(target < {TARGET:.2f}x: {'met' if ok else 'NOT met'}; medians of {repeats}, in turns, on a shared machine)")
+    for label, source, target, src, dst in cases:
+        subprocess.run(runs[label], check=True)
+        check_columnar(src, dst, source, target)
+    for path in [*paths.values(), *(os.path.join(folder, f"out.{f}") for f in ("npy", "parquet"))]:
+        if os.path.exists(path):
+            os.unlink(path)
+    return ok
+
+
 def make_csv(path: str, rows: int, seed: int = 0) -> None:
     """``rows`` random unit quaternions ``qw,qx,qy,qz``, written in blocks."""
     import pyarrow as pa
@@ -60,15 +213,25 @@ def make_csv(path: str, rows: int, seed: int = 0) -> None:
             writer.write_table(pa.Table.from_arrays(list(q.T), schema=schema))
 
 
+_LAUNCH = """
+import os, subprocess, sys, time
+t0 = time.perf_counter()
+proc = subprocess.Popen(sys.argv[1:], stdout=subprocess.DEVNULL)
+_, status, usage = os.wait4(proc.pid, 0)
+print(time.perf_counter() - t0, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024.0, status)
+"""
+"""Runs a command and reports its wall time, CPU time and peak memory: a child's peak
+(``ru_maxrss``) starts from its parent's, and this small launcher is the parent."""
+
+
 def timed(cmd: list[str]) -> tuple[float, float, float]:
     """Wall time (s), CPU time (s, all threads) and peak resident memory (MiB) of one process."""
-    t0 = time.perf_counter()
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL)
-    _, status, usage = os.wait4(proc.pid, 0)
-    elapsed = time.perf_counter() - t0
-    if status != 0:
+    wall, cpu, mem, status = subprocess.run(
+        [sys.executable, "-c", _LAUNCH, *cmd], capture_output=True, text=True, check=True
+    ).stdout.split()
+    if status != "0":
         raise SystemExit(f"failed ({status}): {' '.join(cmd)}")
-    return elapsed, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024.0
+    return float(wall), float(cpu), float(mem)
 
 
 def measure(cmds: dict[str, list[str]], repeats: int) -> dict[str, tuple[float, float, float]]:
@@ -118,17 +281,30 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rows", type=int, default=10_000_000)
     parser.add_argument("--repeats", type=int, default=1)
     parser.add_argument("--dir", default=None)
+    parser.add_argument("--suite", choices=["csv", "columnar", "all"], default="all")
     args = parser.parse_args(argv)
     # on a RAM disk where there is one: the disk's write-back of a gigabyte or two
     # otherwise varies the wall times by 20%, more than the conversion costs
     ram = "/dev/shm" if os.path.isdir("/dev/shm") and os.access("/dev/shm", os.W_OK) else None
     folder = args.dir or tempfile.mkdtemp(prefix="orientation-cli-bench-", dir=ram)
     os.makedirs(folder, exist_ok=True)
+    ok = True
+    if args.suite in ("csv", "all"):
+        ok &= csv_suite(folder, args.rows, args.repeats)
+    if args.suite in ("columnar", "all"):
+        ok &= columnar(folder, args.rows, args.repeats)
+    if not args.dir:
+        os.rmdir(folder)
+    return 0 if ok else 1
+
+
+def csv_suite(folder: str, rows: int, repeats: int) -> bool:
+    """The CSV table; whether both conversions are within :data:`TARGET`."""
     src = os.path.join(folder, "quats.csv")
     out = os.path.join(folder, "out.csv")
     t0 = time.perf_counter()
-    make_csv(src, args.rows)
-    print(f"{args.rows:,} rows, {os.path.getsize(src) / 2**20:,.0f} MiB of CSV written in {time.perf_counter() - t0:.1f} s")
+    make_csv(src, rows)
+    print(f"{rows:,} rows, {os.path.getsize(src) / 2**20:,.0f} MiB of CSV written in {time.perf_counter() - t0:.1f} s")
     py = sys.executable
     # A first conversion compiles the kernels (or loads them from numba's cache) outside the timings.
     subprocess.run([py, "-m", "orientation", "convert", "--from", "quat", "--to", "euler:ZYX,matrix",
@@ -144,11 +320,9 @@ def main(argv: list[str] | None = None) -> int:
                                 "-i", src, "-o", out, "-q"],
     }  # fmt: skip
     print(f"\n{'':38s} {'time':>8s} {'rows/s':>12s} {'CPU':>8s} {'peak RSS':>10s}")
-    for name, (t, cpu, mem) in measure(runs, args.repeats).items():
+    for name, (t, cpu, mem) in measure(runs, repeats).items():
         results[name] = (t, cpu)
-        print(f"{name:38s} {t:7.2f}s {args.rows / t:12,.0f} {cpu:7.2f}s {mem:6.0f} MiB")
-    # Checked after the timings: the checks grow this process, and a child's peak memory
-    # counts what it shares with its parent until it starts the command.
+        print(f"{name:38s} {t:7.2f}s {rows / t:12,.0f} {cpu:7.2f}s {mem:6.0f} MiB")
     for target in ("euler:ZYX", "matrix"):
         subprocess.run(runs[f"convert --to {target}"], check=True)
         check(src, out, target)
@@ -160,11 +334,9 @@ def main(argv: list[str] | None = None) -> int:
         ok &= t / t_io < TARGET
         print(f"{target:10s}: {t / copy:5.2f}x the copy, {t / t_io:5.2f}x its own reading and writing "
               f"({cpu / cpu_io:4.2f}x in CPU time; target < {TARGET:.2f}x: {'met' if t / t_io < TARGET else 'NOT met'})")  # fmt: skip
-    if not args.dir:
-        for name in (src, out):
-            os.unlink(name)
-        os.rmdir(folder)
-    return 0 if ok else 1
+    for name in (src, out):
+        os.unlink(name)
+    return ok
 
 
 if __name__ == "__main__":
