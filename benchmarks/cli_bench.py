@@ -21,9 +21,13 @@ writes with pyarrow / numpy (:data:`_COLUMNAR`: the same chunks, the same Parque
 file layout: a row group per chunk, plain encoding), whole-process wall time, the
 commands in interleaved turns, medians.
 
+Then the command's start: ``orientation convert`` on a 10-row CSV against ``python -c
+"import numpy, pyarrow"`` (fresh processes in turns, medians), and where its time goes,
+package by package, from ``python -X importtime``.
+
 Options: ``--rows N``, ``--repeats R`` (median of R runs, default 1), ``--dir PATH``
 (keep the files there; by default a temporary folder in /dev/shm where it exists),
-``--suite csv|columnar|all`` (default all).
+``--suite csv|columnar|start|all`` (default all), ``--start-runs N`` (default 15).
 """
 
 from __future__ import annotations
@@ -199,6 +203,46 @@ def columnar(folder: str, rows: int, repeats: int) -> bool:
     return ok
 
 
+def start(folder: str, runs: int) -> None:
+    """The command's start on a 10-row CSV, against importing numpy and pyarrow; its imports by package."""
+    src, dst = os.path.join(folder, "ten.csv"), os.path.join(folder, "ten-out.csv")
+    with open(src, "w") as f:
+        f.write("qw,qx,qy,qz\n" + "1,0,0,0\n" * 10)
+    py = sys.executable
+    command = [py, "-m", "orientation", "convert", "--from", "quat", "--to", "euler:ZYX", "-i", src, "-o", dst, "-q"]
+    cmds = {
+        "python -c pass": [py, "-c", "pass"],
+        'python -c "import numpy, pyarrow"': [py, "-c", "import numpy, pyarrow"],
+        "orientation convert, 10-row CSV": command,
+    }
+    for cmd in cmds.values():
+        subprocess.run(cmd, check=True)
+    walls: dict[str, list[float]] = {name: [] for name in cmds}
+    for turn in range(runs):
+        for name in list(cmds) if turn % 2 == 0 else reversed(list(cmds)):
+            t0 = time.perf_counter()
+            subprocess.run(cmds[name], check=True)
+            walls[name].append(time.perf_counter() - t0)
+    print(f"\nThe command's start (median wall time of {runs} fresh processes, in turns, shared machine)")
+    med = {name: statistics.median(w) for name, w in walls.items()}
+    for name, t in med.items():
+        print(f"{name:38s} {t * 1e3:7.0f} ms")
+    base = med['python -c "import numpy, pyarrow"']
+    print(f"{'the command / numpy and pyarrow':38s} {med['orientation convert, 10-row CSV'] / base:7.2f}x")
+    # where it goes: the import time of each module itself (not of what it imports), by top-level package
+    err = subprocess.run([py, "-X", "importtime", *command[1:]], capture_output=True, text=True, check=True).stderr
+    total: dict[str, float] = {}
+    for line in err.splitlines():
+        parts = line.split("|")
+        if len(parts) == 3 and parts[0].split(":")[-1].strip().isdigit():
+            name = parts[2].strip().split(".")[0]
+            total[name] = total.get(name, 0.0) + int(parts[0].split(":")[-1]) / 1e3
+    print(f"imports (python -X importtime, one run, by top-level package): {sum(total.values()):.0f} ms in all")
+    print("  " + ", ".join(f"{n} {t:.0f} ms" for n, t in sorted(total.items(), key=lambda kv: -kv[1]) if t >= 2.0))
+    for path in (src, dst):
+        os.unlink(path)
+
+
 def make_csv(path: str, rows: int, seed: int = 0) -> None:
     """``rows`` random unit quaternions ``qw,qx,qy,qz``, written in blocks."""
     import pyarrow as pa
@@ -281,7 +325,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rows", type=int, default=10_000_000)
     parser.add_argument("--repeats", type=int, default=1)
     parser.add_argument("--dir", default=None)
-    parser.add_argument("--suite", choices=["csv", "columnar", "all"], default="all")
+    parser.add_argument("--suite", choices=["csv", "columnar", "start", "all"], default="all")
+    parser.add_argument("--start-runs", type=int, default=15)
     args = parser.parse_args(argv)
     # on a RAM disk where there is one: the disk's write-back of a gigabyte or two
     # otherwise varies the wall times by 20%, more than the conversion costs
@@ -293,6 +338,8 @@ def main(argv: list[str] | None = None) -> int:
         ok &= csv_suite(folder, args.rows, args.repeats)
     if args.suite in ("columnar", "all"):
         ok &= columnar(folder, args.rows, args.repeats)
+    if args.suite in ("start", "all"):
+        start(folder, args.start_runs)
     if not args.dir:
         os.rmdir(folder)
     return 0 if ok else 1
