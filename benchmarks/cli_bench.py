@@ -163,7 +163,8 @@ def check_columnar(src: str, dst: str, source: str, target: str, rows: int = 10_
     from orientation.cli.representations import lookup
 
     a, b = lookup(source), lookup(target)
-    want = b.from_quat(a.to_quat(_head(src, rows), False), False).reshape(rows, -1)
+    values = _head(src, rows)
+    want = b.from_quat(a.to_quat(values, False), False).reshape(len(values), -1)
     if not np.array_equal(_head(dst, rows), want):
         raise SystemExit(f"{source} -> {target} ({src} -> {dst}): the output differs from the library's")
 

@@ -70,3 +70,23 @@ def test_import_does_not_load_numba():
     after_import, after_single = cold_start.numba_imported()
     assert not after_import, "`import orientation` imported numba"
     assert not after_single, "converting a single rotation imported numba"
+
+
+def test_cli_bench_columnar_pieces_run(tmp_path):
+    """The columnar table's inputs, its pyarrow/numpy-only baseline and its check, on a small file."""
+    pytest.importorskip("pyarrow", reason="the command's columnar benchmark reads and writes Parquet")
+    import sys
+
+    from benchmarks import cli_bench
+
+    paths = cli_bench.make_columnar(str(tmp_path), 3000)
+    for fin, fout in cli_bench.PAIRS:
+        src, dst = paths["quat", fin], str(tmp_path / f"io.{fout}")
+        wall, cpu, mem = cli_bench.timed([sys.executable, "-c", cli_bench._COLUMNAR, src, dst, "3"])
+        assert wall > 0 and cpu > 0 and mem > 0
+    out = str(tmp_path / "out.parquet")
+    cli_bench.timed([sys.executable, "-m", "orientation", "convert", "--from", "matrix", "--to", "quat",
+                     "-i", paths["matrix", "npy"], "-o", out, "-q"])  # fmt: skip
+    cli_bench.check_columnar(paths["matrix", "npy"], out, "matrix", "quat")
+    with pytest.raises(SystemExit):
+        cli_bench.check_columnar(paths["quat", "npy"], out, "quat", "quat")  # other numbers: caught
