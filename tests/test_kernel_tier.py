@@ -78,3 +78,12 @@ def test_compiled_only_restores_the_allowance():
     with compiled_only():
         assert _kernels._state["interpret"] == 0
     assert _kernels._state["interpret"] == before
+
+
+@pytest.mark.parametrize("setting, numba_loaded", [("0", True), ("not a number", False)])
+def test_the_allowance_is_read_from_the_environment(setting, numba_loaded):
+    import os
+
+    env = dict(os.environ, ORIENTATION_INTERPRETED_ELEMENTS=setting)
+    done = subprocess.run([sys.executable, "-c", _FIRST_BATCH, "10"], capture_output=True, check=True, env=env)
+    assert bool(done.stdout[0]) is numba_loaded

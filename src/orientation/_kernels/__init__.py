@@ -49,10 +49,17 @@ _ENV_DISABLED = os.environ.get("NUMBA_DISABLE_JIT", "0").strip() not in ("", "0"
 INTERPRETED_ELEMENTS = 100_000
 """Numbers a process's kernels interpret before they compile (loading numba and a cached
 kernel takes about as long as interpreting 2-5 x 10^5 of them)."""
-_state = {
-    "jit": not _ENV_DISABLED,
-    "interpret": int(os.environ.get("ORIENTATION_INTERPRETED_ELEMENTS", INTERPRETED_ELEMENTS)),
-}
+
+
+def _allowance() -> int:
+    """``$ORIENTATION_INTERPRETED_ELEMENTS`` if it is a whole number, else :data:`INTERPRETED_ELEMENTS`."""
+    try:
+        return int(os.environ.get("ORIENTATION_INTERPRETED_ELEMENTS", INTERPRETED_ELEMENTS))
+    except ValueError:  # a setting that is no number must not stop the package from importing
+        return INTERPRETED_ELEMENTS
+
+
+_state = {"jit": not _ENV_DISABLED, "interpret": _allowance()}
 
 _SCALAR_MARK = "_orientation_scalar"
 _INLINE = "_orientation_inline"
