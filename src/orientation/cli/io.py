@@ -16,6 +16,7 @@ import csv
 import io
 import os
 import queue
+import stat
 import sys
 import threading
 from collections.abc import Callable, Iterator
@@ -35,6 +36,8 @@ BLOCK_BYTES = 1 << 21
 """Bytes per block for the pyarrow CSV engine (about 26 000 rows of quaternions)."""
 PARSERS = 2
 """Blocks the pyarrow CSV engine parses at once (each with pyarrow's own threads too)."""
+PARQUET_BUFFER = 1 << 20
+"""Bytes of a Parquet column chunk read at a time (a page or a few)."""
 
 
 @dataclass
@@ -265,7 +268,6 @@ class ArrowCsvReader(_CsvReader):
         Blocks are made in several threads at once, and numbered in order by :meth:`_number`.
         """
         import pyarrow as pa
-        import pyarrow.compute as pc
 
         fast = True
         try:
@@ -285,7 +287,7 @@ class ArrowCsvReader(_CsvReader):
                         bad.setdefault(r, f"column {name}: an empty field is not a number")
                 continue
             try:
-                values[:, j] = pc.cast(col, pa.float64()).to_numpy()
+                values[:, j] = col.cast(pa.float64()).to_numpy()
             except pa.ArrowInvalid:
                 values[:, j] = _floats(col.to_pylist(), name, bad)
         breaks = line_breaks(block)
@@ -471,19 +473,31 @@ class NpyReader(_Reader):
     def __iter__(self) -> Iterator[Chunk]:
         cols, item = self.k, self.dtype.itemsize
         start = 0
+        native = self.dtype == np.float64  # read straight into the chunk's array
         while start < self.n:
             m = min(CHUNK_ROWS, self.n - start)
-            data = self.file.read(m * cols * item)
-            if len(data) != m * cols * item:
-                got = start + len(data) // (cols * item)
-                raise InputError(f"{self.path}: the file ends after {got} of its {self.n} rows")
-            values = np.frombuffer(data, dtype=self.dtype).reshape(m, cols).astype(np.float64)
-            yield Chunk(values, None, start)
+            data = np.empty((m, cols), dtype=self.dtype)
+            view, got = memoryview(data).cast("B"), 0
+            while got < len(view) and (n := self.file.readinto(view[got:])):  # a pipe gives what has arrived
+                got += n
+            view.release()
+            if got != m * cols * item:
+                raise InputError(f"{self.path}: the file ends after {start + got // (cols * item)} of its {self.n} rows")
+            yield Chunk(data if native else data.astype(np.float64), None, start)
             start += m
 
 
 class ParquetReader(_Reader):
-    """A Parquet file, by record batches; the other columns keep their types."""
+    """A Parquet file, by record batches; the other columns keep their types.
+
+    Read in bounded memory whatever the file's length or its row groups' size: pyarrow
+    by default fetches a whole row group's column chunks at once (``pre_buffer``) and
+    keeps what it fetched until the file is closed, so its memory grows with the file
+    (apache/arrow#39808); with ``pre_buffer`` off and a read buffer of
+    :data:`PARQUET_BUFFER` bytes it decodes page by page. Standard input, which Parquet
+    cannot be read from without seeking, and other files that are not regular (a FIFO)
+    are spooled to a temporary file first.
+    """
 
     unit = "rows"
 
@@ -493,9 +507,16 @@ class ParquetReader(_Reader):
         import pyarrow.parquet as pq
 
         super().__init__(path)
-        source = pa.BufferReader(self.file.read()) if path == "-" else self.file
+        if self.stat is None or not stat.S_ISREG(self.stat.st_mode):
+            import shutil
+            import tempfile
+
+            spool = tempfile.TemporaryFile()
+            shutil.copyfileobj(self.file, spool, BLOCK_BYTES)
+            spool.seek(0)
+            self.file = spool
         try:
-            self.pf = pq.ParquetFile(source)
+            self.pf = pq.ParquetFile(self.file, pre_buffer=False, buffer_size=PARQUET_BUFFER)
         except pa.ArrowException as exc:
             raise InputError(f"{path}: not a Parquet file ({exc})") from None
         schema = self.pf.schema_arrow
@@ -510,9 +531,12 @@ class ParquetReader(_Reader):
     def done(self) -> int:
         return self._done
 
+    def close(self) -> None:
+        self.pf.close()
+        super().close()
+
     def __iter__(self) -> Iterator[Chunk]:
         import pyarrow as pa
-        import pyarrow.compute as pc
 
         start = 0
         for batch in self.pf.iter_batches(batch_size=CHUNK_ROWS):
@@ -522,11 +546,13 @@ class ParquetReader(_Reader):
             for j, (i, name) in enumerate(zip(self.cols, self.names)):
                 col = batch.column(i)
                 try:
-                    values[:, j] = pc.cast(col, pa.float64()).to_numpy(zero_copy_only=False)
+                    as_float = col if col.type == pa.float64() else col.cast(pa.float64())
+                    values[:, j] = as_float.to_numpy(zero_copy_only=False)
                 except (pa.ArrowInvalid, pa.ArrowNotImplementedError):
                     values[:, j] = _floats(col.to_pylist(), name, bad)
-                for r in np.flatnonzero(col.is_null().to_numpy(zero_copy_only=False)):
-                    bad.setdefault(int(r), f"column {name}: a missing value")
+                if col.null_count:
+                    for r in np.flatnonzero(col.is_null().to_numpy(zero_copy_only=False)).tolist():
+                        bad.setdefault(r, f"column {name}: a missing value")
             yield Chunk(values, batch.select(self.rest_idx), start, bad)
             start += m
             self._done = start
