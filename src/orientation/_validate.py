@@ -11,6 +11,8 @@ from typing import Any
 
 import numpy as np
 
+from ._backend import as_float, check, foreign, namespace, row_text, where_text
+
 _F64 = np.dtype(np.float64)
 _F32 = np.dtype(np.float32)
 
@@ -34,6 +36,21 @@ class ConvergenceWarning(OrientationWarning):
     """
 
 
+def _foreign_array(x: Any, tail: tuple[int, ...], name: str) -> Any:
+    """:func:`as_array` for a :func:`foreign` array: the same checks, the array kept in
+    its library and on its device (integers become float64)."""
+    xp = namespace(x)
+    try:
+        a = as_float(xp, x)
+    except TypeError:
+        raise TypeError(f"expected real numbers for {name}, got an array of dtype {x.dtype}") from None
+    k = len(tail)
+    shape = tuple(a.shape)
+    if a.ndim < k or shape[a.ndim - k :] != tail:
+        raise ValueError(f"expected {name} of shape {shape_text(tail)}, got {shape}")
+    return a
+
+
 def shape_text(tail: tuple[int, ...]) -> str:
     return "(" + ", ".join(["..."] + [str(n) for n in tail]) + ")"
 
@@ -47,6 +64,8 @@ def as_array(x: Any, tail: tuple[int, ...], name: str) -> np.ndarray:
     """
     if type(x) is np.ndarray:
         a = x
+    elif foreign(x):
+        return _foreign_array(x, tail, name)
     else:
         try:
             a = np.asarray(x)
@@ -108,6 +127,9 @@ def finite(x: Any, name: str) -> np.ndarray:
     """``x`` as a float array of any shape whose entries are all finite; the first NaN or
     infinity is a ValueError naming its index."""
     a = as_array(x, (), name)
+    if foreign(a):
+        check(a, ~namespace(a).isfinite(a), lambda i: f"expected finite {name}, got {row_text(a, i, 0)}{where_text(i)}")
+        return a
     bad = ~np.isfinite(a)
     if np.any(bad):
         idx = np.argwhere(np.atleast_1d(bad))[0]

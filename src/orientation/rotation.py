@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import _arrays as A
 from . import functional as F
 from ._validate import as_array, as_shape, choice, finite, warn
 from .functional import RAD_PER_DEG
@@ -48,8 +49,8 @@ def _check_units(convention: Any, degrees: bool | None) -> None:
         raise ValueError(f"{convention.name} angles are in {unit}; drop degrees= or pass degrees={convention.degrees}")
 
 
-def _default_tol(dtype: np.dtype) -> float:
-    return float(np.sqrt(np.finfo(dtype).eps))
+def _default_tol(dtype: Any) -> float:
+    return math.sqrt(A.eps(dtype))
 
 
 def orthonormality_policy(res: Any, dtype: np.dtype, non_orthonormal: str, tol: float | None) -> None:
@@ -62,11 +63,11 @@ def orthonormality_policy(res: Any, dtype: np.dtype, non_orthonormal: str, tol: 
         return
     limit = _default_tol(dtype) if tol is None else float(tol)
     over = res > limit
-    n = int(np.count_nonzero(over))
+    n, worst = A.count_and_max(over, res)
     if n:
         message = (
-            f"{n} of {over.size} matrices are not orthonormal (|M^T M - I| up to "
-            f"{float(np.max(res)):.3g} > tol {limit:.3g})"
+            f"{n} of {A.size(over)} matrices are not orthonormal (|M^T M - I| up to "
+            f"{worst:.3g} > tol {limit:.3g})"
         )
         if non_orthonormal == "raise":
             raise ValueError(message + "; non_orthonormal='project' uses the nearest rotations")
@@ -159,7 +160,9 @@ class Rotation:
         """Rotations by ``angle`` ``(...)`` about ``axis`` ``(..., 3)`` (normalised; nonzero)."""
         a = as_array(axis, (3,), "axes")
         t = as_array(angle, (), "angles")
-        if not (math.isfinite(t) if t.ndim == 0 else np.isfinite(t).all()):
+        if A.foreign(t):
+            pass  # checked (eager) or made NaN (traced) by the array-API path
+        elif not (math.isfinite(t) if t.ndim == 0 else np.isfinite(t).all()):
             raise ValueError(f"expected finite angles, got {t.tolist() if t.size < 8 else 'NaN or infinity'}")
         return _wrap(F.quat_from_axis_angle(a, t * RAD_PER_DEG if degrees else t))
 
@@ -188,12 +191,12 @@ class Rotation:
     @classmethod
     def concatenate(cls, rotations: Iterable[Rotation], axis: int = 0) -> Rotation:
         """Join batches along a batch axis; single rotations count as batches of one."""
-        qs = [r._q if r._q.ndim > 1 else r._q[None] for r in rotations]
+        qs = [r._q if r._q.ndim > 1 else A.reshape(r._q, (1, 4)) for r in rotations]
         if not qs:
             raise ValueError("expected at least one Rotation to concatenate, got none")
         try:
-            return _wrap(np.concatenate(qs, axis=axis - 1 if axis < 0 else axis))
-        except (ValueError, np.exceptions.AxisError):
+            return _wrap(A.concat(qs, axis=axis - 1 if axis < 0 else axis))
+        except (ValueError, IndexError, RuntimeError, TypeError, np.exceptions.AxisError):
             shapes = ", ".join(str(q.shape[:-1]) for q in qs)
             raise ValueError(f"cannot concatenate batches of shapes {shapes} along batch axis {axis}") from None
 
@@ -206,7 +209,7 @@ class Rotation:
         by the first nonzero of x, y, z).
         """
         if scalar_first and not canonical:
-            return self._q.copy()
+            return A.copy(self._q)
         q = F.quat_canonical(self._q) if canonical else self._q
         return q if scalar_first else F.xyzw_from_quat(q)
 
@@ -376,7 +379,7 @@ class Rotation:
         if not isinstance(other, Rotation):
             return NotImplemented
         p, q = self._q, other._q
-        return np.all(p == q, axis=-1) | np.all(p == -q, axis=-1)
+        return A.all_last(p == q) | A.all_last(p == -q)
 
     def __ne__(self, other: object) -> Any:
         eq = self.__eq__(other)
@@ -464,7 +467,7 @@ class Rotation:
 
     @property
     def shape(self) -> tuple[int, ...]:
-        return self._q.shape[:-1]
+        return tuple(self._q.shape)[:-1]
 
     @property
     def ndim(self) -> int:
@@ -472,7 +475,7 @@ class Rotation:
 
     @property
     def size(self) -> int:
-        return self._q.size // 4
+        return A.size(self._q) // 4
 
     @property
     def dtype(self) -> np.dtype:
@@ -490,6 +493,8 @@ class Rotation:
         np.broadcast_to(np.False_, self.shape)[idx]  # IndexError if it reaches past the batch axes
         if any(i is Ellipsis for i in idx):
             idx = idx + (slice(None),)
+        elif A.foreign(self._q):
+            idx = idx + (Ellipsis,)  # the array API specifies no implicit trailing axes
         return _wrap(self._q[idx])
 
     def __iter__(self) -> Iterator[Rotation]:
@@ -500,19 +505,15 @@ class Rotation:
         """The same rotations with a new batch shape."""
         new = as_shape(shape[0] if len(shape) == 1 else shape)
         try:
-            return _wrap(self._q.reshape(new + (4,)))
-        except ValueError:
+            return _wrap(A.reshape(self._q, new + (4,)))
+        except (ValueError, RuntimeError, TypeError):
             raise ValueError(f"cannot reshape {self.size} rotations of batch shape {self.shape} to {new}") from None
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
         return (_wrap, (self._q,))
 
     def __repr__(self) -> str:
-        body = (
-            repr(self._q.tolist())
-            if self._q.ndim == 1
-            else np.array2string(self._q, separator=", ", threshold=24, max_line_width=1000)
-        )
+        body = A.text(self._q)
         return (
             f"Rotation(shape={self.shape}, quat_wxyz={body}, "
             "convention='active, column vectors, Hamilton, scalar-first (w, x, y, z)')"

@@ -40,6 +40,7 @@ import numpy as np
 
 from .._kernels import euler as _ke
 from .._validate import choice, warn
+from ._seam import array_api
 from ._plumbing import DEG_PER_RAD, F64, c_twin, map_rows
 
 __all__ = [
@@ -211,6 +212,7 @@ def quat_from_euler_one(
     return np.array((w, x, y, z), angles.dtype) if status == _ke.OK else None
 
 
+@array_api
 def quat_from_euler(seq: str | EulerSequence, angles: np.ndarray, *, degrees: bool = False) -> np.ndarray:
     """Unit quaternions ``(..., 4)`` of Euler angles.
 
@@ -253,6 +255,7 @@ def euler_from_quat_one(
     return np.array((t1, t2, t3), q.dtype), locked
 
 
+@array_api
 def euler_from_quat(
     q: np.ndarray,
     seq: str | EulerSequence,

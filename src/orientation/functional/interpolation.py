@@ -26,6 +26,7 @@ import numpy as np
 
 from .._kernels import interpolation as _ki
 from .._validate import choice
+from ._seam import array_api
 from ._plumbing import map_rows
 
 __all__ = [
@@ -61,6 +62,7 @@ def _pairwise(fn: Any, loop: Any, a: np.ndarray, b: np.ndarray, t: np.ndarray, c
     )[0]
 
 
+@array_api
 def quat_slerp(a: np.ndarray, b: np.ndarray, t: np.ndarray, path: Path = "short") -> np.ndarray:
     """``a (a^-1 b)^t`` for unit quaternions ``a, b (..., 4)`` and ``t (...)``, broadcasting.
 
@@ -79,6 +81,7 @@ def quat_nlerp(a: np.ndarray, b: np.ndarray, t: np.ndarray, path: Path = "short"
     return _pairwise(_ki.nlerp, _ki.nlerp_rows, a, b, t, _path(path), "nlerp between opposite quaternions")
 
 
+@array_api
 def quat_power(q: np.ndarray, t: np.ndarray) -> np.ndarray:
     """``q^t`` of unit quaternions along the principal (at most pi) arc: slerp from the
     identity to ``q``. An exact half turn keeps the axis of its stored quaternion."""

@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from .._kernels import quaternion as _kq
+from ._seam import array_api
 from ._plumbing import F32, F64, OK, as_rows, c_twin, fail, map1, map2, map_rows, out_dtype, shaped
 
 __all__ = [
@@ -25,6 +26,7 @@ __all__ = [
 _XYZW = np.array([1, 2, 3, 0])
 
 
+@array_api
 def quat_normalize(q: np.ndarray, *, scalar_first: bool = True) -> np.ndarray:
     """Unit quaternions ``q / |q|`` ``(w, x, y, z)``; ValueError naming the first zero or
     non-finite one. ``scalar_first=False`` reads ``(x, y, z, w)`` (and still returns
@@ -46,6 +48,7 @@ def quat_normalize(q: np.ndarray, *, scalar_first: bool = True) -> np.ndarray:
     return shaped(out, q.shape[:-1], (4,), out_dtype(q))
 
 
+@array_api
 def xyzw_from_quat(q: np.ndarray) -> np.ndarray:
     """``(w, x, y, z)`` quaternions as ``(x, y, z, w)``, copied."""
     if q.ndim == 1:
@@ -56,17 +59,20 @@ def xyzw_from_quat(q: np.ndarray) -> np.ndarray:
     return shaped(out, q.shape[:-1], (4,), out_dtype(q))
 
 
+@array_api
 def quat_dot(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     """Euclidean dot product ``(...)`` of quaternions over the last axis, broadcasting."""
     return np.sum(p * q, axis=-1)
 
 
+@array_api
 def quat_multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     """Hamilton product ``p q`` of quaternions, broadcasting, not renormalised (the
     algebra of general quaternions); :func:`quat_compose` composes rotations."""
     return map2(_kq.multiply, _kq.multiply_rows, p, q, (4,))
 
 
+@array_api
 def quat_compose(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     """The rotation ``p q`` (``q`` acts first) of unit quaternions, broadcasting: their
     Hamilton product, renormalised where ``|p q|^2`` is more than 8 eps (of the result's
@@ -80,6 +86,7 @@ def quat_compose(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     return map2(_kq.compose, _kq.compose_rows, p, q, (4,), tol)
 
 
+@array_api
 def quat_conjugate(q: np.ndarray) -> np.ndarray:
     """``(w, -x, -y, -z)``: for unit quaternions, the inverse rotation."""
     return map1(_kq.conjugate, _kq.conjugate_rows, q, 1, (4,))
@@ -93,6 +100,7 @@ def quat_inverse(q: np.ndarray) -> np.ndarray:
 
 
 @c_twin
+@array_api
 def quat_rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     """``q v q*`` for unit quaternions ``(..., 4)`` and vectors ``(..., 3)``, broadcasting;
     ValueError for a NaN or infinite vector."""
@@ -107,26 +115,31 @@ def quat_rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 
 @c_twin
+@array_api
 def quat_angle(q: np.ndarray) -> np.ndarray:
     """Rotation angle ``(...)`` in [0, pi] of unit quaternions."""
     return map1(_kq.rotation_angle, _kq.rotation_angle_rows, q, 1, ())
 
 
+@array_api
 def quat_canonical(q: np.ndarray) -> np.ndarray:
     """Of ``q`` and ``-q``, the one whose first nonzero component is positive."""
     return map1(_kq.canonical, _kq.canonical_rows, q, 1, (4,))
 
 
+@array_api
 def quat_norm(q: np.ndarray) -> np.ndarray:
     """``|q|`` ``(...)``, safe against overflow and underflow."""
     return map1(_kq.norm4, _kq.norm_rows, q, 1, ())
 
 
+@array_api
 def quat_exp(q: np.ndarray) -> np.ndarray:
     """Quaternion exponential."""
     return map1(_kq.exp, _kq.exp_rows, q, 1, (4,))
 
 
+@array_api
 def quat_log(q: np.ndarray) -> np.ndarray:
     """Quaternion logarithm (principal value); ValueError for zero or non-finite input."""
     return map1(_kq.log, _kq.log_rows, q, 1, (4,), "quaternion")

@@ -1,0 +1,76 @@
+"""The few array operations the facades make themselves (copies, reshapes, joins,
+comparisons), for numpy arrays and for the arrays of other array-API libraries alike:
+numpy's call for numpy, the array's own namespace otherwise, so a facade carries a
+torch tensor or a JAX array through untouched (no host copy)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from ._backend import foreign, namespace
+
+__all__: list[str] = []
+
+
+def copy(a: Any) -> Any:
+    """A copy of ``a`` that keeps autograd history (torch) or ``a`` itself (JAX, immutable)."""
+    if not foreign(a):
+        return a.copy()
+    xp = namespace(a)
+    if getattr(xp, "__name__", "") == "torch":
+        return a.clone()
+    if type(a).__module__.startswith("jax"):
+        return a
+    return xp.asarray(a, copy=True)
+
+
+def reshape(a: Any, shape: tuple[int, ...]) -> Any:
+    return a.reshape(shape) if not foreign(a) else namespace(a).reshape(a, shape)
+
+
+def concat(arrays: list[Any], axis: int) -> Any:
+    if not any(foreign(a) for a in arrays):
+        return np.concatenate(arrays, axis=axis)
+    xp = namespace(arrays[0])
+    return xp.cat(arrays, dim=axis) if getattr(xp, "__name__", "") == "torch" else xp.concat(arrays, axis=axis)
+
+
+def all_last(cond: Any) -> Any:
+    """``cond.all(axis=-1)``."""
+    return np.all(cond, axis=-1) if not foreign(cond) else namespace(cond).all(cond, axis=-1)
+
+
+def shape(a: Any) -> tuple[int, ...]:
+    return tuple(a.shape)
+
+
+def size(a: Any) -> int:
+    return math.prod(tuple(a.shape))
+
+
+def eps(dtype: Any) -> float:
+    """The machine epsilon of a numpy dtype or of another library's float dtype."""
+    if str(dtype).endswith("float32"):
+        return float(np.finfo(np.float32).eps)
+    if str(dtype).endswith("float16"):
+        return float(np.finfo(np.float16).eps)
+    return float(np.finfo(np.float64).eps)
+
+
+def count_and_max(over: Any, values: Any) -> tuple[int, float]:
+    """How many of ``over`` hold and the largest of ``values`` (read from eager arrays)."""
+    if not foreign(over):
+        return int(np.count_nonzero(over)), float(np.max(values))
+    xp = namespace(over)
+    ones = xp.where(over, xp.ones_like(values), xp.zeros_like(values))
+    return int(xp.sum(ones)), float(xp.max(values))
+
+
+def text(a: Any) -> str:
+    """``a``'s values for a repr: numpy's printing, or the library's own repr."""
+    if not foreign(a):
+        return repr(a.tolist()) if a.ndim == 1 else np.array2string(a, separator=", ", threshold=24, max_line_width=1000)
+    return repr(a)

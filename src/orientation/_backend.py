@@ -1,0 +1,233 @@
+"""What every array-API formula (:mod:`orientation.xp`) and every facade that carries
+such arrays shares: the namespace of its arrays, components, series,
+the safe square root, the checks of eager input and the NaN of traced input.
+
+No formula of a rotation is here; the concept modules beside this one hold them.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import threading
+from typing import Any
+
+import numpy as np
+
+__all__: list[str] = []
+
+_PLAIN = (float, int, str, bool, type(None), list, tuple)
+
+
+def foreign(x: Any) -> bool:
+    """Whether ``x`` is an array of another array-API library than numpy (torch tensors
+    and their subclasses, JAX arrays and tracers, CuPy, ``array_api_strict``, anything
+    with ``__array_namespace__``): the arrays :mod:`orientation.xp` serves. Only the
+    type is looked at: nothing is imported or converted."""
+    t = type(x)
+    if t is np.ndarray or t in _PLAIN:
+        return False
+    if t.__module__.startswith("numpy") or isinstance(x, np.ndarray):
+        return False
+    # torch tensors (and their subclasses) have no __array_namespace__
+    return hasattr(t, "__array_namespace__") or any(c.__module__.startswith("torch") for c in t.__mro__[:-1])
+
+
+is_foreign = foreign
+
+
+def namespace(*arrays: Any) -> Any:
+    """The array-API namespace of ``arrays`` (non-arrays among them are ignored).
+
+    torch gets ``torch`` itself: every call the formulas make exists there under the same
+    name, and ``array_api_compat``'s wrappers of binary functions ask ``torch.result_type``,
+    which breaks a ``torch.compile`` graph. Others get ``array_api_compat``'s namespace.
+    """
+    xs = [a for a in arrays if is_foreign(a)]
+    if not hasattr(type(xs[0]), "__array_namespace__"):  # torch.Tensor and its subclasses
+        import torch
+
+        return torch
+    from array_api_compat import array_namespace
+
+    return array_namespace(*xs)
+
+
+def is_torch(xp: Any) -> bool:
+    return getattr(xp, "__name__", "") == "torch"
+
+
+# -- building blocks -----------------------------------------------------------------------
+
+
+def parts(a: Any, n: int) -> list[Any]:
+    """The ``n`` components along the last axis of ``a``."""
+    return [a[..., i] for i in range(n)]
+
+
+def stack(xp: Any, cs: list[Any]) -> Any:
+    """Components back into an array ``(..., len(cs))``, broadcasting them first."""
+    shape = _broadcast_shape([tuple(c.shape) for c in cs])
+    cs = [c if tuple(c.shape) == shape else xp.broadcast_to(c, shape) for c in cs]
+    return xp.stack(cs, axis=-1)
+
+
+def _broadcast_shape(shapes: list[tuple[int, ...]]) -> tuple[int, ...]:
+    n = max(len(s) for s in shapes)
+    out = []
+    for dims in zip(*[(1,) * (n - len(s)) + s for s in shapes]):
+        big = [d for d in dims if d != 1]
+        if big and any(d != big[0] for d in big):
+            raise ValueError(f"batch shapes {' and '.join(map(str, shapes))} do not broadcast")
+        out.append(big[0] if big else 1)
+    return tuple(out)
+
+
+def batch_shape(*arrays_and_tails: tuple[Any, int]) -> tuple[int, ...]:
+    """The broadcast batch shape of arrays with ``t`` trailing representation axes each."""
+    return _broadcast_shape([tuple(a.shape)[: a.ndim - t] for a, t in arrays_and_tails])
+
+
+def eps(x: Any) -> float:
+    """The machine epsilon of ``x``'s floating dtype."""
+    return 1.1920928955078125e-07 if _is_f32(x) else 2.220446049250313e-16
+
+
+def _is_f32(x: Any) -> bool:
+    return str(x.dtype).endswith("float32")
+
+
+def horner(u: Any, coeffs: tuple[float, ...]) -> Any:
+    """``c0 + c1 u + c2 u^2 + ...`` (a series in ``u = theta^2``: finite derivatives at 0)."""
+    r = coeffs[-1]
+    for c in coeffs[-2::-1]:
+        r = r * u + c
+    return r
+
+
+def sqrt_where(xp: Any, small: Any, n2: Any) -> Any:
+    """``sqrt(n2)`` where ``small`` is False and 1 where it is True: the first half of the
+    double ``where``. Where the caller then selects a series in ``n2``, neither the value
+    nor the gradient of the unused square root can be infinite or NaN (a ``where`` on the
+    output alone still multiplies that NaN by 0 on the way back)."""
+    return xp.sqrt(xp.where(small, xp.ones_like(n2), n2))
+
+
+def safe_norm(xp: Any, n2: Any) -> Any:
+    """``sqrt(n2)`` whose gradient at ``n2 = 0`` is 0 (the norm's least subgradient), not
+    the infinity or NaN of ``sqrt`` itself."""
+    zero = n2 <= 0.0
+    return xp.where(zero, xp.zeros_like(n2), sqrt_where(xp, zero, n2))
+
+
+def sign_nonneg(xp: Any, w: Any) -> Any:
+    """+1 where ``w >= 0``, -1 where ``w < 0``: the factor that picks the ``w >= 0``
+    quaternion (a constant, so it carries no gradient)."""
+    return xp.where(w < 0.0, -xp.ones_like(w), xp.ones_like(w))
+
+
+def as_float(xp: Any, a: Any) -> Any:
+    """``a`` as a floating array: float32 and float64 stay, anything else becomes float64."""
+    name = str(a.dtype)
+    if name.endswith("float32") or name.endswith("float64"):
+        return a
+    if "complex" in name or "bool" in name:
+        raise TypeError(f"expected real numbers, got an array of dtype {a.dtype}")
+    return xp.astype(a, xp.float64) if not is_torch(xp) else a.to(xp.float64)
+
+
+# -- bad input: clear errors when eager, NaN (and an opt-in check) when traced ------------
+
+_state = threading.local()
+
+
+def checks_enabled() -> bool:
+    return getattr(_state, "checkify", False)
+
+
+def is_lazy(x: Any) -> bool:
+    """Whether the values of ``x`` are unknown while the code runs: JAX tracers, torch
+    tensors under ``torch.compile`` or inside ``torch.func`` transforms. Bad input to
+    these cannot raise; it becomes NaN."""
+    module = type(x).__module__
+    if module.startswith("jax"):
+        jax_core = sys.modules.get("jax.core")
+        return jax_core is not None and isinstance(x, jax_core.Tracer)
+    if module.startswith("torch"):
+        import torch
+
+        if torch.compiler.is_compiling():
+            return True
+        functorch = torch._C._functorch
+        return bool(functorch.is_functorch_wrapped_tensor(x))
+    return False
+
+
+def check(x: Any, bad: Any, message: Any) -> None:
+    """Raise ValueError where ``bad`` (a boolean array of the batch shape) holds for eager
+    ``x``: ``message(index)`` says what arrived at the first bad index. For traced ``x``
+    nothing is raised (the formulas have made the result NaN there); inside
+    :func:`orientation.xp.checks` JAX input gets a ``checkify`` check instead."""
+    if is_lazy(x):
+        if checks_enabled() and type(x).__module__.startswith("jax"):
+            import jax.numpy as jnp
+            from jax.experimental import checkify
+
+            checkify.check(~jnp.any(bad), "orientation: invalid input (NaN in the result): " + message(None))
+        return
+    xp = namespace(x)
+    if not bool(xp.any(bad)):
+        return
+    flat = xp.reshape(bad, (-1,))
+    i = int(xp.argmax(xp.astype(flat, xp.int32) if not is_torch(xp) else flat.to(xp.int32)))
+    shape = tuple(bad.shape)
+    index = None
+    if shape:
+        idx = []
+        for n in reversed(shape):
+            idx.append(i % n)
+            i //= n
+        index = tuple(reversed(idx))
+    raise ValueError(message(index))
+
+
+def where_text(index: Any) -> str:
+    if index is None or index == ():
+        return ""
+    return f" at index {index[0] if len(index) == 1 else index}"
+
+
+def row_text(a: Any, index: Any, tail: int) -> str:
+    """The row of ``a`` at ``index`` as a list, for an error message (one row to the host)."""
+    row = a[index + (...,)] if index else a
+    try:
+        flat = namespace(row).reshape(row, (-1,)) if tail > 1 else row
+        if hasattr(flat, "tolist"):
+            return str(flat.tolist())
+        return str([float(flat[i]) for i in range(flat.shape[0])] if flat.ndim else float(flat))
+    except Exception:  # noqa: BLE001 - an array type that refuses conversion: say what it is
+        return f"a {type(row).__name__}"
+
+
+def poison(xp: Any, bad: Any, out: Any) -> Any:
+    """``out`` with NaN wherever ``bad`` (batch shape) holds: the result of invalid input."""
+    nan = xp.full_like(out, math.nan)
+    return xp.where(bad[..., None], nan, out)
+
+
+def asarray_like(xp: Any, t: Any, ref: Any) -> Any:
+    """``t`` (a number, numpy array or array of ``ref``'s library) as an array of ``ref``'s
+    library, dtype and device: how scalars such as slerp fractions and angles join."""
+    if is_foreign(t):
+        if type(t) is type(ref) and t.dtype == ref.dtype:
+            return t
+        if is_torch(xp):
+            return t.to(dtype=ref.dtype, device=ref.device)
+        return xp.astype(t, ref.dtype)
+    device = getattr(ref, "device", None)
+    if is_torch(xp):
+        return xp.as_tensor(t, dtype=ref.dtype, device=device)
+    try:
+        return xp.asarray(t, dtype=ref.dtype, device=device)
+    except TypeError:
+        return xp.asarray(t, dtype=ref.dtype)

@@ -1,0 +1,40 @@
+"""The backend seam: numpy arrays go on to the compiled kernels, arrays of any other
+array-API library (torch, JAX, CuPy, ``array_api_strict``) to the function of the same
+name in :mod:`orientation.xp`, which keeps them in their library, dtype and device.
+
+``@array_api`` on a functional function costs a numpy call one type check per array
+argument; under ``@c_twin`` (which finds its C twin by the function's name, kept here)
+a single numpy item never reaches it at all.
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib
+from collections.abc import Callable
+from typing import Any, TypeVar
+
+import numpy as np
+
+from .._backend import foreign
+
+__all__: list[str] = []
+
+_F = TypeVar("_F", bound=Callable[..., Any])
+_ND = np.ndarray
+def array_api(f: _F) -> _F:
+    """``f`` for numpy input; :mod:`orientation.xp`'s function of the same name as soon
+    as one positional argument is an array of another library."""
+    name = f.__name__
+    target: list[Any] = []
+
+    @functools.wraps(f)
+    def dispatch(*args: Any, **kwargs: Any) -> Any:
+        for a in args:
+            if type(a) is not _ND and foreign(a):
+                if not target:  # orientation.xp imports this layer: it is loaded at first use
+                    target.append(getattr(importlib.import_module("orientation.xp"), name))
+                return target[0](*args, **kwargs)
+        return f(*args, **kwargs)
+
+    return dispatch  # type: ignore[return-value]

@@ -1,0 +1,47 @@
+"""The formulas of ``orientation`` on arrays of any array-API library: PyTorch, JAX,
+CuPy, ``array_api_strict`` (and, for the representations below, numpy).
+
+The functional layer (:mod:`orientation.functional`) sends every array that is not a
+numpy array here; numpy stays on the compiled kernels. The results are arrays of the
+input's library, device and dtype (float32 stays float32, integers become float64);
+nothing is copied to the host. Every formula is written branch-free (``where``, no
+Python control flow on values), so it traces (``jax.jit``, ``torch.compile``) and
+differentiates, with finite gradients at the identity and at half turns (the double
+``where``; each module says what is returned where a gradient does not exist).
+
+Bad input: eager arrays raise the same clear ValueErrors as numpy (a single boolean is
+read from the device to decide); traced arrays (JAX tracers, ``torch.compile``,
+``torch.func`` transforms) cannot raise, and give NaN where the input was invalid.
+Inside :func:`checks`, JAX code gets a ``jax.experimental.checkify`` check as well,
+which ``checkify.checkify`` turns into an error value.
+
+Only this package's importers load it; ``import orientation`` does not, and nothing
+here imports torch or JAX until an array of theirs arrives.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Iterator
+
+from .._backend import _state, is_foreign, namespace
+from .euler import *  # noqa: F403
+from .interpolation import *  # noqa: F403
+from .matrix import *  # noqa: F403
+from .quaternion import *  # noqa: F403
+from .rotvec import *  # noqa: F403
+from .sixd import *  # noqa: F403
+
+__all__ = ["checks", "is_foreign", "namespace"]
+
+
+@contextlib.contextmanager
+def checks() -> Iterator[None]:
+    """Within this block, invalid input traced by JAX adds a ``checkify`` check (wrap the
+    function in ``jax.experimental.checkify.checkify`` to receive it as an error)."""
+    old = getattr(_state, "checkify", False)
+    _state.checkify = True
+    try:
+        yield
+    finally:
+        _state.checkify = old

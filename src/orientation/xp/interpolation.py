@@ -1,0 +1,99 @@
+"""Slerp and powers of rotations on arrays of any array-API library: the formulas of
+:mod:`orientation._kernels.interpolation` (the arc ``a^-1 b`` from the small difference
+``e b - a``, the increment ``(cos h + n sin h)^t - 1 = (-2 sin^2(t h/2), n sin(t h))``
+free of cancellation, then ``a + a p``), branch-free, and piecewise slerp through keys.
+
+Gradients are finite everywhere, at equal ends too: ``n sin(t h) = v t sinc(t h) h / |v|``
+with ``h / |v| = atan2(|v|, d) / |v|`` a series in ``|v|^2`` near 0. Where ``a`` and ``b``
+are a half turn apart the short path is not unique (``b`` as given is followed, as on
+the numpy path) and the gradient is that of the path taken.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from ..functional.interpolation import _PATHS
+from .._validate import choice
+from .._kernels.interpolation import GIVEN, LONG, SHORT
+from .._backend import asarray_like, namespace, parts, safe_norm, stack
+from .quaternion import atan2_over, multiply, sinc_cos
+
+__all__ = ["quat_slerp", "quat_power", "slerp_at"]
+
+
+def _slerp(xp: Any, a: list[Any], b: list[Any], t: Any, path: int) -> list[Any]:
+    d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
+    one = xp.ones_like(d)
+    e = xp.where(d >= 0.0, one, -one)  # the sign of b nearer to a
+    if path == SHORT:
+        g = xp.where(d < 0.0, -one, one)
+    elif path == LONG:
+        g = xp.where(d > 0.0, -one, one)
+    else:
+        g = one
+    diff = [e * bc - ac for ac, bc in zip(a, b)]
+    _, vx, vy, vz = multiply([a[0], -a[1], -a[2], -a[3]], diff)
+    ge = g * e
+    vx, vy, vz, d = ge * vx, ge * vy, ge * vz, g * d
+    s2 = vx * vx + vy * vy + vz * vz
+    # h / s with h = atan2(s, d) in [0, pi]: a series near s = 0 for d > 0
+    pos = atan2_over(xp, s2, xp.abs(d))
+    s = safe_norm(xp, s2)
+    s_safe = xp.where(s > 0.0, s, one)
+    h_over_s = xp.where(d >= 0.0, pos, (math.pi - xp.atan2(s, xp.abs(d))) / s_safe)
+    h = h_over_s * s
+    # a^-1 b = -1 exactly (no axis): the x axis, as the kernel
+    antipodal = (s2 <= 0.0) & (d < 0.0)
+    h = xp.where(antipodal, xp.full_like(h, math.pi), h)
+    th = t * h
+    k_sinc, _ = sinc_cos(xp, th * th)
+    k = t * k_sinc * h_over_s  # sin(t h) / s
+    sh = xp.sin(0.5 * th)
+    px = xp.where(antipodal, xp.sin(th), k * vx)
+    p = [-2.0 * sh * sh, px, k * vy, k * vz]
+    w, x, y, z = multiply(a, p)
+    return [a[0] + w, a[1] + x, a[2] + y, a[3] + z]
+
+
+def quat_slerp(a: Any, b: Any, t: Any, path: str = "short") -> Any:
+    """``a (a^-1 b)^t`` for unit quaternions ``a, b (..., 4)`` and ``t (...)``, broadcasting."""
+    code = _PATHS[choice(path, "path", tuple(_PATHS))]
+    xp = namespace(a, b, t)
+    ref = a if hasattr(a, "dtype") and not _is_numpy(a) else b
+    a, b = asarray_like(xp, a, ref), asarray_like(xp, b, ref)
+    t = asarray_like(xp, t, ref)
+    return stack(xp, _slerp(xp, parts(a, 4), parts(b, 4), t, code))
+
+
+def _is_numpy(a: Any) -> bool:
+    return type(a).__module__.startswith("numpy")
+
+
+def quat_power(q: Any, t: Any) -> Any:
+    """``q^t`` along the principal arc: slerp from the identity to ``q``."""
+    xp = namespace(q, t)
+    t = asarray_like(xp, t, q)
+    w = q[..., 0]
+    one = [xp.ones_like(w), xp.zeros_like(w), xp.zeros_like(w), xp.zeros_like(w)]
+    return stack(xp, _slerp(xp, one, parts(q, 4), t, SHORT))
+
+
+def slerp_at(keys: Any, times: Any, queries: Any) -> Any:
+    """Piecewise slerp through key quaternions ``(n, 4)`` (sign-continuous) at increasing
+    key times ``(n,)``, evaluated at ``queries`` (any shape, within the key times):
+    the segment by ``searchsorted``, the keys by ``take``, then :func:`quat_slerp` with
+    ``path="given"``. Differentiable in the keys, the key times and the queries."""
+    xp = namespace(keys, times, queries)
+    times = asarray_like(xp, times, keys)
+    queries = asarray_like(xp, queries, keys)
+    n = times.shape[0]
+    flat = xp.reshape(queries, (-1,))
+    seg = xp.searchsorted(times, flat, side="right") - 1
+    seg = xp.clip(seg, 0, n - 2)
+    t0, t1 = xp.take(times, seg, axis=0), xp.take(times, seg + 1, axis=0)
+    a, b = xp.take(keys, seg, axis=0), xp.take(keys, seg + 1, axis=0)
+    u = (flat - t0) / (t1 - t0)
+    out = stack(xp, _slerp(xp, parts(a, 4), parts(b, 4), u, GIVEN))
+    return xp.reshape(out, tuple(queries.shape) + (4,))

@@ -1,0 +1,185 @@
+"""Rotation matrices ``(..., 3, 3)`` on arrays of any array-API library: the formulas of
+:mod:`orientation._kernels.matrix` (the matrix of a quaternion; Shepperd-Markley's
+largest-diagonal quaternion with one power step), branch-free.
+
+Same names, arguments and results as :mod:`orientation.functional.matrix`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from .._backend import check, eps, is_lazy, namespace, poison, row_text, stack, where_text
+from .quaternion import norm2
+
+__all__ = ["matrix_from_quat", "quat_from_matrix", "matrix_residual", "polar"]
+
+EXACT_RESIDUAL = 16.0
+"""In eps of the dtype: below this orthonormality residual a matrix is a rotation up to
+rounding (:data:`orientation._kernels.matrix.EXACT_RESIDUAL`); above it, it is first
+projected on SO(3) by :func:`polar`."""
+
+
+def matrix_from_quat(q: Any) -> Any:
+    """``R = I + s (w [v]x + [v]x^2)``, ``s = 2 / |q|^2`` (the rounding of a stored unit
+    quaternion cancels)."""
+    xp = namespace(q)
+    w, x, y, z = (q[..., i] for i in range(4))
+    xx, yy, zz = x * x, y * y, z * z
+    xy, xz, yz = x * y, x * z, y * z
+    wx, wy, wz = w * x, w * y, w * z
+    s = 2.0 / (w * w + xx + yy + zz)
+    rows = [
+        stack(xp, [1.0 - s * (yy + zz), s * (xy - wz), s * (xz + wy)]),
+        stack(xp, [s * (xy + wz), 1.0 - s * (xx + zz), s * (yz - wx)]),
+        stack(xp, [s * (xz - wy), s * (yz + wx), 1.0 - s * (xx + yy)]),
+    ]
+    return xp.stack(rows, axis=-2)
+
+
+def _entries(m: Any) -> list[Any]:
+    return [m[..., i, j] for i in range(3) for j in range(3)]
+
+
+def _residual(xp: Any, e: list[Any]) -> Any:
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = e
+    a = m00 * m00 + m10 * m10 + m20 * m20 - 1.0
+    b = m01 * m01 + m11 * m11 + m21 * m21 - 1.0
+    c = m02 * m02 + m12 * m12 + m22 * m22 - 1.0
+    d = m00 * m01 + m10 * m11 + m20 * m21
+    f = m00 * m02 + m10 * m12 + m20 * m22
+    g = m01 * m02 + m11 * m12 + m21 * m22
+    r2 = a * a + b * b + c * c + 2.0 * (d * d + f * f + g * g)
+    zero = r2 <= 0.0
+    return xp.where(zero, xp.zeros_like(r2), xp.sqrt(xp.where(zero, xp.ones_like(r2), r2)))
+
+
+def matrix_residual(m: Any) -> Any:
+    """Orthonormality residual ``|M^T M - I|_F`` ``(...)``."""
+    return _residual(namespace(m), _entries(m))
+
+
+def _determinant(e: list[Any]) -> Any:
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = e
+    return m00 * (m11 * m22 - m12 * m21) - m01 * (m10 * m22 - m12 * m20) + m02 * (m10 * m21 - m11 * m20)
+
+
+def shepperd(xp: Any, e: list[Any]) -> Any:
+    """Unit quaternions ``(..., 4)`` (``w >= 0``) of nearly orthonormal matrices given as
+    their 9 entries: the column of ``S = 4 q q^T`` with the largest diagonal element
+    (Markley 2008), selected with ``where`` *before* anything is divided or rooted (so an
+    unused candidate cannot put a NaN into a gradient), then one power step ``S c`` and
+    the normalisation, as :func:`orientation._kernels.matrix.shepperd`."""
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = e
+    t = m00 + m11 + m22
+    s00, s11 = 1.0 + t, 1.0 + m00 - m11 - m22
+    s22, s33 = 1.0 + m11 - m00 - m22, 1.0 + m22 - m00 - m11
+    s01, s02, s03 = m21 - m12, m02 - m20, m10 - m01
+    s12, s13, s23 = m01 + m10, m02 + m20, m12 + m21
+    b0 = (t >= m00) & (t >= m11) & (t >= m22)
+    b1 = (m00 >= m11) & (m00 >= m22)
+    b2 = m11 >= m22
+
+    def pick(c0: Any, c1: Any, c2: Any, c3: Any) -> Any:
+        return xp.where(b0, c0, xp.where(b1, c1, xp.where(b2, c2, c3)))
+
+    w = pick(s00, s01, s02, s03)
+    x = pick(s01, s11, s12, s13)
+    y = pick(s02, s12, s22, s23)
+    z = pick(s03, s13, s23, s33)
+    w, x, y, z = (
+        s00 * w + s01 * x + s02 * y + s03 * z,
+        s01 * w + s11 * x + s12 * y + s13 * z,
+        s02 * w + s12 * x + s22 * y + s23 * z,
+        s03 * w + s13 * x + s23 * y + s33 * z,
+    )
+    n2 = norm2([w, x, y, z])
+    positive = n2 > 0.0
+    r = 1.0 / xp.sqrt(xp.where(positive, n2, xp.ones_like(n2)))
+    r = xp.where(w < 0.0, -r, r)
+    return stack(xp, [w * r, x * r, y * r, z * r])
+
+
+def quat_from_matrix(m: Any) -> tuple[Any, Any]:
+    """Unit quaternions ``(..., 4)`` of the rotations nearest (Frobenius) to matrices
+    ``(..., 3, 3)``, and the residuals ``|M^T M - I|_F`` ``(...)``.
+
+    A matrix whose residual exceeds 16 eps is first projected by :func:`polar` (the
+    numpy path's iteration). Eager input with none such skips that projection (one
+    boolean read from the device, not a copy of the data); traced input always computes
+    it and selects it with ``where``. ValueError (eager) or NaN (traced) for non-finite,
+    singular or reflecting matrices.
+    """
+    xp = namespace(m)
+    e = _entries(m)
+    finite = xp.isfinite(sum(e[1:], e[0]))
+    res = _residual(xp, e)
+    res = xp.where(finite & ~xp.isnan(res), res, xp.full_like(res, math.inf))
+    d = _determinant(e)
+    bad = ~finite | ~(d > 0.0)
+
+    def message(index: Any) -> str:
+        row = m[index + (...,)] if index else m
+        dv = float(_determinant(_entries(row)))
+        what = (
+            "is not finite (contains NaN or infinity)" if not math.isfinite(dv) or not bool(xp.all(xp.isfinite(row)))
+            else "is a reflection (determinant < 0), not a rotation" if dv < 0.0
+            else "is singular (determinant 0), not a rotation"
+        )  # fmt: skip
+        return f"matrix{where_text(index)} {what}: got {row_text(m, index, 2)}"
+
+    check(m, bad, message)
+    need = res > EXACT_RESIDUAL * eps(m)
+    if is_lazy(m) or bool(xp.any(need & ~bad)):
+        # double where: the matrices that keep their entries (and the bad ones) enter the
+        # projection as I, whose iteration is smooth, so no NaN reaches a gradient
+        safe = need & ~bad
+        one, zero = xp.ones_like(e[0]), xp.zeros_like(e[0])
+        eye = [one, zero, zero, zero, one, zero, zero, zero, one]
+        projected = polar(xp, [xp.where(safe, a, b) for a, b in zip(e, eye)])
+        e = [xp.where(safe, a, b) for a, b in zip(projected, e)]
+    q = shepperd(xp, e)
+    return poison(xp, bad, q), res
+
+
+POLAR_ITERATIONS = 12
+"""Newton steps of :func:`polar`: with the determinant scaling, matrices of condition up
+to 1e8 converge in fewer (Higham 1986, Byers & Xu 2008); a fixed count keeps the
+formula branch-free."""
+
+
+def polar(xp: Any, e: list[Any]) -> list[Any]:
+    """The orthogonal polar factor of matrices with ``det > 0`` (the rotation nearest in
+    the Frobenius norm), as 9 entries: Newton's ``X <- (g X + X^-T / g) / 2``, scaled by
+    ``g = |det X|^(-1/3)`` until the step is below 1e-2 (then unscaled, quadratic), as
+    :func:`orientation._kernels.matrix.polar`, for :data:`POLAR_ITERATIONS` steps. The
+    matrix is first divided by its largest entry (the factor does not depend on scale)."""
+    k = xp.abs(e[0])
+    for a in e[1:]:
+        k = xp.maximum(k, xp.abs(a))
+    k = xp.where(k > 0.0, k, xp.ones_like(k))
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = (a / k for a in e)
+    scaled = xp.ones_like(k) > 0.0
+    for _ in range(POLAR_ITERATIONS):
+        a00 = m11 * m22 - m21 * m12
+        a10 = m21 * m02 - m01 * m22
+        a20 = m01 * m12 - m11 * m02
+        a01 = m12 * m20 - m22 * m10
+        a11 = m22 * m00 - m02 * m20
+        a21 = m02 * m10 - m12 * m00
+        a02 = m10 * m21 - m20 * m11
+        a12 = m20 * m01 - m00 * m21
+        a22 = m00 * m11 - m10 * m01
+        det = m00 * a00 + m10 * a10 + m20 * a20
+        g = xp.where(scaled, xp.abs(det) ** (-1.0 / 3.0), xp.ones_like(det))
+        p = 0.5 * g
+        q = 0.5 / (g * det)
+        n = [p * m00 + q * a00, p * m01 + q * a01, p * m02 + q * a02,
+             p * m10 + q * a10, p * m11 + q * a11, p * m12 + q * a12,
+             p * m20 + q * a20, p * m21 + q * a21, p * m22 + q * a22]  # fmt: skip
+        old = [m00, m01, m02, m10, m11, m12, m20, m21, m22]
+        step2 = sum(((a - b) * (a - b) for a, b in zip(n[1:], old[1:])), (n[0] - old[0]) * (n[0] - old[0]))
+        scaled = scaled & ~(step2 < 1e-4)
+        m00, m01, m02, m10, m11, m12, m20, m21, m22 = n
+    return [m00, m01, m02, m10, m11, m12, m20, m21, m22]

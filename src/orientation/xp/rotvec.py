@@ -1,0 +1,116 @@
+"""Rotation vectors, axis/angle pairs and modified Rodrigues parameters on arrays of any
+array-API library: the formulas of :mod:`orientation._kernels.rotvec`, branch-free.
+
+Exporters pick the ``w >= 0`` quaternion (angles in [0, pi], MRP norms at most 1), by a
+sign selected with ``where``. Same names, arguments and results as
+:mod:`orientation.functional.rotvec`.
+
+Gradients: every map here is smooth where the rotation is (the exponential at 0 and the
+logarithm at the identity included: their ``sin(theta/2)/theta`` and
+``atan2(s, w)/s`` are series in ``theta^2`` there, selected by the double ``where``).
+Where no gradient exists the value returned is finite and documented: the axis of the
+identity (any axis serves; the x axis is returned, with gradient 0) and its angle (the
+cone ``|v|``: gradient 0, the least-norm subgradient); at an exact half turn
+(``w = 0``) the rotation vector jumps from ``pi n`` to ``-pi n``, and the gradient is
+the one-sided one of the ``w >= 0`` side.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from .._backend import asarray_like, check, namespace, parts, poison, row_text, safe_norm, sign_nonneg, stack, where_text
+from .quaternion import atan2_over, sinc_cos
+
+__all__ = ["quat_from_rotvec", "rotvec_from_quat", "quat_from_axis_angle", "axis_angle_from_quat",
+           "quat_from_mrp", "mrp_from_quat"]  # fmt: skip
+
+
+def _finite(xp: Any, a: Any, what: str) -> Any:
+    cs = parts(a, 3)
+    bad = ~xp.isfinite(cs[0] + cs[1] + cs[2])
+    check(a, bad, lambda i: f"{what}{where_text(i)} is not finite (contains NaN or infinity): got {row_text(a, i, 1)}")
+    return bad
+
+
+def quat_from_rotvec(v: Any) -> Any:
+    """Unit quaternions ``(cos(theta/2), v sin(theta/2)/theta)`` of rotation vectors."""
+    xp = namespace(v)
+    bad = _finite(xp, v, "rotation vector")
+    x, y, z = parts(v, 3)
+    t2 = x * x + y * y + z * z
+    over = (t2 == math.inf) & ~bad
+    check(v, over, lambda i: f"rotation vector{where_text(i)} has a norm beyond the float range: got {row_text(v, i, 1)}")
+    k, c = sinc_cos(xp, 0.25 * t2)  # sin(theta/2)/(theta/2), cos(theta/2)
+    k = 0.5 * k
+    return poison(xp, bad | over, stack(xp, [c, k * x, k * y, k * z]))
+
+
+def rotvec_from_quat(q: Any) -> Any:
+    """Rotation vectors ``2 atan2(|v|, w) / |v| v`` (``w >= 0``), angle in [0, pi]."""
+    xp = namespace(q)
+    w, x, y, z = parts(q, 4)
+    g = sign_nonneg(xp, w)
+    w, x, y, z = w * g, x * g, y * g, z * g
+    k = 2.0 * atan2_over(xp, x * x + y * y + z * z, w)
+    return stack(xp, [k * x, k * y, k * z])
+
+
+def quat_from_axis_angle(axis: Any, angle: Any) -> Any:
+    """Unit quaternions of rotations by ``angle`` ``(...)`` about ``axis`` ``(..., 3)``
+    (normalised here); ValueError (eager) or NaN for a zero or non-finite axis."""
+    xp = namespace(axis, angle)
+    angle = asarray_like(xp, angle, axis)
+    ax, ay, az = parts(axis, 3)
+    n2 = ax * ax + ay * ay + az * az
+    bad = ~((n2 > 0.0) & xp.isfinite(n2) & xp.isfinite(angle))
+
+    def message(i: Any) -> str:
+        return f"axis{where_text(i)} is zero or not finite: got {row_text(axis, i, 1)}"
+
+    check(axis, bad, message)
+    r = 1.0 / xp.sqrt(xp.where(bad, xp.ones_like(n2), n2))
+    h = 0.5 * angle
+    s = xp.sin(h) * r
+    return poison(xp, bad, stack(xp, [xp.cos(h), s * ax, s * ay, s * az]))
+
+
+def axis_angle_from_quat(q: Any) -> tuple[Any, Any]:
+    """Unit axes ``(..., 3)`` and angles ``(...)`` in [0, pi]; the identity gets the x
+    axis (gradient 0 there: no axis is preferred)."""
+    xp = namespace(q)
+    w, x, y, z = parts(q, 4)
+    g = sign_nonneg(xp, w)
+    w, x, y, z = w * g, x * g, y * g, z * g
+    s2 = x * x + y * y + z * z
+    zero = s2 <= 0.0
+    s = safe_norm(xp, s2)
+    r = 1.0 / xp.where(zero, xp.ones_like(s), s)
+    axis = stack(xp, [xp.where(zero, xp.ones_like(x), x * r), y * r, z * r])
+    return axis, 2.0 * xp.atan2(s, w)
+
+
+def quat_from_mrp(p: Any) -> Any:
+    """Unit quaternions ``((1 - |p|^2), 2p) / (1 + |p|^2)`` of MRPs (Shuster 1993,
+    eq. 253); the shadow set ``-p / |p|^2`` where ``|p| > 1`` (the same rotation), so
+    the squares of large MRPs do not overflow."""
+    xp = namespace(p)
+    bad = _finite(xp, p, "MRP")
+    x, y, z = parts(p, 3)
+    n2 = x * x + y * y + z * z
+    shadow = n2 > 1.0
+    k = xp.where(shadow, -1.0 / xp.where(shadow, n2, xp.ones_like(n2)), xp.ones_like(n2))
+    x, y, z = x * k, y * k, z * k
+    n2 = xp.where(shadow, 1.0 / xp.where(shadow, n2, xp.ones_like(n2)), n2)
+    d = 1.0 / (1.0 + n2)
+    return poison(xp, bad, stack(xp, [(1.0 - n2) * d, 2.0 * x * d, 2.0 * y * d, 2.0 * z * d]))
+
+
+def mrp_from_quat(q: Any) -> Any:
+    """MRPs ``v / (1 + w)`` with ``w >= 0`` (norm at most 1)."""
+    xp = namespace(q)
+    w, x, y, z = parts(q, 4)
+    g = sign_nonneg(xp, w)
+    d = g / (1.0 + w * g)
+    return stack(xp, [x * d, y * d, z * d])

@@ -1,0 +1,220 @@
+"""Representations people learn with, on numpy and on every array-API library: the 6D
+continuous representation and the 9D special-Procrustes map.
+
+* 6D (Zhou, Barnes, Lu, Yang, Li, "On the continuity of rotation representations in
+  neural networks", CVPR 2019): two of a rotation matrix's vectors, mapped back by
+  Gram-Schmidt, ``b1 = N(a1)``, ``b2 = N(a2 - (b1.a2) b1)``, ``b3 = b1 x b2``. Which two
+  vectors is the field's trap (pytorch3d uses rows, the paper columns), so the layout
+  is a required argument: ``"columns"`` reads ``(r00, r10, r20, r01, r11, r21)`` (the
+  first two columns, one after the other: the paper's), ``"rows"`` reads
+  ``(r00, r01, r02, r10, r11, r12)`` (the first two rows: pytorch3d's
+  ``matrix_to_rotation_6d``).
+* 9D (Levinson et al., "An analysis of SVD for deep rotation estimation", NeurIPS
+  2020): any ``3 x 3`` matrix to the nearest rotation, ``U diag(1, 1, det(U V^T)) V^T``.
+  Its derivative is written out (below), because the generic SVD derivative has factors
+  ``1 / (s_i^2 - s_j^2)`` that are infinite at repeated singular values, at ``M = I`` for
+  one, where the projection itself is perfectly smooth.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from .._backend import check, is_foreign, namespace, row_text, stack, where_text
+
+__all__ = ["matrix_from_6d", "sixd_from_matrix", "special_procrustes", "LAYOUTS"]
+
+LAYOUTS = ("columns", "rows")
+
+
+def _ns(a: Any) -> Any:
+    if is_foreign(a):
+        return namespace(a)
+    import numpy as np
+
+    return np
+
+
+def _layout(layout: Any) -> str:
+    if layout not in LAYOUTS:
+        raise ValueError(
+            f"expected layout 'columns' (the first two columns, Zhou et al.'s) or 'rows' (the first two rows, "
+            f"pytorch3d's), got {layout!r}"
+        )
+    return layout
+
+
+def _shape(a: Any, tail: tuple[int, ...], what: str) -> None:
+    if a.ndim < len(tail) or tuple(a.shape)[a.ndim - len(tail) :] != tail:
+        raise ValueError(f"expected {what} of shape (..., {', '.join(map(str, tail))}), got {tuple(a.shape)}")
+
+
+def matrix_from_6d(x: Any, layout: str) -> Any:
+    """Rotation matrices ``(..., 3, 3)`` of 6D vectors ``(..., 6)`` laid out as
+    ``layout`` ("columns" or "rows"). ValueError (eager) or NaN (traced) where the two
+    vectors are zero or parallel."""
+    _layout(layout)
+    xp = _ns(x)
+    _shape(x, (6,), "6D vectors")
+    a = [x[..., i] for i in range(6)]
+    a1, a2 = a[:3], a[3:]
+    n1 = a1[0] * a1[0] + a1[1] * a1[1] + a1[2] * a1[2]
+    ok1 = n1 > 0.0
+    r1 = 1.0 / xp.sqrt(xp.where(ok1, n1, xp.ones_like(n1)))
+    b1 = [c * r1 for c in a1]
+    d = b1[0] * a2[0] + b1[1] * a2[1] + b1[2] * a2[2]
+    u = [a2[i] - d * b1[i] for i in range(3)]
+    n2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2]
+    ok2 = n2 > 0.0
+    r2 = 1.0 / xp.sqrt(xp.where(ok2, n2, xp.ones_like(n2)))
+    b2 = [c * r2 for c in u]
+    b3 = [b1[1] * b2[2] - b1[2] * b2[1], b1[2] * b2[0] - b1[0] * b2[2], b1[0] * b2[1] - b1[1] * b2[0]]
+    bad = ~(ok1 & ok2 & xp.isfinite(n1 + n2))
+    check(x, bad, lambda i: f"6D vector{where_text(i)} has zero or parallel vectors: got {row_text(x, i, 1)}")
+    vectors = [stack(xp, b) for b in (b1, b2, b3)]
+    # columns: b1, b2, b3 are the columns (stacked on the last axis); rows: the rows
+    m = xp.stack(vectors, axis=-1 if layout == "columns" else -2)
+    nan = xp.full_like(m, math.nan)
+    return xp.where(bad[..., None, None], nan, m)
+
+
+def sixd_from_matrix(m: Any, layout: str) -> Any:
+    """6D vectors ``(..., 6)`` of rotation matrices ``(..., 3, 3)``: the first two columns
+    (``"columns"``) or rows (``"rows"``), one vector after the other."""
+    _layout(layout)
+    xp = _ns(m)
+    _shape(m, (3, 3), "matrices")
+    if layout == "columns":
+        cs = [m[..., i, j] for j in range(2) for i in range(3)]
+    else:
+        cs = [m[..., i, j] for i in range(2) for j in range(3)]
+    return stack(xp, cs)
+
+
+# -- the special-Procrustes projection and its derivative -------------------------------------
+
+
+def _svd_parts(xp: Any, m: Any) -> tuple[Any, Any, Any]:
+    """``(U', sigma, V^T)`` with ``M = U' diag(sigma) V^T``, ``R = U' V^T`` in SO(3):
+    the SVD with the sign of ``det(U V^T)`` moved into the last column of ``U`` and the
+    last singular value (``sigma_3 = d s_3`` is negative for ``det M < 0``)."""
+    u, s, vh = xp.linalg.svd(m, full_matrices=False)
+    d = xp.linalg.det(u @ vh)
+    sign = xp.where(d < 0.0, -xp.ones_like(d), xp.ones_like(d))
+    one = xp.ones_like(sign)
+    flip = stack(xp, [one, one, sign])
+    return u * flip[..., None, :], s * flip, vh
+
+
+def _gap(xp: Any, sigma: Any) -> Any:
+    """``K_ij = sigma_i + sigma_j`` and where it is (nearly) 0, 1 with a mask: there the
+    projection is not unique (``det M < 0`` with ``s_2 = s_3``) and the derivative's
+    pseudo-inverse drops the term, as roma's does."""
+    k = sigma[..., :, None] + sigma[..., None, :]
+    scale = xp.abs(sigma[..., 0])[..., None, None]
+    tiny = xp.abs(k) <= 1e-12 * scale
+    return xp.where(tiny, xp.ones_like(k), k), tiny
+
+
+def _transpose(xp: Any, a: Any) -> Any:
+    return xp.swapaxes(a, -1, -2) if hasattr(xp, "swapaxes") else xp.matrix_transpose(a)
+
+
+def procrustes_jvp(xp: Any, up: Any, sigma: Any, vh: Any, dm: Any) -> Any:
+    """``dR = U' X V^T`` with ``X_ij = (C_ij - C_ji) / (sigma_i + sigma_j)``,
+    ``C = U'^T dM V``: the derivative of ``R = U' V^T`` (from ``dM = dU S V^T + U dS V^T +
+    U S dV^T`` with ``U^T dU`` and ``V^T dV`` skew)."""
+    v = _transpose(xp, vh)
+    c = _transpose(xp, up) @ dm @ v
+    k, tiny = _gap(xp, sigma)
+    x = xp.where(tiny, xp.zeros_like(c), (c - _transpose(xp, c)) / k)
+    return up @ x @ vh
+
+
+def procrustes_vjp(xp: Any, up: Any, sigma: Any, vh: Any, g: Any) -> Any:
+    """The adjoint of :func:`procrustes_jvp`: ``dL/dM = U' A V^T`` with
+    ``A = (H - H^T) / (sigma_i + sigma_j)``, ``H = U'^T G V``."""
+    v = _transpose(xp, vh)
+    h = _transpose(xp, up) @ g @ v
+    k, tiny = _gap(xp, sigma)
+    a = xp.where(tiny, xp.zeros_like(h), (h - _transpose(xp, h)) / k)
+    return up @ a @ vh
+
+
+def special_procrustes(m: Any) -> Any:
+    """The rotations ``(..., 3, 3)`` nearest (Frobenius norm) to matrices ``(..., 3, 3)``,
+    ``U diag(1, 1, det(U V^T)) V^T``; numpy, torch, JAX or any array-API library.
+
+    The gradient (torch autograd, ``torch.func``, JAX ``grad``/``jvp``) is the
+    projection's own, finite at repeated singular values; where the projection is not
+    unique (``det M < 0`` and ``s_2 = s_3``, or rank below 2) the undetermined term is
+    dropped (returned as 0). NaN or infinite entries give NaN (no error: any matrix has a
+    nearest rotation).
+    """
+    _shape(m, (3, 3), "matrices")
+    xp = _ns(m)
+    module = type(m).__module__
+    if module.startswith("torch"):
+        return _torch_procrustes()(m)
+    if module.startswith("jax"):
+        return _jax_procrustes()(m)
+    up, _, vh = _svd_parts(xp, m)
+    return up @ vh
+
+
+_CACHE: dict[str, Any] = {}
+
+
+def _torch_procrustes() -> Any:
+    fn = _CACHE.get("torch")
+    if fn is None:
+        import torch
+
+        class SpecialProcrustes(torch.autograd.Function):
+            generate_vmap_rule = True
+
+            @staticmethod
+            def forward(m: Any) -> Any:
+                up, sigma, vh = _svd_parts(torch, m)
+                return up @ vh, up, sigma, vh
+
+            @staticmethod
+            def setup_context(ctx: Any, inputs: Any, output: Any) -> None:
+                _, up, sigma, vh = output
+                ctx.save_for_backward(up, sigma, vh)
+                ctx.mark_non_differentiable(up, sigma, vh)
+
+            @staticmethod
+            def backward(ctx: Any, g: Any, *unused: Any) -> Any:
+                up, sigma, vh = ctx.saved_tensors
+                return procrustes_vjp(torch, up, sigma, vh, g)
+
+            @staticmethod
+            def jvp(ctx: Any, dm: Any) -> Any:
+                up, sigma, vh = ctx.saved_tensors
+                return procrustes_jvp(torch, up, sigma, vh, dm), None, None, None
+
+        fn = _CACHE["torch"] = lambda m: SpecialProcrustes.apply(m)[0]
+    return fn
+
+
+def _jax_procrustes() -> Any:
+    fn = _CACHE.get("jax")
+    if fn is None:
+        import jax
+        import jax.numpy as jnp
+
+        @jax.custom_jvp
+        def projection(m: Any) -> Any:
+            up, _, vh = _svd_parts(jnp, m)
+            return up @ vh
+
+        @projection.defjvp
+        def _jvp(primals: Any, tangents: Any) -> Any:
+            (m,), (dm,) = primals, tangents
+            up, sigma, vh = _svd_parts(jnp, m)
+            return up @ vh, procrustes_jvp(jnp, up, sigma, vh, dm)
+
+        fn = _CACHE["jax"] = projection
+    return fn

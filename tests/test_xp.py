@@ -1,0 +1,241 @@
+"""The array-API path: torch, JAX and array_api_strict arrays through the same facades
+and functional functions as numpy, with the same results (to a few eps: the numpy path's
+compensated arithmetic is not repeated), the same library, dtype and device back, no
+host copy, and the same errors for bad eager input."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from orientation import Rotation
+from orientation import functional as F
+
+from . import edge_cases, oracle
+from .backends import get, params
+from .conftest import EPS64
+
+BUDGET = 8.0
+"""Rotation error allowed against the numpy path, in eps (its own budget is 4)."""
+
+BACKENDS = params()
+
+
+@pytest.fixture(params=BACKENDS)
+def be(request):
+    return get(request.param)
+
+
+def _angle_eps(q_a: np.ndarray, q_b: np.ndarray) -> float:
+    """Largest rotation angle between quaternion arrays, in eps: ``2 atan2(|vec(a* b)|,
+    |a.b|)`` in float64 (sign-free, accurate at small angles)."""
+    aw, ax, ay, az = np.moveaxis(q_a, -1, 0)
+    bw, bx, by, bz = np.moveaxis(q_b, -1, 0)
+    x = aw * bx - ax * bw - ay * bz + az * by
+    y = aw * by + ax * bz - ay * bw - az * bx
+    z = aw * bz - ax * by + ay * bx - az * bw
+    d = np.abs(np.sum(q_a * q_b, axis=-1))
+    return float(np.max(2 * np.arctan2(np.sqrt(x * x + y * y + z * z), d))) / EPS64
+
+
+def _bank() -> np.ndarray:
+    return edge_cases.quaternions()
+
+
+def _check(be, out, ref, budget=BUDGET):
+    assert be.is_native(out), type(out)
+    got = be.get(out)
+    assert got.dtype == ref.dtype and got.shape == ref.shape
+    return got
+
+
+EXPORTS = ["as_quat", "as_matrix", "as_rotvec", "as_mrp", "magnitude"]
+
+
+@pytest.mark.parametrize("method", EXPORTS)
+def test_exports_match_numpy(be, method):
+    q = _bank()
+    ref = getattr(Rotation.from_quat(q), method)()
+    got = _check(be, getattr(Rotation.from_quat(be.put(q)), method)(), ref)
+    # each export to within BUDGET eps of the numpy path, measured as a rotation
+    back = {"as_quat": lambda a: a, "as_matrix": lambda a: Rotation.from_matrix(a).as_quat(),
+            "as_rotvec": lambda a: Rotation.from_rotvec(a).as_quat(), "as_mrp": lambda a: Rotation.from_mrp(a).as_quat()}
+    if method == "magnitude":
+        assert np.max(np.abs(got - ref)) <= BUDGET * EPS64 * np.pi
+    else:
+        assert _angle_eps(back[method](got), back[method](ref)) <= BUDGET
+
+
+@pytest.mark.parametrize("build", ["from_quat", "from_matrix", "from_rotvec", "from_mrp", "from_axis_angle", "from_euler"])
+def test_constructors_match_numpy(be, build):
+    q = _bank()
+    r = Rotation.from_quat(q)
+    args = {
+        "from_quat": (q,), "from_matrix": (r.as_matrix(),), "from_rotvec": (r.as_rotvec(),),
+        "from_mrp": (r.as_mrp(),), "from_axis_angle": r.as_axis_angle(),
+        "from_euler": ("ZYX", r.as_euler("ZYX", gimbal="ignore")),
+    }[build]  # fmt: skip
+    ref = getattr(Rotation, build)(*args).as_quat()
+    put = [a if isinstance(a, str) else be.put(a) for a in args]
+    got = _check(be, getattr(Rotation, build)(*put).as_quat(), ref)
+    assert _angle_eps(got, ref) <= BUDGET
+
+
+def test_from_matrix_projects_like_numpy(be):
+    """Non-orthonormal matrices (noise, scaled) go to the same nearest rotations."""
+    m = Rotation.from_quat(_bank()).as_matrix()
+    g = np.random.default_rng(1)
+    m = np.concatenate([m + 1e-3 * g.standard_normal(m.shape), 3.0 * m, m + 1e-9 * g.standard_normal(m.shape)])
+    ref = Rotation.from_matrix(m).as_quat()
+    got = _check(be, Rotation.from_matrix(be.put(m)).as_quat(), ref)
+    assert _angle_eps(got, ref) <= BUDGET
+
+
+def test_group_operations_match_numpy(be):
+    q = _bank()
+    p = q[np.random.default_rng(2).permutation(len(q))]
+    a, b = Rotation.from_quat(q), Rotation.from_quat(p)
+    ta, tb = Rotation.from_quat(be.put(q)), Rotation.from_quat(be.put(p))
+    assert _angle_eps(_check(be, (ta * tb).as_quat(), (a * b).as_quat()), (a * b).as_quat()) <= BUDGET
+    assert _angle_eps(_check(be, ta.inv().as_quat(), a.inv().as_quat()), a.inv().as_quat()) <= BUDGET
+    v = np.random.default_rng(3).standard_normal((len(q), 3))
+    ref = a.apply(v)
+    got = _check(be, ta.apply(be.put(v)), ref)
+    assert np.max(np.abs(got - ref)) <= BUDGET * EPS64 * np.max(np.abs(v))
+    got = _check(be, ta.apply(be.put(v), inverse=True), a.apply(v, inverse=True))
+    for t in (0.0, 0.25, 1.0):
+        ref = a.power(t).as_quat()
+        assert _angle_eps(_check(be, ta.power(t).as_quat(), ref), ref) <= BUDGET
+    ref = F.quat_slerp(q, p, np.full(len(q), 0.3))
+    got = _check(be, F.quat_slerp(be.put(q), be.put(p), be.put(np.full(len(q), 0.3))), ref)
+    assert _angle_eps(got, ref) <= BUDGET
+    ref = a.angle_to(b)
+    assert np.max(np.abs(_check(be, ta.angle_to(tb), ref) - ref)) <= BUDGET * EPS64 * np.pi
+
+
+def test_euler_all_sequences(be):
+    q = edge_cases.quaternions()[-50:]
+    for seq in ("XYZ", "ZYX", "zxz", "yxy", "XZX", "yzx"):
+        ref = Rotation.from_quat(q).as_euler(seq)
+        got = _check(be, Rotation.from_quat(be.put(q)).as_euler(seq), ref)
+        assert np.max(np.abs(got - ref)) <= 4 * BUDGET * EPS64 * np.pi, seq
+
+
+def test_float32_stays_float32(be):
+    q = _bank().astype(np.float32)
+    r = Rotation.from_quat(be.put(q))
+    for out in (r.as_quat(), r.as_matrix(), r.as_rotvec(), r.magnitude(), (r * r).as_quat(), r.apply(be.put(q[:, 1:]))):
+        assert be.is_native(out) and str(out.dtype).endswith("float32")
+    assert _angle_eps(be.get(r.as_quat()).astype(np.float64), Rotation.from_quat(q).as_quat().astype(np.float64)) <= \
+        BUDGET * 2**29  # float32 eps in float64 eps
+
+
+def test_integers_become_float64(be):
+    r = Rotation.from_quat(be.put(np.array([1, 0, 0, 0])))
+    assert str(r.as_quat().dtype).endswith("float64")
+
+
+def test_batch_behaviour(be):
+    q = _bank()[:12].reshape(3, 4, 4)
+    r = Rotation.from_quat(be.put(q))
+    assert r.shape == (3, 4) and r.size == 12 and len(r) == 3
+    assert be.is_native(r[1].as_quat()) and r[1].shape == (4,) and r[1, 2].shape == ()
+    assert r.reshape(12).shape == (12,)
+    assert Rotation.concatenate([r, r]).shape == (6, 4)
+    assert bool(np.all(be.get(r == r)))
+    assert "Rotation(shape=(3, 4)" in repr(r)
+
+
+@pytest.mark.parametrize("name", ["torch"])
+def test_devices_kept(name):
+    """A tensor on another device comes back on it (the meta device: no values at all)."""
+    pytest.importorskip("torch", reason="torch not installed")
+    import torch
+
+    q = torch.randn(5, 4, dtype=torch.float64).to("meta")
+    out = F.matrix_from_quat(q)
+    assert out.device.type == "meta" and out.shape == (5, 3, 3)
+    assert F.rotvec_from_quat(q).device.type == "meta"
+
+
+def test_no_host_copy():
+    """Arrays that refuse conversion to numpy go through every operation: nothing is
+    copied to the host (only single booleans are read, to decide whether to raise)."""
+    pytest.importorskip("torch", reason="torch not installed")
+    import torch
+
+    class NoHost(torch.Tensor):
+        def __array__(self, *args, **kwargs):
+            raise AssertionError("converted to numpy")
+
+        def numpy(self, *args, **kwargs):
+            raise AssertionError("converted to numpy")
+
+        def tolist(self):
+            raise AssertionError("copied to a list")
+
+    q = torch.as_tensor(_bank()).as_subclass(NoHost)
+    r = Rotation.from_quat(q)
+    outs = [r.as_quat(), r.as_matrix(), r.as_rotvec(), r.as_mrp(), r.magnitude(), r.as_euler("ZYX", gimbal="ignore"),
+            (r * r).as_quat(), r.apply(q[..., 1:]), r.power(0.5).as_quat(), r.angle_to(r),
+            Rotation.from_matrix(r.as_matrix() * 2.0).as_quat(), Rotation.from_rotvec(r.as_rotvec()).as_quat(),
+            Rotation.from_euler("ZYX", r.as_euler("ZYX", gimbal="ignore")).as_quat(), r.as_axis_angle()[0]]
+    assert [type(o).__name__ for o in outs] == ["NoHost"] * len(outs)
+
+
+def test_strict_without_data_dependent_shapes():
+    """array_api_strict with boolean indexing and data-dependent shapes switched off, as
+    lazy libraries are: nothing needs them."""
+    xs = pytest.importorskip("array_api_strict", reason="array_api_strict not installed")
+    q = _bank()
+    with xs.ArrayAPIStrictFlags(boolean_indexing=False, data_dependent_shapes=False):
+        r = Rotation.from_quat(xs.asarray(q))
+        m = Rotation.from_matrix(r.as_matrix() * 3.0)
+        out = np.asarray((m * r).as_quat())
+    assert _angle_eps(out, (Rotation.from_quat(q) * Rotation.from_quat(q)).as_quat()) <= BUDGET
+
+
+BAD = [
+    ("from_quat", np.array([[1.0, 0, 0, 0], [0, 0, 0, 0]])),
+    ("from_quat", np.array([[1.0, 0, 0, 0], [np.nan, 0, 0, 1]])),
+    ("from_matrix", np.stack([np.eye(3), -np.eye(3)])),
+    ("from_matrix", np.stack([np.eye(3), np.zeros((3, 3))])),
+    ("from_rotvec", np.array([[0.0, 0, 1], [np.inf, 0, 0]])),
+]
+
+
+@pytest.mark.parametrize("build,arg", BAD, ids=[f"{b}-{i}" for i, (b, _) in enumerate(BAD)])
+def test_eager_errors_like_numpy(be, build, arg):
+    with pytest.raises(ValueError) as ref:
+        getattr(Rotation, build)(arg)
+    with pytest.raises(ValueError) as got:
+        getattr(Rotation, build)(be.put(arg))
+    assert str(got.value) == str(ref.value)
+
+
+def test_shape_errors_like_numpy(be):
+    with pytest.raises(ValueError, match=r"expected quaternions of shape \(\.\.\., 4\), got \(3,\)"):
+        Rotation.from_quat(be.put(np.zeros(3)))
+
+
+def test_core_import_loads_no_tensor_library():
+    code = (
+        "import sys, numpy as np, orientation; from orientation import Rotation;"
+        "r = Rotation.from_quat(np.array([1.0, 2, 3, 4])); (r * r).as_matrix(); r.as_rotvec();"
+        "bad = [m for m in ('torch', 'jax', 'jaxlib', 'array_api_compat', 'array_api_strict', 'orientation.xp') "
+        "if m in sys.modules]; print(bad); sys.exit(1 if bad else 0)"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout + run.stderr
+
+
+def test_numpy_path_unchanged():
+    """numpy input never reaches the array-API path: the functional layer's results are
+    the kernels' bits (the bank through the oracle is tests/test_accuracy.py)."""
+    q = F.quat_normalize(_bank())
+    assert type(F.matrix_from_quat(q)) is np.ndarray
+    assert F.matrix_from_quat(q[3]).tobytes() == F.matrix_from_quat(q)[3].tobytes()
+    assert oracle is not None
