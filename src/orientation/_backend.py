@@ -224,9 +224,11 @@ def asarray_like(xp: Any, t: Any, ref: Any) -> Any:
         if is_torch(xp):
             return t.to(dtype=ref.dtype, device=ref.device)
         return xp.astype(t, ref.dtype)
-    device = getattr(ref, "device", None)
     if is_torch(xp):
-        return xp.as_tensor(t, dtype=ref.dtype, device=device)
+        return xp.as_tensor(t, dtype=ref.dtype, device=ref.device)
+    if getattr(xp, "__name__", "").startswith("jax") or not is_foreign(ref):  # JAX places it (tracers have no device)
+        return xp.asarray(t, dtype=ref.dtype)
+    device = getattr(ref, "device", None)
     try:
         return xp.asarray(t, dtype=ref.dtype, device=device)
     except TypeError:

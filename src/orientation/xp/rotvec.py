@@ -87,7 +87,8 @@ def axis_angle_from_quat(q: Any) -> tuple[Any, Any]:
     zero = s2 <= 0.0
     s = safe_norm(xp, s2)
     r = 1.0 / xp.where(zero, xp.ones_like(s), s)
-    axis = stack(xp, [xp.where(zero, xp.ones_like(x), x * r), y * r, z * r])
+    zeros = xp.zeros_like(x)
+    axis = stack(xp, [xp.where(zero, xp.ones_like(x), x * r), xp.where(zero, zeros, y * r), xp.where(zero, zeros, z * r)])
     return axis, 2.0 * xp.atan2(s, w)
 
 
