@@ -225,7 +225,7 @@ def test_core_import_loads_no_tensor_library():
     code = (
         "import sys, numpy as np, orientation; from orientation import Rotation;"
         "r = Rotation.from_quat(np.array([1.0, 2, 3, 4])); (r * r).as_matrix(); r.as_rotvec();"
-        "bad = [m for m in ('torch', 'jax', 'jaxlib', 'array_api_compat', 'array_api_strict', 'orientation.xp') "
+        "bad = [m for m in ('torch', 'jax', 'jaxlib', 'array_api_compat', 'array_api_strict') "
         "if m in sys.modules]; print(bad); sys.exit(1 if bad else 0)"
     )
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)

@@ -214,31 +214,43 @@ def test_analytic_jacobians(point):
 # -- JAX: the same points, forward and reverse mode -------------------------------------------
 
 
+def _central_differences(f, x: np.ndarray, h: float = 1e-7) -> np.ndarray:
+    """The Jacobian of ``f`` at ``x`` by central differences of the numpy path (the
+    compiled kernels: an implementation independent of the one differentiated)."""
+    cols = []
+    for i in range(x.size):
+        e = np.zeros_like(x)
+        e[i] = h
+        cols.append((np.asarray(f(x + e)) - np.asarray(f(x - e))) / (2 * h))
+    return np.stack(cols, axis=-1)
+
+
 @pytest.mark.skipif(not available("jax"), reason="jax (and array_api_compat) not installed: pip install -e '.[jax]'")
 def test_jax_gradients_at_the_edge_points():
+    """``jax.jacfwd`` and ``jax.jacrev`` (jitted once per function) against each other
+    and against central differences of the numpy kernels, at the same points."""
     import jax
 
     jax.config.update("jax_enable_x64", True)
     import jax.numpy as jnp
-    from jax.test_util import check_grads
 
-    for name, phi in ROTVEC_POINTS.items():
-        check_grads(F.quat_from_rotvec, (jnp.asarray(phi),), order=1, modes=("fwd", "rev"), eps=1e-7)
-        grad = jax.grad(lambda v: F.quat_from_rotvec(v)[1])(jnp.asarray(phi))
-        assert bool(jnp.all(jnp.isfinite(grad))), name
-    for name, q in QUAT_POINTS.items():
-        x = jnp.asarray(q)
-        for f in (F.rotvec_from_quat, F.matrix_from_quat, F.mrp_from_quat):
-            jf, jr = jax.jacfwd(f)(x), jax.jacrev(f)(x)
-            assert bool(jnp.all(jnp.isfinite(jf))) and bool(jnp.allclose(jf, jr, atol=1e-12)), name
-            if name not in ("pi", "pi, w = 0"):  # the logarithm jumps there (see the torch test)
-                check_grads(f, (x,), order=1, modes=("fwd", "rev"), eps=1e-7)
-        g = jax.grad(F.quat_angle)(x)
-        assert bool(jnp.all(jnp.isfinite(g))), name
-    a, b = (jnp.asarray(x) for x in SLERP_ENDS["equal"])
+    cases = [(F.quat_from_rotvec, ROTVEC_POINTS, ())]
+    cases += [(f, QUAT_POINTS, ("pi", "pi, w = 0")) for f in (F.rotvec_from_quat, F.matrix_from_quat, F.mrp_from_quat)]
+    cases += [(F.quat_angle, QUAT_POINTS, ("identity", "1e-8", "pi", "pi, w = 0"))]
+    for f, points, no_differences in cases:
+        fwd, rev = jax.jit(jax.jacfwd(f)), jax.jit(jax.jacrev(f))
+        for name, x in points.items():
+            jf, jr = np.asarray(fwd(jnp.asarray(x))), np.asarray(rev(jnp.asarray(x)))
+            assert np.isfinite(jf).all() and np.allclose(jf, jr, atol=1e-12), (f.__name__, name)
+            if name not in no_differences:  # (jumps and cones: the tests above pin those values)
+                assert np.allclose(jf, _central_differences(f, x), atol=1e-6), (f.__name__, name)
+    a, b = SLERP_ENDS["equal"]
+    slerp = jax.jit(jax.jacfwd(lambda a, b, t: F.matrix_from_quat(F.quat_slerp(a, b, t)), argnums=(0, 1, 2)))
     for t in (0.0, 0.3, 1.0):
-        check_grads(lambda a, b: F.matrix_from_quat(F.quat_slerp(a, b, jnp.asarray(t))), (a, b), order=1,
-                    modes=("fwd", "rev"), eps=1e-7)  # fmt: skip
+        ja, jb, jt = (np.asarray(j) for j in slerp(jnp.asarray(a), jnp.asarray(b), jnp.asarray(t)))
+        assert np.allclose(ja, _central_differences(lambda x: F.matrix_from_quat(F.quat_slerp(x, b, np.asarray(t))), a), atol=1e-6)
+        assert np.allclose(jb, _central_differences(lambda x: F.matrix_from_quat(F.quat_slerp(a, x, np.asarray(t))), b), atol=1e-6)
+        assert np.isfinite(jt).all()
     phi = ROTVEC_POINTS["1e-8"]
     jac = jax.jacfwd(F.quat_from_rotvec)(jnp.asarray(phi))
     q = F.quat_from_rotvec(phi)

@@ -12,6 +12,8 @@ Layers, each importing only those below it: ``_kernels`` (every formula) <-
 built on it (``interpolation``, ``geometry``, ``statistics``, ``calculus``,
 ``conventions``, ``pose``, ``scipy``, ``cli``). ``RigidTransform`` (``orientation.pose``)
 acts on column vectors, ``p' = R p + t``, and ``T1 * T2`` applies ``T2`` first.
+Arrays of other array-API libraries (torch, JAX, CuPy) take ``xp``, the same formulas
+written for any namespace, at the functional layer's seam.
 """
 
 from . import functional
@@ -25,6 +27,9 @@ from . import calculus, conventions, euler, geometry, ops, statistics  # noqa: E
 from .interpolation import RotationSpline, Slerp, Squad, lerp, nlerp, sign_continuous, slerp  # noqa: E402
 from .pose import PoseSlerp, RigidTransform, normalize_dual_quat, pose_slerp  # noqa: E402
 from .statistics import MeanInfo  # noqa: E402
+
+# the array-API formulas beside the functional layer (they import no tensor library)
+from . import xp  # noqa: E402  isort: skip
 
 __all__ = [
     "Quaternion", "Rotation", "OrientationWarning", "ConvergenceWarning", "orthonormalize", "orthonormality_residual",

@@ -37,20 +37,87 @@ is_foreign = foreign
 
 
 def namespace(*arrays: Any) -> Any:
-    """The array-API namespace of ``arrays`` (non-arrays among them are ignored).
+    """The array-API namespace of ``arrays`` (non-arrays among them are ignored; numpy
+where none is of another library).
 
     torch gets ``torch`` itself: every call the formulas make exists there under the same
     name, and ``array_api_compat``'s wrappers of binary functions ask ``torch.result_type``,
     which breaks a ``torch.compile`` graph. Others get ``array_api_compat``'s namespace.
     """
     xs = [a for a in arrays if is_foreign(a)]
+    if not xs:
+        return np
     if not hasattr(type(xs[0]), "__array_namespace__"):  # torch.Tensor and its subclasses
         import torch
 
+        if not _TORCH_READY and not torch.compiler.is_compiling():
+            torch_setup()
         return torch
     from array_api_compat import array_namespace
 
-    return array_namespace(*xs)
+    xp = array_namespace(*xs)
+    if not _JAX_READY and xp.__name__.startswith("jax"):
+        jax_setup()
+    return xp
+
+
+_TORCH_READY: list[bool] = []
+_JAX_READY: list[bool] = []
+_JAX_REGISTERED: set[type] = set()
+PYTREES: list[tuple[type, Any, Any]] = []
+"""Classes holding arrays, with their ``(flatten, unflatten)``: registered as JAX pytrees
+(:func:`jax_setup`) without importing JAX where they are defined."""
+
+
+def pytree(flatten: Any, unflatten: Any) -> Any:
+    """Class decorator: the class is a JAX pytree once JAX arrays reach the library
+    (``flatten(obj) -> (children, aux)``, ``unflatten(aux, children) -> obj``; nothing
+    validated in ``unflatten``: JAX rebuilds objects from placeholder leaves)."""
+
+    def register(cls: type) -> type:
+        PYTREES.append((cls, flatten, unflatten))
+        if _JAX_READY:
+            jax_setup()
+        return cls
+
+    return register
+
+
+def jax_setup() -> None:
+    """Register the library's array-holding classes as JAX pytrees (``Rotation``,
+    ``Quaternion``: one array leaf each, no static data), so they pass through
+    ``jax.jit``, ``jax.vmap`` and ``jax.grad``. Done at the first JAX array, or when
+    ``orientation.xp`` is imported after JAX."""
+    import jax
+
+    for cls, flatten, unflatten in PYTREES:
+        if cls not in _JAX_REGISTERED:
+            jax.tree_util.register_pytree_node(cls, flatten, unflatten)
+            _JAX_REGISTERED.add(cls)
+    if not _JAX_READY:
+        _JAX_READY.append(True)
+
+
+def torch_setup() -> None:
+    """Let ``torch.compile`` see through the C twins of single-item paths
+    (``orientation._single``): Dynamo cannot trace a C callable, so each is marked
+    ``allow_in_graph``, which records the call and traces what it does with tensors
+    (the array-API formulas, where the twin hands every non-numpy input).
+
+    Done when ``orientation.xp`` is imported after torch, and at the first tensor
+    that arrives outside a compiled region; a program that imports orientation before
+    torch and compiles before any eager call calls ``orientation.xp.prepare_torch()``.
+    """
+    import torch
+
+    if _TORCH_READY:
+        return
+    for name, module in list(sys.modules.items()):
+        if name.startswith("orientation.functional") and module is not None:
+            for f in vars(module).values():
+                if type(f).__name__ == "Single" and type(f).__module__ == "orientation._single":
+                    torch._dynamo.allow_in_graph(f)
+    _TORCH_READY.append(True)
 
 
 def is_torch(xp: Any) -> bool:
@@ -163,6 +230,12 @@ def is_lazy(x: Any) -> bool:
     return False
 
 
+_CHECK_TEXT = (
+    "orientation: invalid input under tracing (a zero, non-finite, singular or reflecting item, as the "
+    "eager call would report); the result is NaN there"
+)
+
+
 def check(x: Any, bad: Any, message: Any) -> None:
     """Raise ValueError where ``bad`` (a boolean array of the batch shape) holds for eager
     ``x``: ``message(index)`` says what arrived at the first bad index. For traced ``x``
@@ -173,7 +246,7 @@ def check(x: Any, bad: Any, message: Any) -> None:
             import jax.numpy as jnp
             from jax.experimental import checkify
 
-            checkify.check(~jnp.any(bad), "orientation: invalid input (NaN in the result): " + message(None))
+            checkify.check(~jnp.any(bad), _CHECK_TEXT)
         return
     xp = namespace(x)
     if not bool(xp.any(bad)):

@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import functional as F
+from ._backend import pytree
 from ._validate import as_array, finite
 
 __all__ = ["Quaternion", "one", "i", "j", "k"]
@@ -51,6 +52,7 @@ def _nonzero(c: NDArray[np.floating], what: str) -> None:
         raise ValueError(f"cannot {what} a quaternion that is {kind}{where}: got {c[tuple(idx)].tolist() if c.ndim > 1 else c.tolist()}")
 
 
+@pytree(lambda q: ((q._c,), None), lambda aux, children: _wrap(children[0]))
 class Quaternion:
     """Quaternions ``w + x i + y j + z k`` of any batch shape.
 

@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _arrays as A
+from ._backend import pytree
 from . import functional as F
 from ._validate import as_array, as_shape, choice, finite, warn
 from .functional import RAD_PER_DEG
@@ -83,6 +84,7 @@ def as_unit_quats(x: Any, name: str = "quaternions") -> NDArray[np.floating]:
     return quat_normalize(as_array(x, (4,), name))
 
 
+@pytree(lambda r: ((r._q,), None), lambda aux, children: _wrap(children[0]))
 class Rotation:
     """A batch of rotations of any shape ``(...)``; a single rotation has shape ``()``.
 
@@ -343,6 +345,8 @@ class Rotation:
         ``r.power(-1)`` is ``r.inv()``. ``t`` broadcasts with the batch; ``r ** t`` is the
         same. It is :func:`orientation.interpolation.slerp` from the identity, exact to eps.
         """
+        if A.foreign(self._q) and isinstance(t, int | float) and math.isfinite(t):
+            return _wrap(F.quat_power(self._q, t))  # joins the tensor's library there (no numpy array in between)
         return _wrap(F.quat_power(self._q, finite(t, "exponents")))
 
     def __pow__(self, t: ArrayLike, modulus: None = None) -> Rotation:

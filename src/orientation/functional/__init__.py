@@ -1,4 +1,8 @@
-"""The functional layer: numpy arrays in, numpy arrays out, no classes of the library.
+"""The functional layer: arrays in, arrays of the same library out, no classes of the library.
+
+numpy arrays run on the compiled kernels; arrays of other array-API libraries (torch,
+JAX, CuPy) go, at the seam ``_seam.array_api``, to :mod:`orientation.xp`: the same
+formulas written for any namespace, branch-free, differentiable.
 
 ``from orientation import functional as F``; every function is also reachable flat,
 ``F.matrix_from_quat(q)``. Conventions: quaternions ``(..., 4)`` scalar-first
@@ -34,6 +38,9 @@ module              functions                                       kernels
 ``pose``            rigid transforms as ``(q, t)`` pairs: matrices, ``_kernels.pose``
                     composition, exp coordinates, dual
                     quaternions, ScLERP, means, distances
+``sixd``            ``matrix_from_6d``, ``sixd_from_matrix``         (none: one formula for
+                    (layout ``"columns"`` or ``"rows"``),           numpy and every array-
+                    ``special_procrustes`` (9D, SVD)                API library)
 ``_plumbing``       single item to the scalar kernel, batch to the  (none: no formula)
                     loop; error messages for bad rows; C twins
 ==================  ==============================================  =========================
@@ -45,6 +52,7 @@ kernels in the same order.
 """
 
 from . import calculus, euler, geometry, interpolation, matrix, pose, quaternion, rotvec, statistics
+from . import sixd  # noqa: E402  isort: skip
 from ._plumbing import DEG_PER_RAD, RAD_PER_DEG
 from .calculus import *  # noqa: F403
 from .euler import *  # noqa: F403
@@ -54,10 +62,11 @@ from .matrix import *  # noqa: F403
 from .pose import *  # noqa: F403
 from .quaternion import *  # noqa: F403
 from .rotvec import *  # noqa: F403
+from .sixd import *  # noqa: F403
 from .statistics import *  # noqa: F403
 
 __all__ = ["RAD_PER_DEG", "DEG_PER_RAD"] + [
     name
-    for module in (quaternion, matrix, rotvec, euler, interpolation, geometry, statistics, calculus, pose)
+    for module in (quaternion, matrix, rotvec, euler, interpolation, geometry, statistics, calculus, pose, sixd)
     for name in module.__all__
 ]

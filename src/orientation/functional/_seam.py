@@ -10,7 +10,6 @@ a single numpy item never reaches it at all.
 from __future__ import annotations
 
 import functools
-import importlib
 from collections.abc import Callable
 from typing import Any, TypeVar
 
@@ -22,19 +21,21 @@ __all__: list[str] = []
 
 _F = TypeVar("_F", bound=Callable[..., Any])
 _ND = np.ndarray
+XP: list[Any] = []
+""":mod:`orientation.xp`, once it is imported (it imports this layer, so it puts itself
+here; ``import orientation`` does so)."""
+
+
 def array_api(f: _F) -> _F:
     """``f`` for numpy input; :mod:`orientation.xp`'s function of the same name as soon
     as one positional argument is an array of another library."""
     name = f.__name__
-    target: list[Any] = []
 
     @functools.wraps(f)
     def dispatch(*args: Any, **kwargs: Any) -> Any:
         for a in args:
             if type(a) is not _ND and foreign(a):
-                if not target:  # orientation.xp imports this layer: it is loaded at first use
-                    target.append(getattr(importlib.import_module("orientation.xp"), name))
-                return target[0](*args, **kwargs)
+                return getattr(XP[0], name)(*args, **kwargs)
         return f(*args, **kwargs)
 
     return dispatch  # type: ignore[return-value]

@@ -15,24 +15,33 @@ read from the device to decide); traced arrays (JAX tracers, ``torch.compile``,
 Inside :func:`checks`, JAX code gets a ``jax.experimental.checkify`` check as well,
 which ``checkify.checkify`` turns into an error value.
 
-Only this package's importers load it; ``import orientation`` does not, and nothing
-here imports torch or JAX until an array of theirs arrives.
+``import orientation`` loads this package, which imports no tensor library: torch, JAX
+and ``array_api_compat`` are imported when an array of theirs first arrives.
 """
 
 from __future__ import annotations
 
 import contextlib
+import sys
 from collections.abc import Iterator
 
-from .._backend import _state, is_foreign, namespace
+from .._backend import _state, is_foreign, jax_setup, namespace, torch_setup
+from ..functional import _seam
 from .euler import *  # noqa: F403
 from .interpolation import *  # noqa: F403
 from .matrix import *  # noqa: F403
 from .quaternion import *  # noqa: F403
 from .rotvec import *  # noqa: F403
-from .sixd import *  # noqa: F403
+from ..functional.sixd import matrix_from_6d, sixd_from_matrix, special_procrustes  # noqa: F401  (any namespace)
 
-__all__ = ["checks", "is_foreign", "namespace"]
+__all__ = ["checks", "is_foreign", "namespace", "prepare_torch"]
+
+_seam.XP.append(sys.modules[__name__])
+prepare_torch = torch_setup
+if "torch" in sys.modules:
+    torch_setup()
+if "jax" in sys.modules:
+    jax_setup()
 
 
 @contextlib.contextmanager

@@ -1,5 +1,6 @@
-"""Representations people learn with, on numpy and on every array-API library: the 6D
-continuous representation and the 9D special-Procrustes map.
+"""Representations people learn with, on numpy and on every array-API library alike (one
+formula, written for any namespace: numpy's here, no kernel): the 6D continuous
+representation and the 9D special-Procrustes map.
 
 * 6D (Zhou, Barnes, Lu, Yang, Li, "On the continuity of rotation representations in
   neural networks", CVPR 2019): two of a rotation matrix's vectors, mapped back by
@@ -21,19 +22,11 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from .._backend import check, is_foreign, namespace, row_text, stack, where_text
+from .._backend import check, namespace, row_text, stack, where_text
 
 __all__ = ["matrix_from_6d", "sixd_from_matrix", "special_procrustes", "LAYOUTS"]
 
 LAYOUTS = ("columns", "rows")
-
-
-def _ns(a: Any) -> Any:
-    if is_foreign(a):
-        return namespace(a)
-    import numpy as np
-
-    return np
 
 
 def _layout(layout: Any) -> str:
@@ -55,7 +48,7 @@ def matrix_from_6d(x: Any, layout: str) -> Any:
     ``layout`` ("columns" or "rows"). ValueError (eager) or NaN (traced) where the two
     vectors are zero or parallel."""
     _layout(layout)
-    xp = _ns(x)
+    xp = namespace(x)
     _shape(x, (6,), "6D vectors")
     a = [x[..., i] for i in range(6)]
     a1, a2 = a[:3], a[3:]
@@ -83,7 +76,7 @@ def sixd_from_matrix(m: Any, layout: str) -> Any:
     """6D vectors ``(..., 6)`` of rotation matrices ``(..., 3, 3)``: the first two columns
     (``"columns"``) or rows (``"rows"``), one vector after the other."""
     _layout(layout)
-    xp = _ns(m)
+    xp = namespace(m)
     _shape(m, (3, 3), "matrices")
     if layout == "columns":
         cs = [m[..., i, j] for j in range(2) for i in range(3)]
@@ -153,7 +146,7 @@ def special_procrustes(m: Any) -> Any:
     nearest rotation).
     """
     _shape(m, (3, 3), "matrices")
-    xp = _ns(m)
+    xp = namespace(m)
     module = type(m).__module__
     if module.startswith("torch"):
         return _torch_procrustes()(m)

@@ -1,0 +1,126 @@
+"""Program transformations on the array-API path: JAX ``jit``, ``vmap``, ``grad`` with
+``Rotation`` and ``Quaternion`` as pytrees; invalid input under tracing (NaN, and the
+opt-in ``checkify`` check) against eager input (the clear errors); ``torch.compile``
+with ``fullgraph=True`` (no graph break) and ``torch.func.vmap`` / ``grad``."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import orientation
+from orientation import Quaternion, Rotation
+from orientation import functional as F
+
+from .backends import available
+
+_Q = np.random.default_rng(7).standard_normal((6, 4))
+_V = np.random.default_rng(8).standard_normal((6, 3))
+
+needs_jax = pytest.mark.skipif(not available("jax"), reason="jax (and array_api_compat) not installed: pip install -e '.[jax]'")
+needs_torch = pytest.mark.skipif(not available("torch"), reason="torch (and array_api_compat) not installed: pip install -e '.[torch]'")
+
+
+@pytest.fixture
+def jax():
+    import jax
+
+    jax.config.update("jax_enable_x64", True)
+    return jax
+
+
+@needs_jax
+def test_jit_returns_and_takes_rotations(jax):
+    import jax.numpy as jnp
+
+    q = jnp.asarray(_Q)
+    r = jax.jit(Rotation.from_quat)(q)
+    assert isinstance(r, Rotation) and r.shape == (6,)
+    ref = Rotation.from_quat(_Q)
+    out = jax.jit(lambda r, v: ((r * r.inv() * r).as_matrix(), r.apply(v), r.as_rotvec(), r.as_euler("ZYX"),
+                                r.power(0.5).as_quat()))(r, jnp.asarray(_V))  # fmt: skip
+    expected = (ref.as_matrix(), ref.apply(_V), ref.as_rotvec(), ref.as_euler("ZYX"), ref.power(0.5).as_quat())
+    for a, b in zip(out, expected):
+        assert np.allclose(np.asarray(a), b, atol=1e-14)
+    leaves, tree = jax.tree_util.tree_flatten(r)
+    assert len(leaves) == 1 and isinstance(jax.tree_util.tree_unflatten(tree, leaves), Rotation)
+    c = jax.jit(lambda q: q * q.conjugate())(Quaternion.from_array(q))
+    assert isinstance(c, Quaternion)
+
+
+@needs_jax
+def test_vmap_and_grad(jax):
+    import jax.numpy as jnp
+
+    r = Rotation.from_quat(jnp.asarray(_Q))
+    m = jax.vmap(lambda r: r.as_matrix())(r)
+    assert np.allclose(np.asarray(m), Rotation.from_quat(_Q).as_matrix(), atol=1e-15)
+    g = jax.grad(lambda q: Rotation.from_quat(q).angle_to(Rotation.identity()).sum())(jnp.asarray(_Q))
+    g = jax.jit(jax.grad(lambda r: r.as_rotvec().sum()))(r)
+    assert isinstance(g, Rotation) and bool(jnp.all(jnp.isfinite(g.as_quat() if False else g._q)))
+    per_item = jax.vmap(jax.grad(lambda q: Rotation.from_quat(q).magnitude()))(jnp.asarray(_Q))
+    assert per_item.shape == (6, 4) and bool(jnp.all(jnp.isfinite(per_item)))
+
+
+@needs_jax
+def test_invalid_input_under_tracing(jax):
+    """Traced: NaN where the input is invalid, the other items untouched; inside
+    ``orientation.xp.checks()`` a checkify check reports it. Eager: the clear error."""
+    import jax.numpy as jnp
+    from jax.experimental import checkify
+
+    bad = jnp.asarray(_Q).at[2].set(0.0)
+    f = jax.jit(lambda q: Rotation.from_quat(q).as_quat())
+    out = np.asarray(f(bad))
+    assert np.isnan(out[2]).all() and np.isfinite(np.delete(out, 2, axis=0)).all()
+    err, _ = checkify.checkify(f)(bad)  # not asked for: no check
+    assert err.get() is None
+    with orientation.xp.checks():
+        err, _ = checkify.checkify(jax.jit(lambda q: Rotation.from_quat(q).as_quat()))(bad)
+        ok, _ = checkify.checkify(jax.jit(lambda q: Rotation.from_quat(q).as_quat()))(jnp.asarray(_Q))
+    assert "invalid input" in err.get() and ok.get() is None
+    with pytest.raises(ValueError, match=r"quaternion at index 2 is zero"):
+        Rotation.from_quat(bad)
+    m = jnp.stack([jnp.eye(3), -jnp.eye(3)])
+    assert np.isnan(np.asarray(jax.jit(lambda m: Rotation.from_matrix(m).as_quat())(m))[1]).all()
+    with pytest.raises(ValueError, match="reflection"):
+        Rotation.from_matrix(m)
+
+
+@needs_torch
+def test_torch_compile_fullgraph():
+    """The conversions, composition and apply trace into one graph (no break)."""
+    import torch
+
+    def f(q, v):
+        r = Rotation.from_quat(q)
+        return (r.as_matrix(), r.as_rotvec(), (r * r).apply(v), Rotation.from_matrix(r.as_matrix()).as_quat(),
+                Rotation.from_rotvec(v).as_quat(), r.as_euler("ZYX", gimbal="ignore"), r.magnitude(),
+                r.power(0.3).as_quat(), F.matrix_from_6d(F.sixd_from_matrix(r.as_matrix(), "columns"), "columns"))  # fmt: skip
+
+    q, v = torch.as_tensor(_Q), torch.as_tensor(_V)
+    orientation.xp.prepare_torch()  # done by the first eager tensor, or by importing torch first
+    out = torch.compile(f, fullgraph=True, backend="eager")(q, v)
+    for a, b in zip(out, f(q, v)):
+        assert torch.equal(a, b)
+
+
+@needs_torch
+def test_torch_func_vmap_and_grad():
+    import torch
+    from torch.func import grad, jacrev, vmap
+
+    q = torch.as_tensor(_Q)
+    m = vmap(lambda q: Rotation.from_quat(q).as_matrix())(q)
+    assert torch.allclose(m, Rotation.from_quat(q).as_matrix(), atol=1e-15)
+    g = vmap(grad(lambda q: Rotation.from_quat(q).as_rotvec().sum()))(q)
+    ref = torch.stack([torch.autograd.functional.jacobian(lambda x: Rotation.from_quat(x).as_rotvec().sum(), x)
+                       for x in q])  # fmt: skip
+    assert torch.allclose(g, ref, atol=1e-14)
+    j = vmap(jacrev(lambda v: Rotation.from_rotvec(v).as_quat()))(torch.zeros(3, 3, dtype=torch.float64))
+    assert torch.allclose(j[:, 1:], 0.5 * torch.eye(3, dtype=torch.float64).expand(3, 3, 3))
+    # invalid items under vmap: NaN (no data-dependent branch), the others untouched
+    bad = q.clone()
+    bad[1] = 0.0
+    out = vmap(lambda q: Rotation.from_quat(q).as_quat())(bad)
+    assert torch.isnan(out[1]).all() and torch.isfinite(out[[0, 2, 3, 4, 5]]).all()
