@@ -174,6 +174,29 @@ class Rotation:
         return _wrap(F.quat_from_mrp(as_array(mrp, (3,), "MRPs")))
 
     @classmethod
+    def from_6d(cls, sixd: ArrayLike, layout: str) -> Rotation:
+        """Rotations from 6D vectors ``(..., 6)`` (Zhou et al. 2019): two of a matrix's
+        vectors, Gram-Schmidt orthonormalised. ``layout`` is required: ``"columns"``
+        (the first two columns, ``(r00, r10, r20, r01, r11, r21)``: the paper's) or
+        ``"rows"`` (the first two rows, ``(r00, r01, r02, r10, r11, r12)``:
+        pytorch3d's). See :mod:`orientation.functional.sixd`."""
+        return _wrap(F.quat_from_matrix(F.matrix_from_6d(as_array(sixd, (6,), "6D vectors"), layout))[0])
+
+    def as_6d(self, layout: str) -> NDArray[np.floating]:
+        """6D vectors ``(..., 6)``: the first two columns or rows of the matrices (``layout``
+        ``"columns"`` or ``"rows"``, required), one vector after the other."""
+        return F.sixd_from_matrix(matrix_from_quat(self._q), layout)
+
+    @classmethod
+    def from_procrustes(cls, matrix: ArrayLike) -> Rotation:
+        """Rotations nearest (Frobenius) to any matrices ``(..., 3, 3)``, reflections
+        included: ``U diag(1, 1, det(U V^T)) V^T`` (the 9D representation, Levinson et al.
+        2020), with a gradient that stays finite at repeated singular values. See
+        :func:`orientation.functional.special_procrustes`."""
+        m = as_array(matrix, (3, 3), "matrices")
+        return _wrap(F.quat_from_matrix(F.special_procrustes(m))[0])
+
+    @classmethod
     def identity(cls, shape: int | Sequence[int] = ()) -> Rotation:
         """Identity rotations of the given batch shape."""
         q = np.zeros(as_shape(shape) + (4,))

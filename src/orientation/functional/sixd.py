@@ -176,6 +176,7 @@ def _torch_procrustes() -> Any:
             def setup_context(ctx: Any, inputs: Any, output: Any) -> None:
                 _, up, sigma, vh = output
                 ctx.save_for_backward(up, sigma, vh)
+                ctx.save_for_forward(up, sigma, vh)
                 ctx.mark_non_differentiable(up, sigma, vh)
 
             @staticmethod

@@ -1,0 +1,141 @@
+"""The 6D representation (layout explicit: columns or rows) and the 9D special-Procrustes
+map, on numpy and on torch/JAX: values against their definitions and against roma's
+implementations, and gradients that stay finite (and right) at repeated singular values."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from orientation import Rotation
+from orientation import functional as F
+
+from .backends import available
+from .conftest import EPS64
+
+_R = Rotation.random(50, rng=3).as_matrix()
+needs_torch = pytest.mark.skipif(not available("torch"), reason="torch (and array_api_compat) not installed: pip install -e '.[torch]'")
+needs_jax = pytest.mark.skipif(not available("jax"), reason="jax (and array_api_compat) not installed: pip install -e '.[jax]'")
+
+
+def test_layouts_are_the_two_vectors_they_name():
+    r = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # 90 degrees about z: columns e_y, -e_x, e_z
+    assert np.allclose(F.sixd_from_matrix(r, "columns"), [0, 1, 0, -1, 0, 0], atol=1e-16)
+    assert np.allclose(F.sixd_from_matrix(r, "rows"), [0, -1, 0, 1, 0, 0], atol=1e-16)
+    assert np.array_equal(F.sixd_from_matrix(_R, "columns"), F.sixd_from_matrix(np.swapaxes(_R, -1, -2), "rows"))
+    assert np.array_equal(F.sixd_from_matrix(_R, "rows"), _R[:, :2, :].reshape(-1, 6))  # pytorch3d's flattening
+    assert np.array_equal(F.sixd_from_matrix(_R, "columns"), np.swapaxes(_R[:, :, :2], -1, -2).reshape(-1, 6))
+
+
+@pytest.mark.parametrize("layout", ["columns", "rows"])
+def test_round_trip_and_gram_schmidt(layout):
+    x = F.sixd_from_matrix(_R, layout)
+    assert np.max(np.abs(F.matrix_from_6d(x, layout) - _R)) <= 4 * EPS64
+    noisy = 3.0 * x + 0.1 * np.random.default_rng(1).standard_normal(x.shape)
+    m = F.matrix_from_6d(noisy, layout)
+    assert np.max(np.abs(np.swapaxes(m, -1, -2) @ m - np.eye(3))) <= 8 * EPS64
+    assert np.all(np.linalg.det(m) > 0)
+    first = noisy[:, :3] / np.linalg.norm(noisy[:, :3], axis=-1, keepdims=True)
+    got = m[:, :, 0] if layout == "columns" else m[:, 0, :]
+    assert np.allclose(got, first, atol=4 * EPS64)  # the first vector is only normalised
+    r = Rotation.from_6d(noisy, layout)
+    assert np.allclose(r.as_matrix(), m, atol=8 * EPS64) and np.allclose(r.as_6d(layout), F.sixd_from_matrix(m, layout))
+
+
+def test_layout_is_required_and_checked():
+    with pytest.raises(TypeError):
+        F.matrix_from_6d(np.zeros(6))
+    with pytest.raises(ValueError, match="expected layout 'columns'.*or 'rows'.*got 'cols'"):
+        F.matrix_from_6d(np.ones(6), "cols")
+    with pytest.raises(ValueError, match=r"6D vector at index 1 has zero or parallel vectors: got \[1.0, 0.0, 0.0, 2.0"):
+        F.matrix_from_6d(np.array([[1.0, 0, 0, 0, 1, 0], [1, 0, 0, 2, 0, 0]]), "columns")
+    with pytest.raises(ValueError, match=r"expected 6D vectors of shape \(\.\.\., 6\), got \(5,\)"):
+        F.matrix_from_6d(np.ones(5), "rows")
+
+
+def test_procrustes_numpy():
+    g = np.random.default_rng(2)
+    m = g.standard_normal((200, 3, 3))
+    r = F.special_procrustes(m)
+    assert np.max(np.abs(np.swapaxes(r, -1, -2) @ r - np.eye(3))) <= 16 * EPS64
+    assert np.all(np.linalg.det(r) > 0)
+    pos = np.linalg.det(m) > 0  # there the nearest rotation is the polar factor (the library's own iteration)
+    assert np.allclose(r[pos], Rotation.from_matrix(m[pos]).as_matrix(), atol=64 * EPS64)
+    # nearer to m than any rotation a little way off it (the reflections included)
+    for k in range(20):
+        near = r[k] @ Rotation.from_rotvec(1e-3 * g.standard_normal((50, 3))).as_matrix()
+        assert np.all(np.linalg.norm(m[k] - near, axis=(-2, -1)) > np.linalg.norm(m[k] - r[k]))
+    assert np.allclose(F.special_procrustes(2.0 * np.eye(3)), np.eye(3))
+    assert np.allclose(Rotation.from_procrustes(m[:5]).as_matrix(), r[:5], atol=8 * EPS64)
+
+
+@needs_torch
+def test_against_roma():
+    import roma
+    import torch
+
+    x = torch.randn(64, 6, dtype=torch.float64)
+    cols = x.reshape(64, 2, 3).transpose(-1, -2)  # roma takes the (3, 2) matrix of the two columns
+    assert torch.allclose(F.matrix_from_6d(x, "columns"), roma.special_gramschmidt(cols), atol=1e-14)
+    m = torch.randn(64, 3, 3, dtype=torch.float64)
+    assert torch.allclose(F.special_procrustes(m), roma.special_procrustes(m), atol=1e-13)
+    a = m.clone().requires_grad_(True)
+    b = m.clone().requires_grad_(True)
+    w = torch.randn(64, 3, 3, dtype=torch.float64)
+    (F.special_procrustes(a) * w).sum().backward()
+    (roma.special_procrustes(b) * w).sum().backward()
+    assert torch.allclose(a.grad, b.grad, atol=1e-10)
+
+
+PROCRUSTES_POINTS = {
+    "identity": np.eye(3),
+    "2 I (all singular values equal)": 2.0 * np.eye(3),
+    "diag(1, 1, 3)": np.diag([1.0, 1.0, 3.0]),
+    "a rotation": _R[0],
+    "generic": np.random.default_rng(4).standard_normal((3, 3)),
+    "det < 0, distinct": np.diag([3.0, 2.0, -1.0]) @ _R[1],
+}
+
+
+@needs_torch
+@pytest.mark.parametrize("point", PROCRUSTES_POINTS)
+def test_procrustes_gradients_torch(point):
+    """Finite and equal to finite differences, at repeated singular values too, where a
+    generic SVD's backward is not finite."""
+    import torch
+
+    m = torch.tensor(PROCRUSTES_POINTS[point], requires_grad=True)
+    assert torch.autograd.gradcheck(F.special_procrustes, (m,), eps=1e-7, atol=1e-6)
+    assert torch.autograd.forward_ad is not None
+    x = torch.tensor(F.sixd_from_matrix(PROCRUSTES_POINTS["a rotation"], "rows"), requires_grad=True)
+    assert torch.autograd.gradcheck(lambda x: F.matrix_from_6d(x, "rows"), (x,), eps=1e-7, atol=1e-6)
+
+
+@needs_torch
+def test_procrustes_under_torch_func():
+    import torch
+    from torch.func import jacfwd, jacrev, vmap
+
+    m = torch.stack([torch.tensor(p) for p in PROCRUSTES_POINTS.values()])
+    out = vmap(F.special_procrustes)(m)
+    assert torch.allclose(out, F.special_procrustes(m))
+    jr = vmap(jacrev(F.special_procrustes))(m)
+    jf = vmap(jacfwd(F.special_procrustes))(m)
+    assert torch.isfinite(jr).all() and torch.allclose(jr, jf, atol=1e-12)
+
+
+@needs_jax
+def test_procrustes_gradients_jax():
+    import jax
+
+    jax.config.update("jax_enable_x64", True)
+    import jax.numpy as jnp
+
+    fwd, rev = jax.jit(jax.jacfwd(F.special_procrustes)), jax.jit(jax.jacrev(F.special_procrustes))
+    for name, p in PROCRUSTES_POINTS.items():
+        jf, jr = np.asarray(fwd(jnp.asarray(p))), np.asarray(rev(jnp.asarray(p)))
+        assert np.isfinite(jf).all() and np.allclose(jf, jr, atol=1e-12), name
+        h = 1e-6
+        fd = np.stack([(F.special_procrustes(p + h * e.reshape(3, 3)) - F.special_procrustes(p - h * e.reshape(3, 3)))
+                       / (2 * h) for e in np.eye(9)], axis=-1).reshape(3, 3, 3, 3)  # fmt: skip
+        assert np.allclose(jf, fd, atol=1e-6), name
