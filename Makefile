@@ -26,12 +26,19 @@ test: $(VENV)/.installed-test
 	$(BIN)/python -m pytest -q
 
 # the library against scipy, the scipy drop-in against scipy, rigid transforms against scipy's,
-# the command on a 10-million-row CSV
+# the command on a 10-million-row CSV; with torch installed, tensors against roma, kornia,
+# scipy's array-API path and jaxlie (their extra installs the peers next to that torch)
 bench: $(VENV)/.installed-bench
 	$(BIN)/python -m benchmarks
 	$(BIN)/python -m benchmarks.dropin_bench
 	$(BIN)/python -m benchmarks.pose_bench
 	$(BIN)/python -m benchmarks.cli_bench --rows 10000000 --repeats 5
+	@if $(BIN)/python -c "import torch" 2>/dev/null; then \
+		$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[tensor-bench]' && \
+		$(BIN)/python -m benchmarks.tensor_bench && $(BIN)/python -m benchmarks.tensor_gpu_bench; \
+	else \
+		echo "tensor benchmarks skipped: torch is not installed (.venv/bin/pip install torch==2.13.0, the CPU wheel)"; \
+	fi
 
 clean:
 	rm -rf $(VENV) build src/*.egg-info .pytest_cache .hypothesis
