@@ -239,3 +239,38 @@ def test_numpy_path_unchanged():
     assert type(F.matrix_from_quat(q)) is np.ndarray
     assert F.matrix_from_quat(q[3]).tobytes() == F.matrix_from_quat(q)[3].tobytes()
     assert oracle is not None
+
+
+def test_slerp_interpolator(be):
+    """``Slerp`` through keys held in another library: the same curve as numpy's, in that
+    library, with key times as numpy or as that library's arrays."""
+    from orientation import Slerp, slerp
+
+    r = Rotation.random(6, rng=5)
+    times = np.array([0.0, 0.5, 2.0, 2.5, 4.0, 7.0])
+    queries = np.linspace(0.0, 7.0, 23)
+    ref = Slerp(times, r)(queries).as_quat()
+    keys = Rotation.from_quat(be.put(r.as_quat()))
+    for t in (times, be.put(times)):
+        got = _check(be, Slerp(t, keys)(be.put(queries)).as_quat(), ref)
+        assert _angle_eps(got, ref) <= BUDGET
+    a, b = r[0], r[3]
+    ref = slerp(a, b, np.array(0.3)).as_quat()
+    ta, tb = Rotation.from_quat(be.put(a.as_quat())), Rotation.from_quat(be.put(b.as_quat()))
+    assert _angle_eps(_check(be, slerp(ta, tb, be.put(np.array(0.3))).as_quat(), ref), ref) <= BUDGET
+    with pytest.raises(ValueError, match="within the key times"):
+        Slerp(times, keys)(be.put(np.array([8.0])))
+
+
+def test_quaternion_facade(be):
+    from orientation import Quaternion
+
+    c = np.random.default_rng(9).standard_normal((5, 4))
+    q, tq = Quaternion.from_array(c), Quaternion.from_array(be.put(c))
+    for ours, ref in [(tq * tq.conjugate() + 1.0, q * q.conjugate() + 1.0), (tq.inverse() * tq, q.inverse() * q),
+                      (tq.exp(), q.exp()), (tq.log(), q.log()), (tq * 2.0, q * 2.0)]:  # fmt: skip
+        got = _check(be, ours.components, ref.components)
+        assert np.allclose(got, ref.components, rtol=8 * EPS64, atol=8 * EPS64)
+    assert _check(be, tq.norm(), q.norm()) is not None and tq[1].shape == ()
+    with pytest.raises(ValueError, match="cannot invert a quaternion that is zero"):
+        Quaternion.from_array(be.put(np.zeros((2, 4)))).inverse()

@@ -27,7 +27,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import _arrays as A
 from . import functional as F
+from ._backend import check, where_text
 from ._validate import as_array, finite
 from .functional.interpolation import Path, quat_lerp, quat_nlerp, quat_power, quat_slerp
 from .rotation import Rotation, _wrap
@@ -161,7 +163,15 @@ def sign_continuous(quat: Any, axis: int = 0) -> Any:
 
 def key_times(times: ArrayLike, n: int, what: str) -> NDArray[np.float64]:
     """Key times as float64 ``(n,)``, checked: finite, at least two, one per key (``n``
-    keys, called ``what`` in messages), strictly increasing."""
+    keys, called ``what`` in messages), strictly increasing. Arrays of another
+    array-API library stay in it (their checks read single booleans only)."""
+    if A.foreign(times):
+        t = finite(times, "key times")
+        if t.ndim != 1 or t.shape[0] < 2 or t.shape[0] != n:
+            raise ValueError(f"expected {n} key times (n >= 2) of shape (n,), got {tuple(t.shape)}")
+        check(t, t[1:] <= t[:-1], lambda i: f"expected strictly increasing key times, got times[{i[0] + 1}] after "
+                                            f"times[{i[0]}]")  # fmt: skip
+        return t
     t = np.asarray(finite(times, "key times"), dtype=np.float64)
     if t.ndim != 1:
         raise ValueError(f"expected key times of shape (n,), got {t.shape}")
@@ -192,7 +202,16 @@ class _Keys:
         self.quats = F.key_quats(rotations._q)
 
     def queries(self, times: ArrayLike) -> NDArray[np.float64]:
-        """Query times as a float64 array, checked to lie within the key times."""
+        """Query times as a float64 array, checked to lie within the key times (arrays of
+        another array-API library, or queries of keys held in one, stay there)."""
+        if A.foreign(times) or A.foreign(self.times) or A.foreign(self.quats):
+            t = finite(times, "times")
+            if A.foreign(t):
+                lo, hi = self.times[0], self.times[-1]
+                lo, hi = (lo, hi) if A.foreign(lo) else (float(lo), float(hi))
+                check(t, (t < lo) | (t > hi), lambda i: f"expected times within the key times, got one outside"
+                                                        f"{where_text(i)}")  # fmt: skip
+            return t
         t = np.asarray(finite(times, "times"), dtype=np.float64)
         lo, hi = self.times[0], self.times[-1]
         outside = (t < lo) | (t > hi)

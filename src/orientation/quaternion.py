@@ -20,7 +20,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import functional as F
-from ._backend import pytree
+from . import _arrays as A
+from ._backend import check, namespace, pytree, row_text, where_text
 from ._validate import as_array, finite
 
 __all__ = ["Quaternion", "one", "i", "j", "k"]
@@ -36,6 +37,8 @@ def _real(x: Any) -> NDArray[np.floating] | None:
     """``x`` as a real array if it is a real number or array of them, else None."""
     if isinstance(x, numbers.Real):
         return np.asarray(x, dtype=np.float64)
+    if A.foreign(x):
+        return x
     if isinstance(x, np.ndarray) and x.dtype.kind in "iuf":
         return x if x.dtype.kind == "f" else x.astype(np.float64)
     return None
@@ -44,6 +47,11 @@ def _real(x: Any) -> NDArray[np.floating] | None:
 def _nonzero(c: NDArray[np.floating], what: str) -> None:
     """ValueError, saying what could not be done, where a quaternion of ``c`` is zero or non-finite."""
     n = F.quat_norm(c)
+    if A.foreign(c):
+        xp = namespace(c)
+        bad = ~(xp.isfinite(n) & (n > 0.0))
+        check(c, bad, lambda i: f"cannot {what} a quaternion that is zero or not finite{where_text(i)}: got {row_text(c, i, 1)}")
+        return
     bad = ~(np.isfinite(n) & (n > 0))
     if np.any(bad):
         idx = np.argwhere(np.atleast_1d(bad))[0]
@@ -82,7 +90,7 @@ class Quaternion:
     def from_array(cls, components: ArrayLike) -> Quaternion:
         """From ``(..., 4)`` components ``(w, x, y, z)`` (copied)."""
         c = as_array(components, (4,), "quaternion components")
-        return _wrap(np.array(c))
+        return _wrap(A.copy(c) if A.foreign(c) else np.array(c))
 
     @classmethod
     def from_scalar_vector(cls, scalar: ArrayLike, vector: ArrayLike) -> Quaternion:
@@ -93,17 +101,17 @@ class Quaternion:
 
     # -- components -----------------------------------------------------------------
 
-    w = property(lambda self: self._c[..., 0].copy(), doc="Scalar part ``(...)``.")
-    x = property(lambda self: self._c[..., 1].copy(), doc="``i`` component ``(...)``.")
-    y = property(lambda self: self._c[..., 2].copy(), doc="``j`` component ``(...)``.")
-    z = property(lambda self: self._c[..., 3].copy(), doc="``k`` component ``(...)``.")
+    w = property(lambda self: A.copy(self._c[..., 0]), doc="Scalar part ``(...)``.")
+    x = property(lambda self: A.copy(self._c[..., 1]), doc="``i`` component ``(...)``.")
+    y = property(lambda self: A.copy(self._c[..., 2]), doc="``j`` component ``(...)``.")
+    z = property(lambda self: A.copy(self._c[..., 3]), doc="``k`` component ``(...)``.")
     scalar = w
-    vector = property(lambda self: self._c[..., 1:].copy(), doc="Vector part ``(..., 3)``.")
-    components = property(lambda self: self._c.copy(), doc="``(..., 4)`` array ``(w, x, y, z)``.")
+    vector = property(lambda self: A.copy(self._c[..., 1:]), doc="Vector part ``(..., 3)``.")
+    components = property(lambda self: A.copy(self._c), doc="``(..., 4)`` array ``(w, x, y, z)``.")
 
     @property
     def shape(self) -> tuple[int, ...]:
-        return self._c.shape[:-1]
+        return tuple(self._c.shape)[:-1]
 
     @property
     def dtype(self) -> np.dtype:
@@ -113,6 +121,11 @@ class Quaternion:
 
     def _lift(self, r: NDArray[np.floating]) -> NDArray[np.floating]:
         """A real array as quaternion components ``(r, 0, 0, 0)``."""
+        if A.foreign(r) or A.foreign(self._c):
+            xp = namespace(r, self._c)
+            r = r if A.foreign(r) else xp.asarray(r.tolist(), dtype=self._c.dtype)  # a number or numpy array
+            z = xp.zeros_like(r)
+            return xp.stack([r, z, z, z], axis=-1)
         c = np.zeros(r.shape + (4,), dtype=np.result_type(r, self._c))
         c[..., 0] = r
         return c
@@ -146,10 +159,14 @@ class Quaternion:
     def __mul__(self, other: Any) -> Quaternion:
         if isinstance(other, Quaternion):
             return _wrap(F.quat_multiply(self._c, other._c))
-        r = _real(other)
-        return NotImplemented if r is None else _wrap(self._c * r[..., None])
+        return self._scaled(other)
 
     def __rmul__(self, other: Any) -> Quaternion:
+        return self._scaled(other)
+
+    def _scaled(self, other: Any) -> Quaternion:
+        if isinstance(other, numbers.Real) and A.foreign(self._c):
+            return _wrap(self._c * float(other))  # a number joins any library's array as it is
         r = _real(other)
         return NotImplemented if r is None else _wrap(self._c * r[..., None])
 
@@ -177,7 +194,7 @@ class Quaternion:
 
     def __eq__(self, other: object) -> Any:
         o = self._other(other)
-        return NotImplemented if o is None else np.all(self._c == o, axis=-1)
+        return NotImplemented if o is None else A.all_last(self._c == o)
 
     def __ne__(self, other: object) -> Any:
         eq = self.__eq__(other)
@@ -237,6 +254,8 @@ class Quaternion:
         np.broadcast_to(np.False_, self.shape)[idx]  # IndexError if it reaches past the batch axes
         if any(e is Ellipsis for e in idx):
             idx = idx + (slice(None),)
+        elif A.foreign(self._c):
+            idx = idx + (Ellipsis,)  # the array API specifies no implicit trailing axes
         return _wrap(self._c[idx])
 
     def __iter__(self) -> Iterator[Quaternion]:
@@ -247,6 +266,8 @@ class Quaternion:
         return (_wrap, (self._c,))
 
     def __repr__(self) -> str:
+        if A.foreign(self._c):
+            return f"Quaternion.from_array({A.text(self._c)})  # (w, x, y, z), shape {self.shape}"
         if self._c.ndim == 1:
             w, x, y, z = self._c.tolist()
             return f"Quaternion({w!r}, {x!r}, {y!r}, {z!r})"

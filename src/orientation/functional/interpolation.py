@@ -104,12 +104,14 @@ def sign_continuous(q: np.ndarray, axis: int = 0) -> np.ndarray:
 # -- key-frame curves ---------------------------------------------------------------------
 
 
+@array_api
 def key_quats(quats: np.ndarray) -> np.ndarray:
     """Key quaternions ``(n, 4)`` as the key-frame functions take them: float64,
     contiguous, sign-continuous."""
     return np.ascontiguousarray(sign_continuous(quats.astype(np.float64)))
 
 
+@array_api
 def slerp_arcs(keys: np.ndarray) -> np.ndarray:
     """The arcs ``(n - 1, 4)`` between consecutive keys that :func:`slerp_keys` follows."""
     arcs = np.empty((len(keys) - 1, 4))
@@ -198,6 +200,7 @@ def _at(
     return out.reshape(t.shape + (width,)), -1 if bad is None else int(bad)
 
 
+@array_api
 def slerp_keys(keys: np.ndarray, arcs: np.ndarray, times: np.ndarray, t: np.ndarray) -> np.ndarray:
     """Piecewise slerp through ``keys`` at ``times``: unit quaternions ``t.shape + (4,)``."""
     return _at(_ki.slerp_keys_rows, 4, keys, arcs, times, t)[0]

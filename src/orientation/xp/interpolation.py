@@ -17,10 +17,10 @@ from typing import Any
 from ..functional.interpolation import _PATHS
 from .._validate import choice
 from .._kernels.interpolation import GIVEN, LONG, SHORT
-from .._backend import asarray_like, namespace, parts, safe_norm, stack
+from .._backend import asarray_like, is_torch, namespace, parts, safe_norm, stack
 from .quaternion import atan2_over, multiply, sinc_cos
 
-__all__ = ["quat_slerp", "quat_power", "slerp_at"]
+__all__ = ["quat_slerp", "quat_power", "key_quats", "slerp_arcs", "slerp_keys"]
 
 
 def _slerp(xp: Any, a: list[Any], b: list[Any], t: Any, path: int) -> list[Any]:
@@ -80,20 +80,43 @@ def quat_power(q: Any, t: Any) -> Any:
     return stack(xp, _slerp(xp, one, parts(q, 4), t, SHORT))
 
 
-def slerp_at(keys: Any, times: Any, queries: Any) -> Any:
-    """Piecewise slerp through key quaternions ``(n, 4)`` (sign-continuous) at increasing
-    key times ``(n,)``, evaluated at ``queries`` (any shape, within the key times):
-    the segment by ``searchsorted``, the keys by ``take``, then :func:`quat_slerp` with
-    ``path="given"``. Differentiable in the keys, the key times and the queries."""
-    xp = namespace(keys, times, queries)
+def key_quats(quats: Any) -> Any:
+    """Key quaternions ``(n, 4)``, sign-continuous (each one's dot with its predecessor
+    non-negative; the first keeps its sign), by a cumulative count of the flips."""
+    xp = namespace(quats)
+    d = xp.sum(quats[1:, :] * quats[:-1, :], axis=-1)
+    flips = xp.where(d < 0.0, xp.ones_like(d), xp.zeros_like(d))
+    total = xp.cumsum(flips, axis=0) if hasattr(xp, "cumsum") else xp.cumulative_sum(flips, axis=0)
+    odd = (total % 2.0) == 1.0
+    sign = xp.where(odd, -xp.ones_like(d), xp.ones_like(d))
+    sign = xp.concat([xp.ones_like(d[:1]), sign], axis=0) if hasattr(xp, "concat") else xp.cat([xp.ones_like(d[:1]), sign])
+    return quats * sign[:, None]
+
+
+def slerp_arcs(keys: Any) -> Any:
+    """What :func:`slerp_keys` needs of each segment besides its first key: its last
+    (the numpy path precomputes the arcs; here slerp computes them where it runs)."""
+    return keys[1:, :]
+
+
+def slerp_keys(keys: Any, ends: Any, times: Any, queries: Any) -> Any:
+    """Piecewise slerp through sign-continuous key quaternions ``(n, 4)`` (``ends`` =
+    ``keys[1:]``) at increasing key times ``(n,)``, at ``queries`` of any shape: the
+    segment by ``searchsorted``, its ends by ``take``, then slerp along the keys as
+    given. Differentiable in the keys, the key times and the queries."""
+    xp = namespace(keys, ends, times, queries)
     times = asarray_like(xp, times, keys)
     queries = asarray_like(xp, queries, keys)
     n = times.shape[0]
     flat = xp.reshape(queries, (-1,))
-    seg = xp.searchsorted(times, flat, side="right") - 1
-    seg = xp.clip(seg, 0, n - 2)
-    t0, t1 = xp.take(times, seg, axis=0), xp.take(times, seg + 1, axis=0)
-    a, b = xp.take(keys, seg, axis=0), xp.take(keys, seg + 1, axis=0)
+    seg = xp.clip(xp.searchsorted(times, flat, side="right") - 1, 0, n - 2)
+    t0, t1 = _take(xp, times, seg), _take(xp, times, seg + 1)
+    a, b = _take(xp, keys, seg), _take(xp, ends, seg)
     u = (flat - t0) / (t1 - t0)
     out = stack(xp, _slerp(xp, parts(a, 4), parts(b, 4), u, GIVEN))
     return xp.reshape(out, tuple(queries.shape) + (4,))
+
+
+def _take(xp: Any, a: Any, index: Any) -> Any:
+    """``a[index]`` along the first axis (torch's ``take`` has no axis)."""
+    return xp.index_select(a, 0, index) if is_torch(xp) else xp.take(a, index, axis=0)
