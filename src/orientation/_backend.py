@@ -283,7 +283,11 @@ def row_text(a: Any, index: Any, tail: int) -> str:
 
 
 def poison(xp: Any, bad: Any, out: Any) -> Any:
-    """``out`` with NaN wherever ``bad`` (batch shape) holds: the result of invalid input."""
+    """``out`` with NaN wherever ``bad`` (batch shape) holds: the result of invalid
+    traced input. Eager input that is bad has raised already (:func:`check`), so eager
+    results skip the two operations."""
+    if not is_lazy(out):
+        return out
     nan = xp.full_like(out, math.nan)
     return xp.where(bad[..., None], nan, out)
 

@@ -20,8 +20,11 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from .._backend import asarray_like, check, namespace, parts, poison, row_text, safe_norm, sign_nonneg, stack, where_text
-from .quaternion import atan2_over, sinc_cos
+from .._backend import (
+    asarray_like, check, horner, is_torch, namespace, parts, poison, row_text, safe_norm, sign_nonneg, sqrt_where, stack,
+    where_text,
+)  # fmt: skip
+from .quaternion import atan2_over
 
 __all__ = ["quat_from_rotvec", "rotvec_from_quat", "quat_from_axis_angle", "axis_angle_from_quat",
            "quat_from_mrp", "mrp_from_quat"]  # fmt: skip
@@ -35,16 +38,35 @@ def _finite(xp: Any, a: Any, what: str) -> Any:
 
 
 def quat_from_rotvec(v: Any) -> Any:
-    """Unit quaternions ``(cos(theta/2), v sin(theta/2)/theta)`` of rotation vectors."""
+    """Unit quaternions ``(cos(theta/2), v sin(theta/2)/theta)`` of rotation vectors;
+    ValueError (eager) or NaN (traced) for non-finite ones or norms beyond the float range.
+
+    Written on whole vectors (few, large operations: an eager library launches each one),
+    with ``sin(h)/h`` and ``cos h`` of the half angle ``h`` as series in ``h^2`` below
+    ``h^2 < 1e-4`` (4 terms each: the first neglected is below 1e-21 there)."""
     xp = namespace(v)
-    bad = _finite(xp, v, "rotation vector")
-    x, y, z = parts(v, 3)
-    t2 = x * x + y * y + z * z
-    over = (t2 == math.inf) & ~bad
-    check(v, over, lambda i: f"rotation vector{where_text(i)} has a norm beyond the float range: got {row_text(v, i, 1)}")
-    k, c = sinc_cos(xp, 0.25 * t2)  # sin(theta/2)/(theta/2), cos(theta/2)
-    k = 0.5 * k
-    return poison(xp, bad | over, stack(xp, [c, k * x, k * y, k * z]))
+    t2 = xp.sum(v * v, axis=-1)
+    bad = ~xp.isfinite(t2)
+
+    def message(i: Any) -> str:
+        row = v[i + (...,)] if i else v
+        finite = bool(xp.all(xp.isfinite(row)))
+        what = "has a norm beyond the float range" if finite else "is not finite (contains NaN or infinity)"
+        return f"rotation vector{where_text(i)} {what}: got {row_text(v, i, 1)}"
+
+    check(v, bad, message)
+    h2 = 0.25 * t2
+    small = h2 < _HALF_SERIES
+    h = sqrt_where(xp, small, h2)
+    k = 0.5 * xp.where(small, horner(h2, _SINC4), xp.sin(h) / h)
+    c = xp.where(small, horner(h2, _COS4), xp.cos(h))
+    out = xp.concat([c[..., None], k[..., None] * v], axis=-1) if not is_torch(xp) else xp.cat([c[..., None], k[..., None] * v], -1)
+    return poison(xp, bad, out)
+
+
+_HALF_SERIES = 1e-4
+_SINC4 = (1.0, -1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0)
+_COS4 = (1.0, -0.5, 1.0 / 24.0, -1.0 / 720.0)
 
 
 def rotvec_from_quat(q: Any) -> Any:
