@@ -236,7 +236,7 @@ def run_torch(sizes: tuple[int, ...], dtypes: tuple[str, ...], only: list[str] |
 # -- JAX: jax.jit of ours against jaxlie --------------------------------------------------------
 
 
-def run_jax(sizes: tuple[int, ...], dtypes: tuple[str, ...]) -> None:
+def run_jax(sizes: tuple[int, ...], dtypes: tuple[str, ...], only: list[str] | None = None) -> None:
     jax = _optional("jax")
     jaxlie = _optional("jaxlie")
     if jax is None:
@@ -253,6 +253,8 @@ def run_jax(sizes: tuple[int, ...], dtypes: tuple[str, ...]) -> None:
         "compose": {"ours": lambda q: F.quat_compose(q, q[::-1]), "jaxlie": lambda q: (jaxlie.SO3(q) @ jaxlie.SO3(q[::-1])).wxyz},
         "apply": {"ours": lambda q: F.quat_rotate(q, q[:, 1:]), "jaxlie": lambda q: jaxlie.SO3(q) @ q[:, 1:]},
     }
+    if only:
+        ops = {k: v for k, v in ops.items() if k in only}
     if jaxlie is None:
         for libs in ops.values():
             libs.pop("jaxlie")
@@ -304,15 +306,17 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--ops", nargs="+")
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--no-jax", action="store_true")
+    parser.add_argument("--no-torch", action="store_true")
     parser.add_argument("--threads", type=int, default=THREADS[0])
     a = parser.parse_args(argv)
     THREADS[0] = a.threads
     if _optional("torch") is None:
         print("torch is not installed: the tensor benchmarks need it (pip install torch==2.13.0, then -e '.[torch,jax]')")
         return
-    run_torch(tuple(a.sizes), tuple(a.dtypes), a.ops, a.device)
+    if not a.no_torch:
+        run_torch(tuple(a.sizes), tuple(a.dtypes), a.ops, a.device)
     if not a.no_jax:
-        run_jax(tuple(a.sizes), tuple(a.dtypes))
+        run_jax(tuple(a.sizes), tuple(a.dtypes), a.ops)
 
 
 if __name__ == "__main__":

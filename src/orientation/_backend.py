@@ -112,6 +112,9 @@ def torch_setup() -> None:
 
     if _TORCH_READY:
         return
+    sixd = sys.modules.get("orientation.functional.sixd")
+    if sixd is not None:  # its autograd.Function, defined here: Dynamo cannot trace a class definition
+        sixd._torch_procrustes()
     for name, module in list(sys.modules.items()):
         if name.startswith("orientation.functional") and module is not None:
             for f in vars(module).values():

@@ -11,6 +11,7 @@ import math
 from typing import Any
 
 from .._backend import check, eps, is_lazy, namespace, poison, row_text, stack, where_text
+from ..functional.sixd import special_procrustes
 from .quaternion import norm2
 
 __all__ = ["matrix_from_quat", "quat_from_matrix", "matrix_residual", "polar"]
@@ -105,8 +106,10 @@ def quat_from_matrix(m: Any) -> tuple[Any, Any]:
     """Unit quaternions ``(..., 4)`` of the rotations nearest (Frobenius) to matrices
     ``(..., 3, 3)``, and the residuals ``|M^T M - I|_F`` ``(...)``.
 
-    A matrix whose residual exceeds 16 eps is first projected by :func:`polar` (the
-    numpy path's iteration). Eager input with none such skips that projection (one
+    A matrix whose residual exceeds 16 eps is first projected: by :func:`polar` (the
+    numpy path's iteration) for eager input, by the SVD of
+    :func:`orientation.functional.special_procrustes` for traced input (a small graph;
+    the same rotation to about 30 eps). Eager input with none such skips that projection (one
     boolean read from the device, not a copy of the data); traced input always computes
     it and selects it with ``where``. ValueError (eager) or NaN (traced) for non-finite,
     singular or reflecting matrices.
@@ -137,7 +140,13 @@ def quat_from_matrix(m: Any) -> tuple[Any, Any]:
         safe = need & ~bad
         one, zero = xp.ones_like(e[0]), xp.zeros_like(e[0])
         eye = [one, zero, zero, zero, one, zero, zero, zero, one]
-        projected = polar(xp, [xp.where(safe, a, b) for a, b in zip(e, eye)])
+        inputs = [xp.where(safe, a, b) for a, b in zip(e, eye)]
+        if is_lazy(m):
+            # traced: one SVD (special_procrustes, its derivative written out) keeps the
+            # graph small; 12 unrolled Newton steps take XLA minutes to differentiate
+            projected = _entries(special_procrustes(xp.stack([stack(xp, inputs[i : i + 3]) for i in (0, 3, 6)], axis=-2)))
+        else:
+            projected = polar(xp, inputs)
         e = [xp.where(safe, a, b) for a, b in zip(projected, e)]
     q = shepperd(xp, e)
     return poison(xp, bad, q), res
