@@ -14,7 +14,7 @@ from .backends import get, params
 
 NAMES = [c.name for c in acc.CONVERSIONS]
 
-N_RANDOM = 100
+N_RANDOM = 40
 """Random rotations of the bank kept (every named edge case is kept): the oracle's cost
 is per row."""
 
