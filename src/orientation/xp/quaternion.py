@@ -11,7 +11,8 @@ import math
 from typing import Any
 
 from .._backend import (
-    check, eps, horner, namespace, parts, poison, row_text, safe_norm, sqrt_where, stack, where_text,
+    batch_shape, check, eps, horner, is_torch, namespace, parts, poison, row_text, safe_norm, sqrt_where, stack,
+    where_text,
 )  # fmt: skip
 
 __all__ = [
@@ -90,10 +91,28 @@ def quat_dot(p: Any, q: Any) -> Any:
     return xp.sum(p * q, axis=-1)
 
 
+def product(xp: Any, p: Any, q: Any) -> Any:
+    """Hamilton product of arrays ``(..., 4)``, ``(s s' - v.v', s v' + s' v + v x v')``,
+    written on whole vectors: a few large operations, as an eager library launches each."""
+    pw, pv = p[..., :1], p[..., 1:]
+    qw, qv = q[..., :1], q[..., 1:]
+    cross = xp.linalg.cross(pv, qv) if hasattr(xp, "linalg") and not is_torch(xp) else xp.cross(pv, qv, dim=-1)
+    w = pw * qw - xp.sum(pv * qv, axis=-1, keepdims=True)
+    v = pw * qv + qw * pv + cross
+    return xp.cat([w, v], -1) if is_torch(xp) else xp.concat([w, v], axis=-1)
+
+
 def quat_multiply(p: Any, q: Any) -> Any:
     """Hamilton product ``p q``, broadcasting, not renormalised."""
     xp = namespace(p, q)
-    return stack(xp, multiply(parts(p, 4), parts(q, 4)))
+    return product(xp, *_broadcast(xp, p, q))
+
+
+def _broadcast(xp: Any, p: Any, q: Any) -> tuple[Any, Any]:
+    if tuple(p.shape) == tuple(q.shape):
+        return p, q
+    shape = batch_shape((p, 1), (q, 1)) + (4,)
+    return xp.broadcast_to(p, shape), xp.broadcast_to(q, shape)
 
 
 def quat_compose(p: Any, q: Any) -> Any:
@@ -102,12 +121,12 @@ def quat_compose(p: Any, q: Any) -> Any:
     bit for bit, and chains stay on the unit sphere). The renormalisation is selected
     with ``where``; its gradient is that of the formula each item took."""
     xp = namespace(p, q)
-    cs = multiply(parts(p, 4), parts(q, 4))
-    n2 = norm2(cs)
+    out = product(xp, *_broadcast(xp, p, q))
+    n2 = xp.sum(out * out, axis=-1, keepdims=True)
     tol = 8.0 * max(eps(p), eps(q)) if hasattr(q, "dtype") else 8.0 * eps(p)
     off = xp.abs(n2 - 1.0) > tol
     r = xp.where(off, 1.0 / xp.sqrt(xp.where(n2 > 0.0, n2, xp.ones_like(n2))), xp.ones_like(n2))
-    return stack(xp, [c * r for c in cs])
+    return out * r
 
 
 def quat_conjugate(q: Any) -> Any:
