@@ -27,13 +27,21 @@ test: $(VENV)/.installed-test
 	$(BIN)/python -m pytest -q
 
 # the library against scipy, the scipy drop-in against scipy, rigid transforms against scipy's,
-# the command on a 10-million-row CSV, on a 10^8-row Parquet dataset (local, Dask), Polars' to_euler
+# the command on a 10-million-row CSV, on a 10^8-row Parquet dataset (local, Dask), Polars' to_euler;
+# with torch installed, tensors against roma, kornia, scipy's array-API path and jaxlie (their
+# extra installs the peers next to that torch)
 bench: $(VENV)/.installed-bench
 	$(BIN)/python -m benchmarks
 	$(BIN)/python -m benchmarks.dropin_bench
 	$(BIN)/python -m benchmarks.pose_bench
 	$(BIN)/python -m benchmarks.cli_bench --rows 10000000 --repeats 5
 	$(BIN)/python -m benchmarks.dataset_bench --rows 100000000 --files 100 --polars-rows 10000000
+	@if $(BIN)/python -c "import torch" 2>/dev/null; then \
+		$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.[tensor-bench]' && \
+		$(BIN)/python -m benchmarks.tensor_bench && $(BIN)/python -m benchmarks.tensor_gpu_bench; \
+	else \
+		echo "tensor benchmarks skipped: torch is not installed (.venv/bin/pip install torch==2.13.0, the CPU wheel)"; \
+	fi
 
 # the documentation site, build/docs/html/index.html: any warning fails the build (all reported)
 docs: $(VENV)/.installed-docs

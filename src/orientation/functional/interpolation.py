@@ -26,6 +26,7 @@ import numpy as np
 
 from .._kernels import interpolation as _ki
 from .._validate import choice
+from ._seam import array_api
 from ._plumbing import map_rows
 
 __all__ = [
@@ -61,6 +62,7 @@ def _pairwise(fn: Any, loop: Any, a: np.ndarray, b: np.ndarray, t: np.ndarray, c
     )[0]
 
 
+@array_api
 def quat_slerp(a: np.ndarray, b: np.ndarray, t: np.ndarray, path: Path = "short") -> np.ndarray:
     """``a (a^-1 b)^t`` for unit quaternions ``a, b (..., 4)`` and ``t (...)``, broadcasting.
 
@@ -79,6 +81,7 @@ def quat_nlerp(a: np.ndarray, b: np.ndarray, t: np.ndarray, path: Path = "short"
     return _pairwise(_ki.nlerp, _ki.nlerp_rows, a, b, t, _path(path), "nlerp between opposite quaternions")
 
 
+@array_api
 def quat_power(q: np.ndarray, t: np.ndarray) -> np.ndarray:
     """``q^t`` of unit quaternions along the principal (at most pi) arc: slerp from the
     identity to ``q``. An exact half turn keeps the axis of its stored quaternion."""
@@ -101,12 +104,14 @@ def sign_continuous(q: np.ndarray, axis: int = 0) -> np.ndarray:
 # -- key-frame curves ---------------------------------------------------------------------
 
 
+@array_api
 def key_quats(quats: np.ndarray) -> np.ndarray:
     """Key quaternions ``(n, 4)`` as the key-frame functions take them: float64,
     contiguous, sign-continuous."""
     return np.ascontiguousarray(sign_continuous(quats.astype(np.float64)))
 
 
+@array_api
 def slerp_arcs(keys: np.ndarray) -> np.ndarray:
     """The arcs ``(n - 1, 4)`` between consecutive keys that :func:`slerp_keys` follows."""
     arcs = np.empty((len(keys) - 1, 4))
@@ -195,6 +200,7 @@ def _at(
     return out.reshape(t.shape + (width,)), -1 if bad is None else int(bad)
 
 
+@array_api
 def slerp_keys(keys: np.ndarray, arcs: np.ndarray, times: np.ndarray, t: np.ndarray) -> np.ndarray:
     """Piecewise slerp through ``keys`` at ``times``: unit quaternions ``t.shape + (4,)``."""
     return _at(_ki.slerp_keys_rows, 4, keys, arcs, times, t)[0]
