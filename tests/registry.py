@@ -680,6 +680,11 @@ OPERATIONS += [
     Operation("as_quaternion", _rot, lambda r: r.as_quaternion()),
     Operation("from_basis", _basis, lambda x, y: Rotation.from_basis(x, y)),
     Operation("matrix_residual", _matrices, ops.matrix_residual),
+    Operation("from_6d_columns", lambda q: (Rotation.from_quat(q).as_6d("columns") * 1.5,),
+              lambda x: Rotation.from_6d(x, "columns")),  # fmt: skip
+    Operation("from_6d_rows", lambda q: (Rotation.from_quat(q).as_6d("rows"),), lambda x: Rotation.from_6d(x, "rows")),
+    Operation("as_6d_rows", _rot, lambda r: r.as_6d("rows")),
+    Operation("from_procrustes", _matrices, lambda m: Rotation.from_procrustes(m)),
     Operation("quat_largest_positive", lambda q: (q * 0.5,), F.quat_largest_positive),
     Operation("hat", lambda q: (_vectors(q),), F.hat),
     Operation("vee", lambda q: (F.hat(_vectors(q)) + _matrices(q)[0],), F.vee),

@@ -71,7 +71,7 @@ def test_procrustes_numpy():
 
 @needs_torch
 def test_against_roma():
-    import roma
+    roma = pytest.importorskip("roma", reason="roma is not installed (.ci/run installs it beside the CPU torch)")
     import torch
 
     x = torch.randn(64, 6, dtype=torch.float64)

@@ -18,6 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._kernels import geometry as _kg
 from .._validate import as_array, choice, warn
 from ._plumbing import map_rows
+from ._seam import array_api
 from .matrix import matrix_from_quat
 from .quaternion import quat_multiply
 
@@ -404,6 +405,7 @@ def swing_twist(q: np.ndarray, axis: ArrayLike) -> tuple[NDArray[np.floating], N
 Metric = Literal["geodesic", "chordal_quaternion", "chordal_matrix"]
 
 
+@array_api
 def distance(p: np.ndarray, q: np.ndarray, metric: Metric = "geodesic") -> NDArray[np.floating]:
     """Distance ``(...)`` between rotations given as unit quaternions ``(..., 4)``,
     broadcasting; each metric is a metric on SO(3).
