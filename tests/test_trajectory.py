@@ -76,10 +76,46 @@ def test_tum_comments_blank_lines_tabs_and_line_numbers():
         ("2.5 4 5 6 0 0 0 0", r"line 3: expected a nonzero quaternion"),
     ],
 )
-def test_tum_bad_lines_are_named(line, message):
+def test_tum_bad_lines_are_named(line, message, tmp_path):
     text = "# header\n1.5 1 2 3 0 0 0 1\n" + line + "\n"
-    with pytest.raises(ValueError, match=message):
-        trajectory.read_tum(io.StringIO(text))
+    for source in _both(text, tmp_path):
+        with pytest.raises(ValueError, match=message):
+            trajectory.read_tum(source)
+
+
+def _both(text, tmp_path):
+    """The text as a text stream (read line by line) and as a file (pyarrow's parser, where installed)."""
+    path = tmp_path / "both.txt"
+    path.write_bytes(text.encode())
+    return [io.StringIO(text), path]
+
+
+@pytest.mark.parametrize("fmt", ["tum", "kitti", "euroc"])
+def test_file_blocks_match_the_line_by_line_reading(fmt, tmp_path, rng, monkeypatch):
+    """Blocks of bytes cut anywhere, comments and odd spacing among them, give what the
+    line-by-line reader gives: the same numbers, blocks and line numbers."""
+    monkeypatch.setattr(trajectory, "BLOCK_BYTES", 997)
+    n = 300
+    poses, path = _poses(n, rng), tmp_path / f"t.{fmt}"
+    if fmt == "tum":
+        trajectory.write_tum(path, 1.4e9 + np.arange(n) * 0.01, poses)
+    elif fmt == "kitti":
+        trajectory.write_kitti(path, poses)
+    else:
+        trajectory.write_euroc(path, 1403636579758555392 + np.arange(n) * 5_000_000, poses, rng.standard_normal((n, 9)))
+    lines = path.read_text().splitlines(keepends=True)
+    sep = "," if fmt == "euroc" else " "
+    lines[120:120] = ["# a comment\n", "\n"]
+    lines[200] = lines[200].replace(sep, sep + "  " if sep == " " else ", ", 2)
+    path.write_text("".join(lines))
+    read = getattr(trajectory, f"iter_{fmt}")
+    fast, slow = list(read(path, block_rows=64)), list(read(io.StringIO("".join(lines)), block_rows=64))
+    assert [len(b.lines) for b in fast] == [64] * 4 + [44]
+    for a, b in zip(fast, slow, strict=True):
+        assert np.array_equal(a.lines, b.lines)
+        assert np.array_equal(a.poses.as_matrix(), b.poses.as_matrix())
+        assert (a.times is None and b.times is None) or (np.array_equal(a.times, b.times) and a.times.dtype == b.times.dtype)
+        assert (a.extra is None and b.extra is None) or np.array_equal(a.extra, b.extra)
 
 
 # -- KITTI ---------------------------------------------------------------------------------
@@ -147,15 +183,18 @@ def test_euroc_stamps_stay_integer_nanoseconds_and_evo_reads_it(tmp_path, rng):
     assert e8 is None and np.array_equal(s8, stamps) and _same(p8, poses)
 
 
-def test_euroc_bad_lines_are_named():
+def test_euroc_bad_lines_are_named(tmp_path):
     head = "#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [], q_RS_z []\n"
     good = "1403636579758555392,1,2,3,1,0,0,0\n"
-    with pytest.raises(ValueError, match=r"line 3: expected 8 \(as on line 2\) numbers .*got 7"):
-        trajectory.read_euroc(io.StringIO(head + good + "1403636579763555584,1,2,3,1,0,0\n"))
-    with pytest.raises(ValueError, match="line 2: expected an integer timestamp"):
-        trajectory.read_euroc(io.StringIO(head + "1.5,1,2,3,1,0,0,0\n"))
-    with pytest.raises(ValueError, match=r"line 2: expected 17 or 8 numbers .*got 10"):
-        trajectory.read_euroc(io.StringIO(head + "1,1,2,3,1,0,0,0,1,2\n"))
+    for source in _both(head + good + "1403636579763555584,1,2,3,1,0,0\n", tmp_path):
+        with pytest.raises(ValueError, match=r"line 3: expected 8 \(as on line 2\) numbers .*got 7"):
+            trajectory.read_euroc(source)
+    for source in _both(head + "1.5,1,2,3,1,0,0,0\n", tmp_path):
+        with pytest.raises(ValueError, match="line 2: expected an integer timestamp"):
+            trajectory.read_euroc(source)
+    for source in _both(head + "1,1,2,3,1,0,0,0,1,2\n", tmp_path):
+        with pytest.raises(ValueError, match=r"line 2: expected 17 or 8 numbers .*got 10"):
+            trajectory.read_euroc(source)
     with pytest.raises(TypeError, match="integer nanosecond"):
         trajectory.write_euroc(io.StringIO(), np.array([0.5]), RigidTransform.identity(1))
 

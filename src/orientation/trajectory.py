@@ -21,13 +21,17 @@ numbers it) for a wrong number of fields, a field that is not a number, NaN or i
 a zero quaternion or a KITTI rotation that is not one. Writers take a path and replace the
 file atomically (a temporary file in the same folder, renamed when complete: an error
 midway leaves the old file, or none, never half a file), or an open text file, written as
-it goes; numbers are written in full (Python's shortest round-trip form), so a file read
-back gives the same floats.
+it goes; numbers are written in full (the shortest form that reads back as the same float:
+Python's ``repr``, or pyarrow's spelling of it where pyarrow is installed), so a file read
+back gives the same floats. With pyarrow, the readers hand blocks of whole lines to its
+CSV parser and fall back to reading line by line for a block with anything else in it
+(comments, other spacing, a bad field), which is then reported by its line as before.
 """
 
 from __future__ import annotations
 
 import contextlib
+import io
 import os
 import tempfile
 from collections.abc import Iterable, Iterator
@@ -83,12 +87,15 @@ def _opened(source: Any) -> Iterator[IO[str]]:
             yield f
 
 
-def _records(source: Any, sep: str | None, block_rows: int) -> Iterator[tuple[list[list[str]], list[int]]]:
-    """Blocks of ``(fields of each data line, its line number)``, comments and blank lines left out."""
+def _records(
+    source: Any, sep: str | None, block_rows: int, first: int = 1
+) -> Iterator[tuple[list[list[str]], list[int]]]:
+    """Blocks of ``(fields of each data line, its line number)``, comments and blank lines
+    left out; ``first`` is the number of the source's first line."""
     with _opened(source) as f:
         fields: list[list[str]] = []
         numbers: list[int] = []
-        for number, line in enumerate(f, 1):
+        for number, line in enumerate(f, first):
             text = line.strip()
             if not text or text.startswith("#"):
                 continue
@@ -126,6 +133,187 @@ def _numbers(fields: list[list[str]], lines: list[int], counts: tuple[int, ...],
     return values
 
 
+def _checked_rows(
+    fields: list[list[str]], lines: list[int], counts: tuple[int, ...], what: str, stamps: bool
+) -> tuple[NDArray[np.float64], NDArray[np.int64] | None, NDArray[np.int64]]:
+    """One block of text fields as ``(values, first column as int64 or None, lines)``."""
+    v = _numbers(fields, lines, counts, what)
+    ints = None
+    if stamps:
+        ints = np.empty(len(fields), dtype=np.int64)
+        for i, (row, line) in enumerate(zip(fields, lines)):
+            try:
+                ints[i] = int(row[0])
+            except (ValueError, OverflowError):
+                raise ValueError(f"line {line}: expected an integer timestamp in nanoseconds, got {row[0]!r}") from None
+    return v, ints, np.array(lines, dtype=np.int64)
+
+
+def _arrow_csv() -> Any:
+    """``pyarrow.csv`` when it is installed (the fast parser and formatter), else ``None``."""
+    import importlib.util
+
+    if importlib.util.find_spec("pyarrow") is None:
+        return None
+    import pyarrow.csv
+
+    return pyarrow.csv
+
+
+BLOCK_BYTES = 1 << 23
+"""Bytes per block of the fast (pyarrow) parser; its rows are then regrouped by ``block_rows``."""
+
+
+def _byte_blocks(f: IO[bytes]) -> Iterator[tuple[bytes, int]]:
+    """Whole lines of a binary file in blocks of about :data:`BLOCK_BYTES`, each with the
+    number of its first line; a UTF-8 byte order mark is dropped."""
+    line, tail, start = 1, b"", True
+    while True:
+        data = f.read(BLOCK_BYTES)
+        if start and data.startswith(b"\xef\xbb\xbf"):
+            data = data[3:]
+        start = False
+        if not data:
+            if tail:
+                yield tail, line
+            return
+        data = tail + data
+        end = data.rfind(b"\n") + 1
+        if not end:
+            tail = data
+            continue
+        block, tail = data[:end], data[end:]
+        yield block, line
+        line += block.count(b"\n")
+
+
+def _fast(pcsv: Any, block: bytes, sep: str, counts: tuple[int, ...], stamps: bool) -> Any:
+    """``(values, ints, m)`` of a block that pyarrow parses cleanly: every line a data line of
+    one of ``counts`` finite numbers separated by one ``sep``; ``None`` for anything else
+    (comments, blank lines, other spacing, bad fields), which the line-by-line parser then
+    reads and, where it is wrong, reports by its line."""
+    import pyarrow as pa
+
+    if b"#" in block or b"\r" in block or b"\n\n" in block or block[:1] in (b"\n", b" ", b"\t"):
+        return None
+    try:
+        table = pcsv.read_csv(
+            pa.py_buffer(block),
+            read_options=pcsv.ReadOptions(autogenerate_column_names=True, block_size=len(block) + 1),
+            parse_options=pcsv.ParseOptions(delimiter=sep, quote_char=False, ignore_empty_lines=False),
+        )  # fmt: skip
+    except (pa.ArrowInvalid, pa.ArrowNotImplementedError):
+        return None
+    m = table.num_rows
+    if table.num_columns not in counts or m != block.count(b"\n") + (not block.endswith(b"\n")):
+        return None
+    values = np.empty((m, table.num_columns))
+    ints = None
+    for j, column in enumerate(table.columns):
+        kind = column.type
+        if column.null_count or not (pa.types.is_floating(kind) or pa.types.is_integer(kind)):
+            return None
+        if j == 0 and stamps:
+            if not pa.types.is_signed_integer(kind):
+                return None
+            ints = column.to_numpy().astype(np.int64)
+        values[:, j] = column.to_numpy()
+    if not np.isfinite(values).all():
+        return None
+    return values, ints, m
+
+
+def _comment_lines(block: bytes) -> int:
+    """The length of the comment and blank lines that begin ``block``."""
+    end = 0
+    while block[end : end + 1] in (b"#", b"\n"):
+        nl = block.find(b"\n", end)
+        if nl < 0:
+            return len(block)
+        end = nl + 1
+    return end
+
+
+def _binary(source: Any) -> Any:
+    """A context giving a binary file of ``source`` for the fast parser, or ``None`` (a text file)."""
+    if hasattr(source, "read"):
+        if isinstance(source, (io.RawIOBase, io.BufferedIOBase)):
+            return contextlib.nullcontext(source)
+        return None
+    return open(os.fspath(source), "rb")
+
+
+def _parsed(
+    source: Any, sep: str | None, counts: tuple[int, ...], what: str, block_rows: int, stamps: bool = False
+) -> Iterator[tuple[NDArray[np.float64], NDArray[np.int64] | None, NDArray[np.int64]]]:
+    """Blocks of ``block_rows`` data lines (the last one shorter) as ``(values (m, k), the
+    first column as int64 when ``stamps``, else None, the line of each row)``; every block
+    of the file has the same number of fields, one of ``counts``.
+
+    With pyarrow, blocks of bytes are parsed by it; a block it cannot parse cleanly, and
+    every block without pyarrow, is read line by line (:func:`_records`), which names the
+    line of anything wrong.
+    """
+    pcsv = _arrow_csv()
+    binary = _binary(source) if pcsv is not None else None
+
+    def pieces() -> Iterator[tuple[NDArray[np.float64], NDArray[np.int64] | None, NDArray[np.int64]]]:
+        widths = counts
+        if binary is None:
+            for fields, lines in _records(source, sep, block_rows):
+                out = _checked_rows(fields, lines, widths, what, stamps)
+                widths = (out[0].shape[1],)
+                yield out
+            return
+        with binary as f:
+            for block, first in _byte_blocks(f):
+                head = _comment_lines(block)
+                if head:  # a header such as TUM's "# timestamp ..." or EuRoC's
+                    text = io.StringIO(block[:head].decode("utf-8"), newline="")
+                    yield from (_checked_rows(*r, widths, what, stamps) for r in _records(text, sep, block_rows, first))
+                    first += block.count(b"\n", 0, head)
+                    block = block[head:]
+                    if not block:
+                        continue
+                got = _fast(pcsv, block, sep or " ", widths, stamps)
+                if got is not None:
+                    values, ints, m = got
+                    out = values, ints, np.arange(first, first + m, dtype=np.int64)
+                    widths = (values.shape[1],)
+                    yield out
+                    continue
+                text = io.StringIO(block.decode("utf-8"), newline="")
+                for fields, lines in _records(text, sep, block_rows, first):
+                    out = _checked_rows(fields, lines, widths, what, stamps)
+                    widths = (out[0].shape[1],)
+                    yield out
+
+    yield from _regrouped(pieces(), block_rows)
+
+
+def _regrouped(items: Iterator[tuple[Any, ...]], rows: int) -> Iterator[tuple[Any, ...]]:
+    """Tuples of arrays (``None`` entries kept) regrouped into ``rows`` rows each, the last one shorter."""
+    held: list[tuple[Any, ...]] = []
+    count = 0
+
+    def joined(parts: list[tuple[Any, ...]]) -> tuple[Any, ...]:
+        if len(parts) == 1:
+            return parts[0]
+        return tuple(None if p[0] is None else np.concatenate(p) for p in zip(*parts))
+
+    for item in items:
+        held.append(item)
+        count += len(item[-1])
+        while count >= rows:
+            whole = joined(held)
+            yield tuple(None if a is None else a[:rows] for a in whole)
+            rest = tuple(None if a is None else a[rows:] for a in whole)
+            count -= rows
+            held = [rest] if count else []
+    if count:
+        yield joined(held)
+
+
 def _rotations(quat: NDArray[np.float64], lines: list[int], scalar_first: bool) -> Rotation:
     zero = ~(quat != 0.0).any(axis=1)
     if zero.any():
@@ -135,18 +323,16 @@ def _rotations(quat: NDArray[np.float64], lines: list[int], scalar_first: bool) 
 
 def iter_tum(source: Any, *, block_rows: int = BLOCK_ROWS) -> Iterator[Block]:
     """Blocks of a TUM file: times in seconds and poses (module docstring)."""
-    for fields, lines in _records(source, None, block_rows):
-        v = _numbers(fields, lines, (8,), _TUM_FIELDS)
+    for v, _, lines in _parsed(source, None, (8,), _TUM_FIELDS, block_rows):
         poses = RigidTransform.from_components(v[:, 1:4], _rotations(v[:, 4:8], lines, False))
-        yield Block(v[:, 0], poses, None, np.array(lines, dtype=np.int64))
+        yield Block(v[:, 0], poses, None, lines)
 
 
 def iter_kitti(source: Any, *, block_rows: int = BLOCK_ROWS, tol: float = KITTI_TOL) -> Iterator[Block]:
     """Blocks of a KITTI poses file (module docstring). Rotation blocks within ``tol`` of
     orthonormal (``|R^T R - I|_F``) are replaced by the nearest rotation; others raise,
     naming the line."""
-    for fields, lines in _records(source, None, block_rows):
-        v = _numbers(fields, lines, (12,), "the 3x4 matrix [R | t] row by row")
+    for v, _, lines in _parsed(source, None, (12,), "the 3x4 matrix [R | t] row by row", block_rows):
         m = np.zeros((len(v), 4, 4))
         m[:, :3, :] = v.reshape(-1, 3, 4)
         m[:, 3, 3] = 1.0
@@ -159,26 +345,16 @@ def iter_kitti(source: Any, *, block_rows: int = BLOCK_ROWS, tol: float = KITTI_
                 except ValueError as exc:
                     raise ValueError(f"line {lines[i]}: expected a rotation in the first 3x3 block: {exc}") from None
             raise
-        yield Block(None, poses, None, np.array(lines, dtype=np.int64))
+        yield Block(None, poses, None, lines)
 
 
 def iter_euroc(source: Any, *, block_rows: int = BLOCK_ROWS) -> Iterator[Block]:
     """Blocks of a EuRoC ground-truth CSV: int64 nanosecond stamps, poses and (with 17
     columns) the 9 further columns (module docstring)."""
     what = "timestamp [ns], p x y z, q w x y z, and optionally v x y z, b_w x y z, b_a x y z"
-    width = None
-    for fields, lines in _records(source, ",", block_rows):
-        counts = (17, 8) if width is None else (width,)
-        v = _numbers(fields, lines, counts, what)
-        width = v.shape[1]
-        stamps = np.empty(len(fields), dtype=np.int64)
-        for i, (row, line) in enumerate(zip(fields, lines)):
-            try:
-                stamps[i] = int(row[0])
-            except (ValueError, OverflowError):
-                raise ValueError(f"line {line}: expected an integer timestamp in nanoseconds, got {row[0]!r}") from None
+    for v, stamps, lines in _parsed(source, ",", (17, 8), what, block_rows, stamps=True):
         poses = RigidTransform.from_components(v[:, 1:4], _rotations(v[:, 4:8], lines, True))
-        yield Block(stamps, poses, v[:, 8:] if width == 17 else None, np.array(lines, dtype=np.int64))
+        yield Block(stamps, poses, v[:, 8:] if v.shape[1] == 17 else None, lines)
 
 
 def _joined(blocks: Iterable[Block]) -> Block:
@@ -241,9 +417,22 @@ def _target(dest: Any) -> Iterator[IO[str]]:
         raise
 
 
-def _text(v: NDArray[np.float64], sep: str) -> str:
-    """Rows of numbers as lines, each number in Python's shortest round-trip form."""
-    return "".join(sep.join(map(repr, row)) + "\n" for row in v.tolist())
+def _text(v: NDArray[np.float64], sep: str, stamps: NDArray[np.int64] | None = None) -> str:
+    """Rows of numbers as lines, each number in its shortest round-trip form (pyarrow's
+    spelling where it is installed, ``1`` for ``1.0``; else Python's ``repr``); ``stamps``,
+    integers, go first."""
+    pcsv = _arrow_csv()
+    if pcsv is None or not len(v):
+        rows = v.tolist() if stamps is None else [[int(a), *b] for a, b in zip(stamps.tolist(), v.tolist())]
+        return "".join(sep.join(map(repr, row)) + "\n" for row in rows)
+    import pyarrow as pa
+
+    columns = ([] if stamps is None else [pa.array(stamps)]) + [pa.array(np.ascontiguousarray(c)) for c in v.T]
+    table = pa.Table.from_arrays(columns, names=[f"c{j}" for j in range(len(columns))])
+    out = pa.BufferOutputStream()
+    options = pcsv.WriteOptions(include_header=False, delimiter=sep, quoting_style="none")
+    pcsv.write_csv(table, out, write_options=options)
+    return out.getvalue().to_pybytes().decode("ascii")
 
 
 def _blocks(times: Any, poses: Any) -> Iterable[tuple[Any, RigidTransform]]:
@@ -316,8 +505,7 @@ def write_euroc(dest: Any, stamps: ArrayLike | None, poses: Any, extra: ArrayLik
                 if ee.shape != (len(p), 9):
                     raise ValueError(f"expected extra columns of shape ({len(p)}, 9), got {ee.shape}")
                 cols.append(ee)
-            numbers = _text(np.column_stack(cols), ",").splitlines()
-            f.write("".join(f"{int(a)},{b}\n" for a, b in zip(ss.tolist(), numbers)))
+            f.write(_text(np.column_stack(cols), ",", ss))
 
 
 def write_times(dest: Any, times: ArrayLike) -> None:
