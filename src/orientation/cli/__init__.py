@@ -20,12 +20,15 @@ __all__ = ["cli", "main"]
 def _catalogue() -> str:
     import textwrap
 
+    from . import poses
     from .representations import catalogue
 
     lines = ["Representations (--from, --to):"]
-    for name, summary in catalogue():
-        first = f"  {name:12s} " if name else "  "
-        lines += textwrap.wrap(summary, 88, initial_indent=first, subsequent_indent=" " * len(first))
+    for title, rows in ((None, catalogue()), ("Poses and trajectory files (--from, --to):", poses.catalogue())):
+        lines += ["", title] if title else []
+        for name, summary in rows:
+            first = f"  {name:12s} " if name else "  "
+            lines += textwrap.wrap(summary, 88, initial_indent=first, subsequent_indent=" " * len(first))
     return "\n".join(lines)
 
 
@@ -51,6 +54,9 @@ Examples:
   orientation convert --from quat --to euler:ZYX,matrix -i poses.csv -o angles.csv
   cat poses.csv | orientation convert --from quat --to euler:zyx --degrees -i - -o - > out.csv
   orientation convert --from matrix --to quat -i frames.npy -o quats.parquet --skip-invalid
+  orientation convert --from tum --to kitti groundtruth.txt poses.txt
+  orientation convert --from euroc --to pose:quat,matrix4x4 -i data.csv -o poses.parquet
+  orientation convert --from tum --to tum traj.txt moved.txt --apply-transform "0 0 1 1 0 0 0"
 """
 
 
@@ -93,6 +99,12 @@ def _common(fn: Any) -> Any:
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar and no warnings.")
 @click.option("--csv-engine", type=click.Choice(["auto", "arrow", "python"]), default="auto", show_default=True,
               help="pyarrow.csv when installed (fast), or the csv module.")
+@click.option("--apply-transform", metavar="NUMBERS",
+              help="Poses: multiply every pose by this fixed transform: 7 numbers (tx ty tz qw qx qy qz), 12 "
+                   "([R | t] row by row) or 16 (4x4 row by row), or those of --transform-from.")
+@click.option("--apply-side", type=click.Choice(["left", "right"]), default="left", show_default=True,
+              help="Poses: left gives A*T (a new world frame), right T*A (a new body frame).")
+@click.option("--transform-from", metavar="REP", help="Poses: the pose representation of --apply-transform.")
 @click.argument("values", nargs=-1)
 def convert(values: tuple[str, ...], **opts: Any) -> None:
     """Convert orientations from one representation to others.
@@ -100,7 +112,19 @@ def convert(values: tuple[str, ...], **opts: Any) -> None:
     The numbers of one orientation come as VALUES on the command line (printed back as
     text), or from a file with --input (CSV with a header naming the columns, .npy, or
     Parquet). Other columns of a file pass through untouched.
+
+    Poses and trajectory files (below): with a trajectory format on either side, VALUES
+    are IN [OUT], the files to read and write (or give -i, -o).
     """
+    from . import poses
+
+    if poses.is_pose(opts["source"]) or any(poses.is_pose(t) for t in opts["targets"].split(",")):
+        poses.convert_command(values, **opts)
+        return
+    for flag in ("apply_transform", "transform_from"):
+        if opts.pop(flag):
+            raise InputError(f"--{flag.replace('_', '-')} applies to poses; --from and --to name rotations")
+    opts.pop("apply_side")
     from .commands import convert_command
 
     convert_command(values, **opts)
