@@ -27,12 +27,13 @@ test: $(VENV)/.installed-test
 	$(BIN)/python -m pytest -q
 
 # the library against scipy, the scipy drop-in against scipy, rigid transforms against scipy's,
-# the command on a 10-million-row CSV
+# the command on a 10-million-row CSV and a 10-million-pose TUM file
 bench: $(VENV)/.installed-bench
 	$(BIN)/python -m benchmarks
 	$(BIN)/python -m benchmarks.dropin_bench
 	$(BIN)/python -m benchmarks.pose_bench
 	$(BIN)/python -m benchmarks.cli_bench --rows 10000000 --repeats 5
+	$(BIN)/python -m benchmarks.trajectory_bench --poses 10000000 --repeats 3
 
 # the documentation site, build/docs/html/index.html: any warning fails the build (all reported)
 docs: $(VENV)/.installed-docs

@@ -273,3 +273,11 @@ def test_apply_transform_refuses_what_is_no_transform(traj, tmp_path, capsys):
     err = fails(capsys, "convert", "--from", "quat", "--to", "matrix", "1", "0", "0", "0", "--apply-transform", "1 2 3 1 0 0 0")
     assert "applies to poses" in err
     assert not out.exists()
+
+
+def test_the_benchmark_runs_and_checks_its_output(tmp_path):
+    """benchmarks/trajectory_bench.py on a few poses: the command's output is the library's
+    matrices bit for bit (its check raises otherwise); no timing is asserted."""
+    from benchmarks import trajectory_bench
+
+    assert trajectory_bench.main(["--poses", "20000", "--repeats", "1", "--dir", str(tmp_path)]) in (0, 1)

@@ -160,13 +160,13 @@ def _arrow_csv() -> Any:
     return pyarrow.csv
 
 
-BLOCK_BYTES = 1 << 23
+BLOCK_BYTES = 1 << 24
 """Bytes per block of the fast (pyarrow) parser; its rows are then regrouped by ``block_rows``."""
 
 
-def _byte_blocks(f: IO[bytes]) -> Iterator[tuple[bytes, int]]:
+def _byte_blocks(f: IO[bytes]) -> Iterator[tuple[bytes, int, int]]:
     """Whole lines of a binary file in blocks of about :data:`BLOCK_BYTES`, each with the
-    number of its first line; a UTF-8 byte order mark is dropped."""
+    number of its first line and its count of line breaks; a UTF-8 byte order mark is dropped."""
     line, tail, start = 1, b"", True
     while True:
         data = f.read(BLOCK_BYTES)
@@ -175,7 +175,7 @@ def _byte_blocks(f: IO[bytes]) -> Iterator[tuple[bytes, int]]:
         start = False
         if not data:
             if tail:
-                yield tail, line
+                yield tail, line, tail.count(b"\n")
             return
         data = tail + data
         end = data.rfind(b"\n") + 1
@@ -183,11 +183,12 @@ def _byte_blocks(f: IO[bytes]) -> Iterator[tuple[bytes, int]]:
             tail = data
             continue
         block, tail = data[:end], data[end:]
-        yield block, line
-        line += block.count(b"\n")
+        breaks = block.count(b"\n")
+        yield block, line, breaks
+        line += breaks
 
 
-def _fast(pcsv: Any, block: bytes, sep: str, counts: tuple[int, ...], stamps: bool) -> Any:
+def _fast(pcsv: Any, block: bytes, breaks: int, sep: str, counts: tuple[int, ...], stamps: bool) -> Any:
     """``(values, ints, m)`` of a block that pyarrow parses cleanly: every line a data line of
     one of ``counts`` finite numbers separated by one ``sep``; ``None`` for anything else
     (comments, blank lines, other spacing, bad fields), which the line-by-line parser then
@@ -196,28 +197,40 @@ def _fast(pcsv: Any, block: bytes, sep: str, counts: tuple[int, ...], stamps: bo
 
     if b"#" in block or b"\r" in block or b"\n\n" in block or block[:1] in (b"\n", b" ", b"\t"):
         return None
+    types = None
+    if len(counts) == 1:  # the width is known: no type inference (a line of another width fails)
+        types = {f"f{j}": pa.float64() for j in range(counts[0])}
+        if stamps:
+            types["f0"] = pa.int64()
     try:
         table = pcsv.read_csv(
             pa.py_buffer(block),
-            read_options=pcsv.ReadOptions(autogenerate_column_names=True, block_size=len(block) + 1),
+            read_options=pcsv.ReadOptions(autogenerate_column_names=True, block_size=1 << 20),
             parse_options=pcsv.ParseOptions(delimiter=sep, quote_char=False, ignore_empty_lines=False),
+            convert_options=pcsv.ConvertOptions(column_types=types, quoted_strings_can_be_null=False),
         )  # fmt: skip
     except (pa.ArrowInvalid, pa.ArrowNotImplementedError):
         return None
     m = table.num_rows
-    if table.num_columns not in counts or m != block.count(b"\n") + (not block.endswith(b"\n")):
+    if table.num_columns not in counts or m != breaks + (not block.endswith(b"\n")):
         return None
     values = np.empty((m, table.num_columns))
     ints = None
     for j, column in enumerate(table.columns):
         kind = column.type
-        if column.null_count or not (pa.types.is_floating(kind) or pa.types.is_integer(kind)):
+        if column.null_count or kind not in (pa.float64(), pa.int64()) or (j == 0 and stamps and kind != pa.int64()):
             return None
         if j == 0 and stamps:
-            if not pa.types.is_signed_integer(kind):
-                return None
-            ints = column.to_numpy().astype(np.int64)
-        values[:, j] = column.to_numpy()
+            ints = np.empty(m, dtype=np.int64)
+        at = 0
+        for chunk in column.chunks:  # the buffers as they are (to_numpy would import pandas, 0.5 s)
+            n = len(chunk)
+            part = np.frombuffer(chunk.buffers()[1], dtype=np.float64 if kind == pa.float64() else np.int64,
+                                 count=n, offset=chunk.offset * 8)  # fmt: skip
+            values[at : at + n, j] = part
+            if ints is not None and j == 0:
+                ints[at : at + n] = part
+            at += n
     if not np.isfinite(values).all():
         return None
     return values, ints, m
@@ -266,16 +279,16 @@ def _parsed(
                 yield out
             return
         with binary as f:
-            for block, first in _byte_blocks(f):
+            for block, first, breaks in _byte_blocks(f):
                 head = _comment_lines(block)
                 if head:  # a header such as TUM's "# timestamp ..." or EuRoC's
                     text = io.StringIO(block[:head].decode("utf-8"), newline="")
                     yield from (_checked_rows(*r, widths, what, stamps) for r in _records(text, sep, block_rows, first))
-                    first += block.count(b"\n", 0, head)
-                    block = block[head:]
+                    skipped = block.count(b"\n", 0, head)
+                    first, breaks, block = first + skipped, breaks - skipped, block[head:]
                     if not block:
                         continue
-                got = _fast(pcsv, block, sep or " ", widths, stamps)
+                got = _fast(pcsv, block, breaks, sep or " ", widths, stamps)
                 if got is not None:
                     values, ints, m = got
                     out = values, ints, np.arange(first, first + m, dtype=np.int64)
@@ -417,22 +430,33 @@ def _target(dest: Any) -> Iterator[IO[str]]:
         raise
 
 
-def _text(v: NDArray[np.float64], sep: str, stamps: NDArray[np.int64] | None = None) -> str:
-    """Rows of numbers as lines, each number in its shortest round-trip form (pyarrow's
-    spelling where it is installed, ``1`` for ``1.0``; else Python's ``repr``); ``stamps``,
-    integers, go first."""
+def _put(f: IO[str], v: NDArray[np.float64], sep: str, stamps: NDArray[np.int64] | None = None) -> None:
+    """Write rows of numbers as lines to ``f``, each number in its shortest round-trip form
+    (pyarrow's spelling where it is installed, ``1`` for ``1.0``; else Python's ``repr``);
+    ``stamps``, integers, go first. pyarrow's text goes to the bytes under ``f`` where
+    there are some, with no decoding."""
     pcsv = _arrow_csv()
     if pcsv is None or not len(v):
         rows = v.tolist() if stamps is None else [[int(a), *b] for a, b in zip(stamps.tolist(), v.tolist())]
-        return "".join(sep.join(map(repr, row)) + "\n" for row in rows)
+        f.write("".join(sep.join(map(repr, row)) + "\n" for row in rows))
+        return
     import pyarrow as pa
 
-    columns = ([] if stamps is None else [pa.array(stamps)]) + [pa.array(np.ascontiguousarray(c)) for c in v.T]
+    def array(a: NDArray[Any]) -> Any:  # over numpy's memory; pa.array(a) would import pandas (0.5 s)
+        a = np.ascontiguousarray(a)
+        return pa.Array.from_buffers(pa.from_numpy_dtype(a.dtype), len(a), [None, pa.py_buffer(a)])
+
+    columns = ([] if stamps is None else [array(stamps)]) + [array(c) for c in v.T]
     table = pa.Table.from_arrays(columns, names=[f"c{j}" for j in range(len(columns))])
     out = pa.BufferOutputStream()
-    options = pcsv.WriteOptions(include_header=False, delimiter=sep, quoting_style="none")
-    pcsv.write_csv(table, out, write_options=options)
-    return out.getvalue().to_pybytes().decode("ascii")
+    pcsv.write_csv(table, out, write_options=pcsv.WriteOptions(include_header=False, delimiter=sep, quoting_style="none"))
+    data = memoryview(out.getvalue())
+    raw = getattr(f, "buffer", None)
+    if raw is not None and getattr(f, "encoding", "").lower().replace("-", "") in ("utf8", "ascii"):
+        f.flush()
+        raw.write(data)
+    else:
+        f.write(bytes(data).decode("ascii"))
 
 
 def _blocks(times: Any, poses: Any) -> Iterable[tuple[Any, RigidTransform]]:
@@ -468,7 +492,7 @@ def write_tum(dest: Any, times: ArrayLike | None, poses: Any, *, header: bool = 
         for t, p in _blocks(times, poses):
             tt = _checked_times(t, len(p), np.float64)
             q = p.rotation.as_quat(scalar_first=False)
-            f.write(_text(np.column_stack([tt, p.translation, q]), " "))
+            _put(f, np.column_stack([tt, p.translation, q]), " ")
 
 
 def write_kitti(dest: Any, poses: Any) -> None:
@@ -479,7 +503,7 @@ def write_kitti(dest: Any, poses: Any) -> None:
     with _target(dest) as f:
         for p in items:
             _blocks(None, p)  # the shape check
-            f.write(_text(p.as_matrix()[:, :3, :].reshape(-1, 12), " "))
+            _put(f, p.as_matrix()[:, :3, :].reshape(-1, 12), " ")
 
 
 def write_euroc(dest: Any, stamps: ArrayLike | None, poses: Any, extra: ArrayLike | None = None) -> None:
@@ -505,7 +529,7 @@ def write_euroc(dest: Any, stamps: ArrayLike | None, poses: Any, extra: ArrayLik
                 if ee.shape != (len(p), 9):
                     raise ValueError(f"expected extra columns of shape ({len(p)}, 9), got {ee.shape}")
                 cols.append(ee)
-            f.write(_text(np.column_stack(cols), ",", ss))
+            _put(f, np.column_stack(cols), ",", ss)
 
 
 def write_times(dest: Any, times: ArrayLike) -> None:
@@ -514,4 +538,4 @@ def write_times(dest: Any, times: ArrayLike) -> None:
     if t.ndim != 1 or not np.isfinite(t).all():
         raise ValueError(f"expected finite times of shape (n,), got shape {t.shape}")
     with _target(dest) as f:
-        f.write(_text(t[:, None], " "))
+        _put(f, t[:, None], " ")
