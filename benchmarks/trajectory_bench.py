@@ -21,6 +21,7 @@ reading the TUM file, RigidTransform's matrices) bit for bit.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import subprocess
 import sys
@@ -86,31 +87,32 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--dir", default=None)
     args = parser.parse_args(argv)
     ram = "/dev/shm" if os.path.isdir("/dev/shm") and os.access("/dev/shm", os.W_OK) else None
-    folder = args.dir or tempfile.mkdtemp(prefix="orientation-trajectory-bench-", dir=ram)
-    os.makedirs(folder, exist_ok=True)
+    if args.dir:
+        os.makedirs(args.dir, exist_ok=True)
+    with contextlib.nullcontext(args.dir) if args.dir else tempfile.TemporaryDirectory(dir=ram) as folder:
+        return _run(folder, poses, repeats)
+
+
+def _run(folder: str, poses: int, repeats: int) -> int:
     src, out = os.path.join(folder, "poses.tum"), os.path.join(folder, "poses.kitti")
     t0 = time.perf_counter()
-    make_tum(src, args.poses)
-    print(f"{args.poses:,} poses, {os.path.getsize(src) / 2**20:,.0f} MiB of TUM written in {time.perf_counter() - t0:.1f} s")
+    make_tum(src, poses)
+    print(f"{poses:,} poses, {os.path.getsize(src) / 2**20:,.0f} MiB of TUM written in {time.perf_counter() - t0:.1f} s")
     py = sys.executable
     convert = [py, "-m", "orientation", "convert", "--from", "tum", "--to", "kitti", src, out]
     subprocess.run(convert, check=True)  # compiles the kernels (or loads numba's cache) outside the timings
     runs = {"read + write (pyarrow.csv, 8 -> 12 columns)": [py, "-c", _IO, src, out], "convert tum -> kitti": convert}
     print(f"\n{'':44s} {'time':>8s} {'poses/s':>12s} {'CPU':>8s} {'peak RSS':>10s}")
     results = {}
-    for name, (t, cpu, mem) in measure(runs, args.repeats).items():
+    for name, (t, cpu, mem) in measure(runs, repeats).items():
         results[name] = (t, cpu)
-        print(f"{name:44s} {t:7.2f}s {args.poses / t:12,.0f} {cpu:7.2f}s {mem:6.0f} MiB")
+        print(f"{name:44s} {t:7.2f}s {poses / t:12,.0f} {cpu:7.2f}s {mem:6.0f} MiB")
     subprocess.run(convert, check=True)
     check(src, out)
     (t, cpu), (t_io, cpu_io) = results["convert tum -> kitti"], results["read + write (pyarrow.csv, 8 -> 12 columns)"]
     met = t / t_io < TARGET
     print(f"\ntum -> kitti: {t / t_io:5.2f}x the plain reading and writing ({cpu / cpu_io:4.2f}x in CPU time; "
           f"target < {TARGET:.2f}x: {'met' if met else 'NOT met'}); machine shared, load {os.getloadavg()[0]:.1f}")  # fmt: skip
-    if not args.dir:
-        for name in (src, out):
-            os.unlink(name)
-        os.rmdir(folder)
     return 0 if met else 1
 
 

@@ -430,47 +430,6 @@ class ColumnTarget:
         self.writer.abort()
 
 
-def _ahead(items: Iterator[Piece], depth: int = 2) -> Iterator[Piece]:
-    """``items`` made by a thread of their own, up to ``depth`` ahead of their use: pyarrow's
-    parser and the compiled kernels release the GIL, so reading and converting one block
-    overlap the formatting and writing of the one before. An error raised in the thread is
-    raised here, in order; leaving early (an error while writing) stops the thread."""
-    import queue
-    import threading
-
-    box: queue.Queue[tuple[str, Any]] = queue.Queue(depth)
-    stop = threading.Event()
-
-    def make() -> None:
-        try:
-            for item in items:
-                while not stop.is_set():
-                    try:
-                        box.put(("item", item), timeout=0.1)
-                        break
-                    except queue.Full:
-                        continue
-                if stop.is_set():
-                    return
-            box.put(("end", None))
-        except BaseException as exc:  # handed over to the consumer
-            box.put(("error", exc))
-
-    thread = threading.Thread(target=make, daemon=True)
-    thread.start()
-    try:
-        while True:
-            kind, value = box.get()
-            if kind == "end":
-                return
-            if kind == "error":
-                raise value
-            yield value
-    finally:
-        stop.set()
-        thread.join()
-
-
 # -- the command -----------------------------------------------------------------------------
 
 
@@ -570,7 +529,7 @@ def _convert_file(source: PoseRep | str, targets: list[Any], change: Callable[[A
         else:
             out = ColumnTarget(targets, sink, fmt, reader, o)
         pieces = (Piece(p.times, frame(change(p.poses)), p.extra if target == "euroc" else None, p.rest) for p in reader)
-        out.run(_ahead(pieces))
+        out.run(pieces)
         sink.commit()
     except BaseException:
         if isinstance(out, ColumnTarget):
