@@ -90,7 +90,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.dir:
         os.makedirs(args.dir, exist_ok=True)
     with contextlib.nullcontext(args.dir) if args.dir else tempfile.TemporaryDirectory(dir=ram) as folder:
-        return _run(folder, poses, repeats)
+        return _run(folder, args.poses, args.repeats)
 
 
 def _run(folder: str, poses: int, repeats: int) -> int:

@@ -195,7 +195,9 @@ def _fast(pcsv: Any, block: bytes, breaks: int, sep: str, counts: tuple[int, ...
     reads and, where it is wrong, reports by its line."""
     import pyarrow as pa
 
-    if b"#" in block or b"\r" in block or b"\n\n" in block or block[:1] in (b"\n", b" ", b"\t"):
+    # No scan for comments, blank lines or other spacing: each makes a line of another
+    # width, an empty or unparsable field, or another count of rows than of line breaks.
+    if block[:1] in (b"\n", b" ", b"\t"):
         return None
     types = None
     if len(counts) == 1:  # the width is known: no type inference (a line of another width fails)
@@ -214,7 +216,7 @@ def _fast(pcsv: Any, block: bytes, breaks: int, sep: str, counts: tuple[int, ...
     m = table.num_rows
     if table.num_columns not in counts or m != breaks + (not block.endswith(b"\n")):
         return None
-    values = np.empty((m, table.num_columns))
+    values = np.empty((table.num_columns, m)).T  # each column contiguous, filled at memory speed
     ints = None
     for j, column in enumerate(table.columns):
         kind = column.type
