@@ -8,8 +8,10 @@ folder (in /dev/shm where there is one), then times, each as a fresh process, in
 * ``read + write``: the fastest plain reading and writing found, ``pyarrow.csv`` streaming
   the TUM file in (space-separated, the header line skipped) and writing 12 of its
   columns per line, space-separated, with no maths in between: the file traffic of the
-  conversion. (pandas' C parser reads the same file about 3x slower and its ``to_csv``
-  writes it 10x slower; ``np.loadtxt`` / ``np.savetxt`` slower still.)
+  conversion. (Measured once at 10^6 poses: pandas' C parser reads the file about as fast,
+  0.54 s against 0.66 s, with its default float parser, which does not round every
+  number correctly; its ``to_csv`` writes 10x slower, 17.8 s against 1.8 s; ``np.loadtxt``
+  reads 5x slower, 3.2 s.)
 * ``orientation convert --from tum --to kitti IN OUT``.
 
 It prints poses per second, CPU time (all threads), peak memory, and the conversion's

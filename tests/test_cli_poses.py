@@ -281,3 +281,70 @@ def test_the_benchmark_runs_and_checks_its_output(tmp_path):
     from benchmarks import trajectory_bench
 
     assert trajectory_bench.main(["--poses", "20000", "--repeats", "1", "--dir", str(tmp_path)]) in (0, 1)
+
+
+# -- interpolate -----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("path", ["decoupled", "screw"])
+def test_interpolate_at_a_rate_is_pose_slerp(path, traj, tmp_path, capsys):
+    from orientation import PoseSlerp
+
+    src, times, _ = traj
+    keys = trajectory.read_tum(src)[1]
+    out = tmp_path / "r.tum"
+    ok(capsys, "interpolate", "--from", "tum", "-i", src, "--rate", "100", "--path", path, "-o", out)
+    t, p = trajectory.read_tum(out)
+    grid = times[0] + np.arange(len(t)) / 100.0
+    assert np.array_equal(t, grid) and t[-1] <= times[-1] < t[-1] + 0.01
+    assert _same(p, PoseSlerp(times, keys, path=path)(grid), 16 * EPS64)
+
+
+def test_interpolate_at_given_times_and_extrapolation_only_when_asked(traj, tmp_path, capsys):
+    from orientation import PoseSlerp
+
+    src, times, _ = traj
+    keys = trajectory.read_tum(src)[1]
+    inside = np.sort(np.random.default_rng(3).uniform(times[0], times[-1], 50))
+    stamps, out = tmp_path / "times.txt", tmp_path / "at.csv"
+    trajectory.write_times(stamps, inside)
+    ok(capsys, "interpolate", "--from", "tum", "--to", "pose:quat", "-i", src, "--times", stamps, "-o", out)
+    names, values = _table(out)
+    assert names == ["timestamp", "tx", "ty", "tz", "qw", "qx", "qy", "qz"] and np.array_equal(values[:, 0], inside)
+    expected = PoseSlerp(times, keys)(inside)
+    assert np.allclose(values[:, 1:], REPS["pose:quat"](expected), rtol=0, atol=16 * EPS64 * 10)
+    beyond = np.append(inside, times[-1] + 0.5)
+    trajectory.write_times(stamps, beyond)
+    err = fails(capsys, "interpolate", "--from", "tum", "-i", src, "--times", stamps, "-o", tmp_path / "no.tum")
+    assert "number 51" in err and "is outside the times" in err and "--extrapolate" in err
+    assert not (tmp_path / "no.tum").exists()
+    ok(capsys, "interpolate", "--from", "tum", "-i", src, "--times", stamps, "--extrapolate", "-o", tmp_path / "x.tum")
+    assert _same(trajectory.read_tum(tmp_path / "x.tum")[1], PoseSlerp(times, keys, extrapolate=True)(beyond), 64 * EPS64)
+
+
+def test_interpolate_euroc_keeps_integer_nanoseconds(traj, tmp_path, capsys):
+    from orientation import PoseSlerp
+
+    _, times, poses = traj
+    src, out = tmp_path / "k.csv", tmp_path / "r.csv"
+    stamps = 1403636579758555392 + np.cumsum(np.random.default_rng(5).integers(4_000_000, 6_000_000, N))
+    trajectory.write_euroc(src, stamps, poses)
+    ok(capsys, "interpolate", "--from", "euroc", "-i", src, "--rate", "200", "-o", out)
+    s, p, _ = trajectory.read_euroc(out)
+    assert s.dtype == np.int64 and s[0] == stamps[0] and np.array_equal(np.diff(s), np.full(len(s) - 1, 5_000_000))
+    rel = (stamps - stamps[0]) / 1e9
+    assert _same(p, PoseSlerp(rel, trajectory.read_euroc(src)[1])((s - stamps[0]) / 1e9), 16 * EPS64)
+
+
+def test_interpolate_refuses_what_it_cannot_do(traj, tmp_path, capsys):
+    src, _, poses = traj
+    kitti = tmp_path / "k.txt"
+    trajectory.write_kitti(kitti, poses)
+    assert "no times" in fails(capsys, "interpolate", "--from", "kitti", "-i", kitti, "--rate", "10")
+    assert "--times FILE" in fails(capsys, "interpolate", "--from", "tum", "-i", src)
+    assert "resamples poses" in fails(capsys, "interpolate", "--from", "quat", "1 0 0 0", "0 0 0 1", "--rate", "5")
+    text = src.read_text().splitlines(keepends=True)
+    text[5], text[6] = text[6], text[5]  # times no longer increasing
+    bad = tmp_path / "bad.tum"
+    bad.write_text("".join(text))
+    assert "strictly increasing" in fails(capsys, "interpolate", "--from", "tum", "-i", bad, "--rate", "10")

@@ -155,6 +155,8 @@ Examples:
   orientation interpolate --from euler:ZYX --degrees 0,0,0 90,0,0 --steps 5
   orientation interpolate --from quat "1 0 0 0" "0 0 0 1" --steps 100 --method nlerp -o path.csv
   orientation interpolate --from unity 0,0,0 0,170,0 --steps 9 --method euler --to unity,quat
+  orientation interpolate --from tum -i groundtruth.txt --rate 30 -o resampled.txt
+  orientation interpolate --from euroc -i data.csv --times stamps.txt --path screw --to tum -o at_stamps.txt
 """)
 @click.option("-f", "--from", "source", required=True, metavar="REP", help="Representation of START and END.")
 @click.option("-t", "--to", "targets", metavar="REP[,REP...]", help="Representations to write (default: --from).")
@@ -167,14 +169,35 @@ Examples:
 @_common
 @click.option("-o", "--output", "output_path", default="-", metavar="FILE", help="Write a file (default: stdout).")
 @click.option("--output-format", type=click.Choice(["csv", "npy", "parquet"]), help="Default: from the extension.")
-@click.argument("start")
-@click.argument("end")
-def interpolate(start: str, end: str, **opts: Any) -> None:
+@click.option("-i", "--input", "input_path", metavar="FILE", help="Poses: the trajectory to resample.")
+@click.option("--times", "times_path", metavar="FILE", help="Poses: resample at these times (seconds, one a line).")
+@click.option("--rate", type=float, metavar="HZ", help="Poses: resample at HZ poses a second from the first time.")
+@click.option("--path", type=click.Choice(["decoupled", "screw"]), default="decoupled", show_default=True,
+              help="Poses: slerp and a straight line apart, or along the screw (ScLERP).")
+@click.option("--extrapolate", is_flag=True, help="Poses: allow times beyond the ends (never clamped).")
+@click.argument("start", required=False)
+@click.argument("end", required=False)
+def interpolate(start: str | None, end: str | None, **opts: Any) -> None:
     """STEPS orientations from START to END, with a column t in [0, 1].
 
     START and END are the numbers of one orientation each, separated by commas or
-    spaces (quote them).
+    spaces (quote them). Poses: --from a trajectory format or pose representation,
+    -i FILE, and --times FILE or --rate HZ resample it (PoseSlerp).
     """
+    from . import poses
+
+    if poses.is_pose(opts["source"]):
+        from .resample import interpolate_command as resample
+
+        resample(start=start, end=end, **opts)
+        return
+    for flag in ("input_path", "times_path", "rate"):
+        if opts.pop(flag) is not None:
+            raise InputError(f"--{flag.removesuffix('_path')} resamples poses; --from {opts['source']} names rotations")
+    if opts.pop("extrapolate") or opts.pop("path") != "decoupled":
+        raise InputError("--path and --extrapolate apply to poses")
+    if start is None or end is None:
+        raise InputError("give START and END, the numbers of one orientation each")
     from .commands import interpolate_command
 
     interpolate_command(start, end, **opts)

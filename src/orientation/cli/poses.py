@@ -33,7 +33,7 @@ import numpy as np
 
 from .errors import InputError
 
-__all__ = ["PoseRep", "TRAJECTORIES", "lookup_pose", "is_pose", "catalogue", "convert_command", "parse_transform"]
+__all__ = ["PoseRep", "TRAJECTORIES", "lookup_pose", "is_pose", "catalogue", "convert_command", "parse_transform", "deliver"]
 
 TRAJECTORIES = ("tum", "kitti", "euroc")
 """The trajectory file formats, by the names ``--from`` / ``--to`` take."""
@@ -504,8 +504,6 @@ def _one_pose(values: tuple[str, ...], source: PoseRep, targets: list[PoseRep], 
 
 
 def _convert_file(source: PoseRep | str, targets: list[Any], change: Callable[[Any], Any], o: dict[str, Any]) -> None:
-    from . import io, writers
-
     in_path, out_path = o["input_path"], o["output_path"] or "-"
     if o["in_place"]:
         if in_path == "-":
@@ -520,15 +518,32 @@ def _convert_file(source: PoseRep | str, targets: list[Any], change: Callable[[A
     if timed and reader.times is None:
         raise InputError(f"{target.upper()} needs a time for every pose, and {in_path} has none ({o['source']})")
     frame = _frames(source, target)
+    # EuRoC's velocities and biases go only to EuRoC, as evo keeps them
+    pieces = (Piece(p.times, frame(change(p.poses)), p.extra if target == "euroc" else None, p.rest) for p in reader)
+    try:
+        deliver(out_path, targets, reader, pieces, o, reader.stat, o["in_place"])
+    finally:
+        reader.close()
+
+
+def deliver(
+    out_path: str, targets: list[Any], source: Any, pieces: Iterator[Piece], o: dict[str, Any],
+    stat: os.stat_result | None, in_place: bool = False,
+) -> None:
+    """Write ``pieces`` to ``out_path`` as ``targets`` (a trajectory format alone, or pose
+    representations), through the command's Sink: all of it, or nothing. ``source`` gives
+    the kind of times (``times``) and the columns passed through (``rest_names``, ``rest_types``)."""
+    from . import io, writers
+
+    target = targets[0]
     fmt = None if isinstance(target, str) else io.file_format(out_path, o["output_format"], "--output-format")
     sink = out = None
     try:
-        sink = writers.Sink(out_path, streamable=fmt != "npy", source=reader.stat, in_place=o["in_place"])
-        if isinstance(target, str):  # EuRoC's velocities and biases go only to EuRoC, as evo keeps them
-            out = TrajectoryTarget(target, sink, reader.times)
+        sink = writers.Sink(out_path, streamable=fmt != "npy", source=stat, in_place=in_place)
+        if isinstance(target, str):
+            out = TrajectoryTarget(target, sink, source.times)
         else:
-            out = ColumnTarget(targets, sink, fmt, reader, o)
-        pieces = (Piece(p.times, frame(change(p.poses)), p.extra if target == "euroc" else None, p.rest) for p in reader)
+            out = ColumnTarget(targets, sink, fmt, source, o)
         out.run(pieces)
         sink.commit()
     except BaseException:
@@ -537,5 +552,3 @@ def _convert_file(source: PoseRep | str, targets: list[Any], change: Callable[[A
         if sink is not None:
             sink.abort()
         raise
-    finally:
-        reader.close()
