@@ -117,6 +117,10 @@ def test_tum_to_kitti_with_options_and_stdout(traj, tmp_path, capsys):
     ok(capsys, "convert", "--from", "tum", "--to", "kitti", "-i", path, "-o", out)
     proc = run("convert", "--from", "tum", "--to", "kitti", str(path))  # no OUT: standard output (a real one)
     assert proc.returncode == 0 and proc.stdout.decode() == out.read_text()
+    piped = tmp_path / "piped.txt"
+    proc = run("convert", "--from", "tum", "--to", "kitti", "-", str(piped), stdin=path.read_bytes())
+    assert proc.returncode == 0 and piped.read_text() == out.read_text()
+    assert "keep every number" in fails(capsys, "convert", "--from", "tum", "--to", "kitti", path, out, "--precision", "3")
     assert _same(trajectory.read_kitti(out), poses)
 
 

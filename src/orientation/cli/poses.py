@@ -536,11 +536,15 @@ def deliver(
     from . import io, writers
 
     target = targets[0]
+    if isinstance(target, str) and o.get("precision") is not None:
+        raise InputError(f"--precision rounds generic columns; {target} files keep every number in full")
     fmt = None if isinstance(target, str) else io.file_format(out_path, o["output_format"], "--output-format")
     sink = out = None
     try:
         sink = writers.Sink(out_path, streamable=fmt != "npy", source=stat, in_place=in_place)
         if isinstance(target, str):
+            if source.rest_names and not o["quiet"]:
+                sys.stderr.write(f"orientation: {target} files hold poses only; dropping the columns {','.join(source.rest_names)}\n")
             out = TrajectoryTarget(target, sink, source.times)
         else:
             out = ColumnTarget(targets, sink, fmt, source, o)
