@@ -207,6 +207,22 @@ def test_columns_pass_through_and_npy_and_parquet(traj, tmp_path, capsys):
     assert table.column_names[0] == "timestamp" and table.num_columns == 1 + 8 + 6
 
 
+def test_gimbal_lock_is_one_warning_line(tmp_path, capsys):
+    path, out = tmp_path / "lock.tum", tmp_path / "lock.csv"
+    half = float(np.sqrt(0.5))  # 90 degrees about y: pitch at the lock of ZYX
+    path.write_text(f"0 1 2 3 0 {half!r} 0 {half!r}\n1 1 2 3 0 0 0 1\n")
+    status, _, err = cli(capsys, "convert", "--from", "tum", "--to", "pose:euler:ZYX", "-i", path, "-o", out)
+    assert status == 0 and err == (
+        "orientation: warning: 1 of 2 poses are at gimbal lock for pose:euler:ZYX: the third angle was set to 0 "
+        "and the first carries the whole rotation about the locked axis\n"
+    )
+    _, values = _table(out)
+    assert np.allclose(values[0, 4:], [0.0, np.pi / 2, 0.0], rtol=0, atol=4 * EPS64)
+    status, text, err = cli(capsys, "convert", "--from", "pose:quat", "1", "2", "3", repr(half), "0", repr(half), "0",
+                            "--to", "pose:euler:ZYX")  # fmt: skip
+    assert status == 0 and not err and text.endswith("  (gimbal lock)\n")
+
+
 def test_one_pose_on_the_command_line(capsys):
     out = ok(capsys, "convert", "--from", "pose:quat", "1", "2", "3", "0", "0", "0", "1", "--to", "matrix3x4,twist")
     assert "matrix3x4 (m00" in out and "  -1.0 0.0 0.0 1.0" in out

@@ -59,6 +59,8 @@ class PoseRep:
     angles: bool = False
     default_degrees: bool = False
     convention: Any = None
+    gimbal: Callable[[np.ndarray], np.ndarray] | None = None
+    """Which rotations (quaternions ``(m, 4)``) are at gimbal lock for the Euler angles written."""
 
     @property
     def width(self) -> int:
@@ -148,7 +150,7 @@ def _pose_of(spec: str) -> PoseRep:
     return PoseRep(
         f"pose:{rot.name}", ("tx", "ty", "tz") + rot.columns, to_pose, from_pose,
         f"translation (tx, ty, tz), then {rot.name}: {rot.summary}", aliases=aliases, shape=(3 + rot.width,),
-        angles=rot.angles, default_degrees=deg(None), convention=rot.convention,
+        angles=rot.angles, default_degrees=deg(None), convention=rot.convention, gimbal=rot.gimbal,
     )  # fmt: skip
 
 
@@ -415,16 +417,32 @@ class ColumnTarget:
         self.writer = writers.open_writer(sink, fmt, rest, names, [], tail, o["csv_engine"])
 
     def run(self, pieces: Iterator[Piece]) -> None:
-        precision = self.o["precision"]
+        import warnings
+
+        from .._validate import OrientationWarning
+
+        precision, rows = self.o["precision"], 0
+        locked = {r.name: 0 for r in self.reps}
         for p in pieces:
             columns = [_seconds(p, self.kind)] if self.timed else []
             for r in self.reps:
-                a = r.from_pose(p.poses, r.degrees(self.o["degrees"])).reshape(len(p.poses), -1)
+                with warnings.catch_warnings(record=True) as caught:
+                    warnings.simplefilter("always", OrientationWarning)
+                    a = r.from_pose(p.poses, r.degrees(self.o["degrees"])).reshape(len(p.poses), -1)
+                if caught and r.gimbal is not None:
+                    locked[r.name] += int(np.count_nonzero(r.gimbal(p.poses.rotation.as_quat())))
                 if precision is not None:
                     a = np.round(a, precision)
                 columns += list(np.ascontiguousarray(a.T))
             self.writer.write(p.rest, columns)
+            rows += len(p.poses)
         self.writer.close()
+        for name, n in locked.items():
+            if n and not self.o["quiet"]:
+                sys.stderr.write(
+                    f"orientation: warning: {n} of {rows} poses are at gimbal lock for {name}: the third angle was "
+                    "set to 0 and the first carries the whole rotation about the locked axis\n"
+                )
 
     def abort(self) -> None:
         self.writer.abort()
@@ -490,8 +508,15 @@ def _one_pose(values: tuple[str, ...], source: PoseRep, targets: list[PoseRep], 
         raise InputError(f"{source.name}: {exc}") from None
     if o["output_path"]:
         raise InputError("one pose from the command line is printed; to write a file, give --input FILE")
+    import warnings
+
+    from .._validate import OrientationWarning
+
     for t in targets:
-        a = t.from_pose(_frames(source, t)(pose), t.degrees(o["degrees"]))[0]
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", OrientationWarning)
+            a = t.from_pose(_frames(source, t)(pose), t.degrees(o["degrees"]))[0]
+        note = "  (gimbal lock)" if caught and t.gimbal is not None else ""
         if o["precision"] is not None:
             a = np.round(a, o["precision"])
         label = f"{t.name} ({', '.join(t.columns)})"
@@ -500,7 +525,7 @@ def _one_pose(values: tuple[str, ...], source: PoseRep, targets: list[PoseRep], 
             for row in a.reshape(t.shape):
                 print("  " + " ".join(repr(float(x)) for x in row))
         else:
-            print(f"{label}: {' '.join(repr(float(x)) for x in a)}")
+            print(f"{label}: {' '.join(repr(float(x)) for x in a)}{note}")
 
 
 def _convert_file(source: PoseRep | str, targets: list[Any], change: Callable[[Any], Any], o: dict[str, Any]) -> None:
