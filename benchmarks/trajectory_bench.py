@@ -98,7 +98,10 @@ def main(argv: list[str] | None = None) -> int:
 def _run(folder: str, poses: int, repeats: int) -> int:
     src, out = os.path.join(folder, "poses.tum"), os.path.join(folder, "poses.kitti")
     t0 = time.perf_counter()
-    make_tum(src, poses)
+    # in a process of its own: a child's peak memory counts what it shares with this one
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    make = f"import sys; sys.path.insert(0, {root!r}); from benchmarks.trajectory_bench import make_tum; make_tum(*sys.argv[1:2], {poses})"
+    subprocess.run([sys.executable, "-c", make, src], check=True)
     print(f"{poses:,} poses, {os.path.getsize(src) / 2**20:,.0f} MiB of TUM written in {time.perf_counter() - t0:.1f} s")
     py = sys.executable
     convert = [py, "-m", "orientation", "convert", "--from", "tum", "--to", "kitti", src, out]
