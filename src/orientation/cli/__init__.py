@@ -20,12 +20,15 @@ __all__ = ["cli", "main"]
 def _catalogue() -> str:
     import textwrap
 
+    from . import poses
     from .representations import catalogue
 
     lines = ["Representations (--from, --to):"]
-    for name, summary in catalogue():
-        first = f"  {name:12s} " if name else "  "
-        lines += textwrap.wrap(summary, 88, initial_indent=first, subsequent_indent=" " * len(first))
+    for title, rows in ((None, catalogue()), ("Poses and trajectory files (--from, --to):", poses.catalogue())):
+        lines += ["", title] if title else []
+        for name, summary in rows:
+            first = f"  {name:12s} " if name else "  "
+            lines += textwrap.wrap(summary, 88, initial_indent=first, subsequent_indent=" " * len(first))
     return "\n".join(lines)
 
 
@@ -52,6 +55,9 @@ Examples:
   cat poses.csv | orientation convert --from quat --to euler:zyx --degrees -i - -o - > out.csv
   orientation convert --from matrix --to quat -i frames.npy -o quats.parquet --skip-invalid
   orientation convert --from quat --to euler:ZYX -i 'logs/*.parquet' -o angles/ --engine dask
+  orientation convert --from tum --to kitti groundtruth.txt poses.txt
+  orientation convert --from euroc --to pose:quat,matrix4x4 -i data.csv -o poses.parquet
+  orientation convert --from tum --to tum traj.txt moved.txt --apply-transform "0 0 1 1 0 0 0"
 """
 
 
@@ -97,6 +103,12 @@ def _common(fn: Any) -> Any:
 @click.option("--engine", type=click.Choice(["local", "dask"]), default="local", show_default=True,
               help="For a dataset (-i DIR or GLOB, -o DIR): this process, or a Dask cluster.")
 @click.option("--scheduler", metavar="ADDRESS", help="With --engine dask: an existing cluster (default: a local one).")
+@click.option("--apply-transform", metavar="NUMBERS",
+              help="Poses: multiply every pose by this fixed transform: 7 numbers (tx ty tz qw qx qy qz), 12 "
+                   "([R | t] row by row) or 16 (4x4 row by row), or those of --transform-from.")
+@click.option("--apply-side", type=click.Choice(["left", "right"]), default="left", show_default=True,
+              help="Poses: left gives A*T (a new world frame), right T*A (a new body frame).")
+@click.option("--transform-from", metavar="REP", help="Poses: the pose representation of --apply-transform.")
 @click.argument("values", nargs=-1)
 def convert(values: tuple[str, ...], **opts: Any) -> None:
     """Convert orientations from one representation to others.
@@ -104,9 +116,21 @@ def convert(values: tuple[str, ...], **opts: Any) -> None:
     The numbers of one orientation come as VALUES on the command line (printed back as
     text), or from a file with --input (CSV with a header naming the columns, .npy, or
     Parquet). Other columns of a file pass through untouched.
-    """
-    from . import dataset
 
+    Poses and trajectory files (below): with a trajectory format on either side, VALUES
+    are IN [OUT], the files to read and write (or give -i, -o).
+    """
+    from . import dataset, poses
+
+    if poses.is_pose(opts["source"]) or any(poses.is_pose(t) for t in opts["targets"].split(",")):
+        if opts["engine"] != "local" or opts["scheduler"]:
+            raise InputError("--engine and --scheduler convert datasets of rotations; poses are converted here")
+        poses.convert_command(values, **opts)
+        return
+    for flag in ("apply_transform", "transform_from"):
+        if opts.pop(flag):
+            raise InputError(f"--{flag.replace('_', '-')} applies to poses; --from and --to name rotations")
+    opts.pop("apply_side")
     if opts["engine"] != "local" or opts["scheduler"] or dataset.is_dataset(opts["input_path"]):
         return dataset.dataset_command(values, **opts)
     from .commands import convert_command
@@ -139,6 +163,8 @@ Examples:
   orientation interpolate --from euler:ZYX --degrees 0,0,0 90,0,0 --steps 5
   orientation interpolate --from quat "1 0 0 0" "0 0 0 1" --steps 100 --method nlerp -o path.csv
   orientation interpolate --from unity 0,0,0 0,170,0 --steps 9 --method euler --to unity,quat
+  orientation interpolate --from tum -i groundtruth.txt --rate 30 -o resampled.txt
+  orientation interpolate --from euroc -i data.csv --times stamps.txt --path screw --to tum -o at_stamps.txt
 """)
 @click.option("-f", "--from", "source", required=True, metavar="REP", help="Representation of START and END.")
 @click.option("-t", "--to", "targets", metavar="REP[,REP...]", help="Representations to write (default: --from).")
@@ -151,14 +177,35 @@ Examples:
 @_common
 @click.option("-o", "--output", "output_path", default="-", metavar="FILE", help="Write a file (default: stdout).")
 @click.option("--output-format", type=click.Choice(["csv", "npy", "parquet"]), help="Default: from the extension.")
-@click.argument("start")
-@click.argument("end")
-def interpolate(start: str, end: str, **opts: Any) -> None:
+@click.option("-i", "--input", "input_path", metavar="FILE", help="Poses: the trajectory to resample.")
+@click.option("--times", "times_path", metavar="FILE", help="Poses: resample at these times (seconds, one a line).")
+@click.option("--rate", type=float, metavar="HZ", help="Poses: resample at HZ poses a second from the first time.")
+@click.option("--path", type=click.Choice(["decoupled", "screw"]), default="decoupled", show_default=True,
+              help="Poses: slerp and a straight line apart, or along the screw (ScLERP).")
+@click.option("--extrapolate", is_flag=True, help="Poses: allow times beyond the ends (never clamped).")
+@click.argument("start", required=False)
+@click.argument("end", required=False)
+def interpolate(start: str | None, end: str | None, **opts: Any) -> None:
     """STEPS orientations from START to END, with a column t in [0, 1].
 
     START and END are the numbers of one orientation each, separated by commas or
-    spaces (quote them).
+    spaces (quote them). Poses: --from a trajectory format or pose representation,
+    -i FILE, and --times FILE or --rate HZ resample it (PoseSlerp).
     """
+    from . import poses
+
+    if poses.is_pose(opts["source"]):
+        from .resample import interpolate_command as resample
+
+        resample(start=start, end=end, **opts)
+        return
+    for flag in ("input_path", "times_path", "rate"):
+        if opts.pop(flag) is not None:
+            raise InputError(f"--{flag.removesuffix('_path')} resamples poses; --from {opts['source']} names rotations")
+    if opts.pop("extrapolate") or opts.pop("path") != "decoupled":
+        raise InputError("--path and --extrapolate apply to poses")
+    if start is None or end is None:
+        raise InputError("give START and END, the numbers of one orientation each")
     from .commands import interpolate_command
 
     interpolate_command(start, end, **opts)
