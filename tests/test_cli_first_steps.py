@@ -28,7 +28,13 @@ def planned(target: str) -> list[str]:
 
 @pytest.mark.parametrize("target", sorted(EXTRAS))
 def test_each_target_installs_only_its_extras_into_the_one_venv(target: str) -> None:
-    installs = [line for line in planned(target) if " -m pip install " in line]
+    plan = planned(target)
+    installs = [line for line in plan if " -m pip install " in line]
+    if target == "bench":
+        # the tensor peers (roma, kornia, jaxlie), installed only where torch is, beside it
+        peers = [line for line in installs if "-e '.[tensor-bench]'" in line]
+        assert len(peers) == 1 and any('-c "import torch"' in line for line in plan), plan
+        installs = [line for line in installs if line not in peers]
     assert len(installs) == 1, installs
     assert installs[0].startswith(".venv/bin/python -m pip install ")
     spec = re.search(r"-e '([^']*)'", installs[0]).group(1)
