@@ -17,7 +17,8 @@ kernels as one machine does, so a result is the single-machine result, bit for b
   its default overlap of 64 keys a key's influence has decayed below rounding (by about
   ``0.27`` a key) before the boundary, so the result agrees to a few eps.
 
-Workers compile a kernel once per process, not per task: the kernels are memoised in the
+Workers compile a kernel once per process, not per task (from their first task: a
+worker does not interpret its first small batches as a short script does): the kernels are memoised in the
 module, and loaded from the package's disk cache where one is writable (see
 :mod:`orientation._kernels`); where none is, a worker compiles in memory, once.
 :func:`kernel_counts` (run it with ``client.run``) tells how many kernels a process
@@ -51,6 +52,7 @@ __all__ = ["convert_array", "convert_dataframe", "resample", "kernel_counts"]
 
 
 def _block(block: np.ndarray, source: str, target: str, degrees: bool | None) -> np.ndarray:
+    _kernels.always_compile()  # a worker runs many tasks: compile once, from its first
     rows = block.reshape(-1, block.shape[-1])
     out = _arrow.convert_rows(np.ascontiguousarray(rows), source, target, degrees=degrees)
     return out.reshape(block.shape[:-1] + (-1,))
@@ -85,6 +87,7 @@ def _partition(
     pdf: pd.DataFrame, columns: list[str], source: str, target: str, outs: list[str], degrees: bool | None,
     keep: bool, partition_info: dict | None = None,
 ) -> pd.DataFrame:  # fmt: skip
+    _kernels.always_compile()
     rows = np.ascontiguousarray(pdf[columns].to_numpy(dtype=np.float64, na_value=np.nan))
     try:
         out = _arrow.convert_rows(rows, source, target, degrees=degrees)
@@ -155,6 +158,7 @@ def _resample_part(
     before: pd.DataFrame | None, own: pd.DataFrame, after: pd.DataFrame | None,
     track: str, time: str, columns: list[str], step: float, method: str, number: int,
 ) -> pd.DataFrame:  # fmt: skip
+    _kernels.always_compile()
     out: dict[str, list[np.ndarray]] = {track: [], time: [], **{c: [] for c in columns}}
     for g, rows in own.groupby(track, sort=False):
         keys = [rows]

@@ -43,7 +43,9 @@ from typing import Any
 
 from .status import OK
 
-__all__ = ["scalar", "kernel", "rows", "jit_disabled", "jit_enabled", "compiled_only", "INTERPRETED_ELEMENTS"]
+__all__ = [
+    "scalar", "kernel", "rows", "jit_disabled", "jit_enabled", "compiled_only", "always_compile", "INTERPRETED_ELEMENTS",
+]
 
 _ENV_DISABLED = os.environ.get("NUMBA_DISABLE_JIT", "0").strip() not in ("", "0")
 INTERPRETED_ELEMENTS = 100_000
@@ -242,6 +244,13 @@ class _GeneratedKernel(kernel):
 def jit_enabled() -> bool:
     """Whether kernels currently run compiled."""
     return _state["jit"]
+
+
+def always_compile() -> None:
+    """Compile every kernel this process calls from now on, however small its arrays: for a
+    long-lived process that will run many batches (a Dask worker), where interpreting the
+    first ones only delays the compilation it will need anyway."""
+    _state["interpret"] = 0
 
 
 @contextlib.contextmanager
