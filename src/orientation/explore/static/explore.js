@@ -39,7 +39,7 @@ async function call(path, body) {
 
 const state = {
   info: null, input: null, source: null, last: null, lastReps: null, lastInterp: null,
-  asked: 0, shown: 0, interpAsked: 0, interpShown: 0,
+  asked: 0, shown: 0, interpAsked: 0, interpShown: 0, sliderMoves: 0,
 };
 
 function fmt(x) {
@@ -220,6 +220,8 @@ function sliderAngles() { return sliders.map((s) => s.input.value); }
 
 async function update(input, source, mode) {
   const asked = ++state.asked;
+  // a slider the user moves after this was asked keeps its value: this answer is older
+  const moves = state.sliderMoves;
   // what each field showed when asked: a select may change before the answer comes
   const reps = new Map(fields.map((f) => [f.id, f.rep()]));
   setBusy(+1);
@@ -231,7 +233,7 @@ async function update(input, source, mode) {
     if (asked > state.shown) {
       if (answer.ok) {
         Object.assign(state, { shown: asked, input, source, last: answer.data, lastReps: reps });
-        render(answer.data, source, mode === 'given', reps);
+        render(answer.data, source, mode === 'given' || moves !== state.sliderMoves, reps);
       } else if (source && source !== 'sliders') {
         fields.find((f) => f.id === source).mark(answer.data.error, answer.data.index);
       }
@@ -273,6 +275,7 @@ function fromField(field) {
 }
 
 function fromSliders() {
+  state.sliderMoves += 1;
   update({ rep: `euler:${$('slider-seq').value}`, values: sliderAngles(), degrees: true }, 'sliders', 'given');
 }
 
