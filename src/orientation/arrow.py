@@ -3,14 +3,14 @@
 ``pip install 'orientation[arrow]'``. Arrow holds orientations in four layouts, and
 :func:`values` reads each as the ``(n, k)`` rows the functional layer takes:
 
-=====================================  ==========================================  ==========
-layout                                 example                                     input
-=====================================  ==========================================  ==========
-``FixedSizeList<double, k>``           ``pa.list_(pa.float64(), 4)``               zero-copy
-fixed-shape tensor extension           ``pa.fixed_shape_tensor(pa.float64(), (4,))``  zero-copy
-struct of ``k`` float fields           ``struct<qw, qx, qy, qz>``                  one copy
-``k`` float columns                    ``[table["qw"], ..., table["qz"]]``         one copy
-=====================================  ==========================================  ==========
+============================  =============================================  =========
+layout                        example                                        input
+============================  =============================================  =========
+``FixedSizeList<double, k>``  ``pa.list_(pa.float64(), 4)``                  zero-copy
+fixed-shape tensor extension  ``pa.fixed_shape_tensor(pa.float64(), (4,))``  zero-copy
+struct of ``k`` float fields  ``struct<qw, qx, qy, qz>``                     one copy
+``k`` float columns           ``[table["qw"], ..., table["qz"]]``            one copy
+============================  =============================================  =========
 
 A list or tensor array is one buffer of ``n * k`` doubles, which is the kernels' row
 layout already, so reading it is a view (float32 as well, which the functional layer

@@ -39,7 +39,7 @@ module              functions                                       kernels
 ``pose``            rigid transforms as ``(q, t)`` pairs:           ``_kernels.pose``
                     matrices, composition, exp coordinates, dual
                     quaternions, ScLERP, means, distances
-``sixd``            ``matrix_from_6d``, ``sixd_from_matrix``         (none: one formula for
+``sixd``            ``matrix_from_6d``, ``sixd_from_matrix``        (none: one formula for
                     (layout ``"columns"`` or ``"rows"``),           numpy and every array-
                     ``special_procrustes`` (9D, SVD)                API library)
 ``_plumbing``       single item to the scalar kernel, batch to the  (none: no formula)
