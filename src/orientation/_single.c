@@ -107,6 +107,7 @@ static const double R[9] = {-0.041034266985419496, 0.057529943904780285, -0.0665
 #define MOREBITS 6.123233995736765886130e-17
 #define TWO_600 0x1p600
 #define TWO_M900 0x1p-900
+#define TWO_M1000 0x1p-1000
 #define HALF_PI (0.5 * M_PI)
 
 /* Dekker's Fast2Sum: a + b = *s + *e exactly when a = 0 or |a| >= |b| (_kernels.exact.fast_two_sum) */
@@ -122,12 +123,12 @@ static void atan2_quadrant(double ay, double ax, double *h_out, double *lo_out) 
     double n = swap ? ax : ay;
     double d = swap ? ay : ax;
     int big = d == INFINITY;
-    n = big ? (n == INFINITY ? 1.0 : 0.0) : n;
-    d = big ? 1.0 : d;
-    d = d == 0.0 ? 1.0 : d;
+    double big_head = n == INFINITY ? PI_4 : 0.0;
+    double big_tail = n == INFINITY ? PI_4_TAIL : 0.0;
     double scale = d < TWO_M900 ? TWO_600 : 1.0;
     n = n * scale;
     d = d * scale;
+    d = d < TWO_M1000 ? TWO_M1000 : d;
     int low = n <= 0.25 * d, high = n > 0.75 * d;
     double c = low ? 0.0 : (high ? 1.0 : 0.5);
     double head = low ? 0.0 : (high ? PI_4 : ATAN_HALF);
@@ -139,11 +140,14 @@ static void atan2_quadrant(double ay, double ax, double *h_out, double *lo_out) 
     double u = num * rden;
     double u_lo = (fma(-u, den, num) - u * den_e) * rden;
     double z = u * u;
-    double rz = fma(fma(fma(fma(fma(fma(fma(fma(R[0], z, R[1]), z, R[2]), z, R[3]), z, R[4]), z, R[5]), z, R[6]), z,
-                        R[7]),
-                    z, R[8]);
+    double z2 = z * z;
+    double r01 = fma(R[0], z, R[1]), r23 = fma(R[2], z, R[3]);
+    double r45 = fma(R[4], z, R[5]), r67 = fma(R[6], z, R[7]);
+    double rz = fma(fma(fma(r01, z2, r23), z2 * z2, fma(r45, z2, r67)), z, R[8]);
     fast_two_sum(head, u, &h, &lo);
     lo = lo + ((u * z * rz + u_lo * (1.0 - z)) + tail);
+    h = big ? big_head : h;
+    lo = big ? big_tail : lo;
     if (swap) {
         fast_two_sum(HALF_PI, -h, &h, &e);
         lo = e + (MOREBITS - lo);

@@ -38,7 +38,7 @@ _MOREBITS = 6.123233995736765886130e-17  # pi/2 - fl(pi/2); pi carries twice it
 # atan(1/2) and atan(1) = pi/4 as head + tail (to 2^-106 relative): the reduction points.
 _ATAN_HALF, _ATAN_HALF_TAIL = 0.4636476090008061, 2.2698777452961687e-17
 _PI_4, _PI_4_TAIL = 0.7853981633974483, 3.061616997868383e-17
-_TWO_600, _TWO_M900 = 2.0**600, 2.0**-900
+_TWO_600, _TWO_M900, _TWO_M1000 = 2.0**600, 2.0**-900, 2.0**-1000
 
 
 @scalar(inline=True)
@@ -81,14 +81,18 @@ def _atan2_quadrant(ay, ax):
     swap = ay > ax
     n = ax if swap else ay
     d = ay if swap else ax
-    # an infinite d: the ratio is 1 (both infinite, the octant's diagonal) or 0
+    # The special arguments are dealt with beside the main path, not on it (a loop's
+    # throughput here is bound by the main path's length): an infinite d gives the
+    # octant's diagonal (both infinite) or 0 at the end, in place of what the steps below
+    # make of it; d = 0 (so n = 0) becomes a tiny d, giving t = 0 (the signs then pick 0
+    # or pi); a subnormal d, whose reciprocal would overflow, is scaled up with n by 2^600,
+    # exactly.
     big = d == math.inf
-    n = (1.0 if n == math.inf else 0.0) if big else n
-    d = 1.0 if big else d
-    d = 1.0 if d == 0.0 else d  # both zero: t = 0, the signs pick 0 or pi in atan2
-    # a subnormal d (whose reciprocal would overflow): both scaled up by 2^600, exactly
+    big_head = _PI_4 if n == math.inf else 0.0
+    big_tail = _PI_4_TAIL if n == math.inf else 0.0
     scale = _TWO_600 if d < _TWO_M900 else 1.0
     n, d = n * scale, d * scale
+    d = _TWO_M1000 if d < _TWO_M1000 else d  # below every nonzero d once scaled
     low, high = n <= 0.25 * d, n > 0.75 * d
     c = 0.0 if low else (1.0 if high else 0.5)
     head = 0.0 if low else (_PI_4 if high else _ATAN_HALF)
@@ -101,9 +105,16 @@ def _atan2_quadrant(ay, ax):
     u = num * rden
     u_lo = (fma(-u, den, num) - u * den_e) * rden
     z = u * u
-    rz = fma(fma(fma(fma(fma(fma(fma(fma(_R[0], z, _R[1]), z, _R[2]), z, _R[3]), z, _R[4]), z, _R[5]), z, _R[6]), z, _R[7]), z, _R[8])  # fmt: skip
+    # R(z) by Estrin's scheme: four independent pairs, then two levels (a shorter chain
+    # than Horner's nine steps, so more rows are in flight)
+    z2 = z * z
+    r01, r23 = fma(_R[0], z, _R[1]), fma(_R[2], z, _R[3])
+    r45, r67 = fma(_R[4], z, _R[5]), fma(_R[6], z, _R[7])
+    rz = fma(fma(fma(r01, z2, r23), z2 * z2, fma(r45, z2, r67)), z, _R[8])
     h, lo = fast_two_sum(head, u)  # |u| < head, or head = 0
     lo = lo + ((u * z * rz + u_lo * (1.0 - z)) + tail)
+    h = big_head if big else h
+    lo = big_tail if big else lo
     if swap:
         h, e = fast_two_sum(_HALF_PI, -h)
         lo = e + (_MOREBITS - lo)
