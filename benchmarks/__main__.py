@@ -19,6 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from orientation import _kernels
+
 from . import cold_start
 from .ops import OPS, Inputs
 from .timing import compare, copier, first_call, format_time
@@ -172,10 +174,13 @@ def main(argv: list[str] | None = None) -> int:
     )
     results: dict[int, list[Row]] = {}
     largest = max(sizes)
-    for n in sizes:
-        repeats = args.repeats or _repeats(n, args.quick)
-        results[n] = bench_size(n, names, repeats, with_copy=n == largest and n >= COPY_MIN_SIZE)
-        print_table(n, results[n], repeats)
+    # the tables are a long-running process's steady state, whose batches run compiled from
+    # the first (a fresh process interprets its first small ones: the cold start times that)
+    with _kernels.compiled_only():
+        for n in sizes:
+            repeats = args.repeats or _repeats(n, args.quick)
+            results[n] = bench_size(n, names, repeats, with_copy=n == largest and n >= COPY_MIN_SIZE)
+            print_table(n, results[n], repeats)
     walls = numba_state = None
     if cold_runs > 0:
         numba_state = cold_start.numba_imported()

@@ -16,15 +16,26 @@ from __future__ import annotations
 import functools
 
 import numpy as np
+from scipy.spatial.transform import RigidTransform as ScipyTransform
 from scipy.spatial.transform import Rotation as ScipyRotation
 
-from orientation import Rotation
+from orientation import RigidTransform, Rotation
 from tests.registry import KEYS, MATRIX, OPERATIONS, QUAT, SCALAR, VEC, Scipy
 
-__all__ = ["OPS", "Inputs", "QUAT", "MATRIX", "VEC", "SCALAR"]
+__all__ = ["OPS", "POSE_OPS", "ALL_OPS", "Inputs", "QUAT", "MATRIX", "VEC", "SCALAR"]
 
-#: label -> the scipy pair, in the registry's order
-OPS: dict[str, Scipy] = {op.scipy.label or op.name: op.scipy for op in OPERATIONS if op.scipy is not None}
+
+def _group(group: str) -> dict[str, Scipy]:
+    """label -> the scipy pair, in the registry's order, for one table."""
+    return {op.scipy.label or op.name: op.scipy for op in OPERATIONS if op.scipy is not None and op.scipy.group == group}
+
+
+#: the rotations' table (``python -m benchmarks``)
+OPS: dict[str, Scipy] = _group("rotation")
+#: the rigid transforms' table (``python -m benchmarks.pose_bench``)
+POSE_OPS: dict[str, Scipy] = _group("pose")
+#: every pair, each under a name unique across both tables
+ALL_OPS: dict[str, Scipy] = {**OPS, **{f"pose {label}": entry for label, entry in POSE_OPS.items()}}
 
 
 class Inputs:
@@ -111,6 +122,57 @@ class Inputs:
     def euler_zxz(self) -> np.ndarray:
         """Intrinsic ZXZ angles of :attr:`quat`."""
         return self.scipy_rotation.as_euler("ZXZ")
+
+    @functools.cached_property
+    def translation(self) -> np.ndarray:
+        """Translations ``(..., 3)``, one per item."""
+        return self._rng.standard_normal(self.batch + (3,)) * 10.0
+
+    @functools.cached_property
+    def scipy_pose(self) -> ScipyTransform:
+        """Rigid transforms of :attr:`scipy_rotation` and :attr:`translation`."""
+        return ScipyTransform.from_components(self.translation, self.scipy_rotation)
+
+    @functools.cached_property
+    def scipy_pose_b(self) -> ScipyTransform:
+        """Second transforms: :attr:`scipy_rotation_b` and the translations in another order."""
+        return ScipyTransform.from_components(self.translation[..., ::-1] - 1.0, self.scipy_rotation_b)
+
+    @functools.cached_property
+    def pose(self) -> RigidTransform:
+        """:attr:`scipy_pose` as ours."""
+        return RigidTransform.from_components(self.translation, self.rotation)
+
+    @functools.cached_property
+    def pose_b(self) -> RigidTransform:
+        """:attr:`scipy_pose_b` as ours."""
+        return RigidTransform.from_components(self.translation[..., ::-1] - 1.0, self.rotation_b)
+
+    @functools.cached_property
+    def pose_matrix(self) -> np.ndarray:
+        """The 4x4 matrices of :attr:`scipy_pose`."""
+        return self.scipy_pose.as_matrix()
+
+    @functools.cached_property
+    def pose_twist(self) -> np.ndarray:
+        """The exponential coordinates ``(rotation vector, translation part)`` of :attr:`scipy_pose`."""
+        return self.scipy_pose.as_exp_coords()
+
+    @functools.cached_property
+    def pose_dual_xyzw(self) -> np.ndarray:
+        """The unit dual quaternions of :attr:`scipy_pose`, scipy's scalar-last layout."""
+        return self.scipy_pose.as_dual_quat()
+
+    @functools.cached_property
+    def cloud_b(self) -> np.ndarray:
+        """N points (at least 8: too few pairs have no unique rigid motion)."""
+        return np.random.default_rng(3).standard_normal((max(self.n, 8), 3))
+
+    @functools.cached_property
+    def cloud_a(self) -> np.ndarray:
+        """:attr:`cloud_b` moved by one rigid transform, with noise of 1e-3."""
+        move = ScipyTransform.from_components([0.5, -2.0, 1.0], ScipyRotation.from_rotvec([0.3, -0.2, 0.9]))
+        return move.apply(self.cloud_b) + 1e-3 * np.random.default_rng(4).standard_normal(self.cloud_b.shape)
 
     @functools.cached_property
     def keys(self) -> tuple[np.ndarray, np.ndarray]:

@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from scipy.spatial.transform import RigidTransform as ScipyTransform
 from scipy.spatial.transform import Rotation as ScipyRotation
 
 from orientation import (
@@ -48,7 +49,7 @@ from orientation.functional import euler as functional_euler
 from . import edge_cases
 
 __all__ = ["Operation", "OPERATIONS", "SEQUENCES", "Accuracy", "Scipy", "BUDGET", "ROUND_TRIP_BUDGET",
-           "QUAT", "MATRIX", "VEC", "SCALAR", "KEYS"]  # fmt: skip
+           "QUAT", "MATRIX", "VEC", "SCALAR", "POSE", "POSE_MATRIX", "TWIST", "DUAL", "KEYS"]  # fmt: skip
 
 _TAIT_BRYAN = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx")
 _PROPER = ("xyx", "xzx", "yxy", "yzy", "zxz", "zyz")
@@ -65,6 +66,7 @@ ROUND_TRIP_BUDGET = 2 * BUDGET
 
 # Bytes per item of each float64 representation, for the benchmarks' copy limit.
 QUAT, MATRIX, VEC, SCALAR = 32, 72, 24, 8
+POSE, POSE_MATRIX, TWIST, DUAL = 56, 128, 48, 64  # quaternion + translation, 4x4, 6-vector, 8-vector
 KEYS = 1_000  # key frames of the benchmarked interpolators
 
 Pair = tuple[Callable[[], Any], Callable[[], Any]]
@@ -97,10 +99,14 @@ class Scipy:
     operation. ``result`` says how the two results are compared: ``"rotation"`` (``q ~
     -q``), ``"quaternion"`` (our ``(w, x, y, z)`` against scipy's ``(x, y, z, w)``, ``q ~
     -q``) or ``"array"`` (elementwise), to ``tol`` (64 eps unless the two libraries solve
-    an iteration to different tolerances). ``single_target`` and ``large_target`` are the
-    speed-ups over scipy an issue asks for at N = 1 and N = 1 000 000
-    (``single_target=None``: the issue names none). ``label`` is the benchmark's row
-    name (the entry's name unless given).
+    an iteration to different tolerances), or ``"transform"`` (rigid transforms, or a
+    tuple of one and arrays, compared as 4x4 matrices) or ``"dual_quat"`` (both
+    scalar-last, ``d ~ -d``). ``single_target`` and
+    ``large_target`` are the speed-ups over scipy an issue asks for at N = 1 and
+    N = 1 000 000 (``single_target=None``: the issue names none). ``label`` is the
+    benchmark's row name (the entry's name unless given). ``group`` says which table
+    times it: ``"rotation"`` (``python -m benchmarks``) or ``"pose"``
+    (``python -m benchmarks.pose_bench``, ``RigidTransform`` against scipy's).
     """
 
     setup: Callable[..., Pair]
@@ -109,13 +115,18 @@ class Scipy:
     result: str
     memory_bound: bool = False
     single_target: float | None = 4.0
-    large_target: float = 3.0
+    large_target: float | None = 3.0
     tol: float = 64 * EPS64
     label: str | None = None
+    group: str = "rotation"
 
     def __post_init__(self) -> None:
-        if self.result not in ("rotation", "quaternion", "array"):
-            raise ValueError(f"expected result 'rotation', 'quaternion' or 'array', got {self.result!r}")
+        if self.result not in ("rotation", "quaternion", "array", "transform", "dual_quat"):
+            raise ValueError(
+                f"expected result 'rotation', 'quaternion', 'array', 'transform' or 'dual_quat', got {self.result!r}"
+            )
+        if self.group not in ("rotation", "pose"):
+            raise ValueError(f"expected group 'rotation' or 'pose', got {self.group!r}")
 
     def build(self, inputs: Any) -> Pair:
         """``(ours, scipy)`` callables on ``inputs``, every input already built."""
@@ -739,36 +750,106 @@ def _pose_sets(q: np.ndarray) -> tuple[Any, ...]:
     return (_pose(q)[:, None] * near,)
 
 
+def _pose_pair_scipy(name: str) -> Callable[..., Pair]:
+    """The same method through both classes, on the first transforms (``"compose"``: the product of both)."""
+
+    def setup(pose: RigidTransform, pose_b: RigidTransform, scipy_pose: Any, scipy_pose_b: Any) -> Pair:
+        if name == "compose":
+            return lambda: pose * pose_b, lambda: scipy_pose * scipy_pose_b
+        return getattr(pose, name), getattr(scipy_pose, name)
+
+    return setup
+
+
+def _vs_pose_from_matrix(pose_matrix: np.ndarray) -> Pair:
+    return lambda: RigidTransform.from_matrix(pose_matrix), lambda: ScipyTransform.from_matrix(pose_matrix)
+
+
+def _vs_pose_from_components(translation: np.ndarray, rotation: Rotation, scipy_rotation: Any) -> Pair:
+    return (lambda: RigidTransform.from_components(translation, rotation),
+            lambda: ScipyTransform.from_components(translation, scipy_rotation))  # fmt: skip
+
+
+def _vs_pose_apply(pose: RigidTransform, scipy_pose: Any, vectors: np.ndarray) -> Pair:
+    return lambda: pose.apply(vectors), lambda: scipy_pose.apply(vectors)
+
+
+def _vs_pose_from_exp_coords(pose_twist: np.ndarray) -> Pair:
+    return lambda: RigidTransform.from_exp_coords(pose_twist), lambda: ScipyTransform.from_exp_coords(pose_twist)
+
+
+def _vs_pose_from_dual_quat(pose_dual_xyzw: np.ndarray) -> Pair:
+    return (lambda: RigidTransform.from_dual_quat(pose_dual_xyzw, scalar_first=False),
+            lambda: ScipyTransform.from_dual_quat(pose_dual_xyzw))  # fmt: skip
+
+
+def _vs_pose_as_dual_quat(pose: RigidTransform, scipy_pose: Any) -> Pair:
+    return lambda: pose.as_dual_quat(scalar_first=False), scipy_pose.as_dual_quat
+
+
+def _vs_twist(pose: RigidTransform, pose_b: RigidTransform, scipy_pose: Any, scipy_pose_b: Any) -> Pair:
+    """The body twist from one pose to the next over 0.01 s, as a scipy user writes it."""
+    return (lambda: calculus.twist(pose, pose_b, 0.01),
+            lambda: (scipy_pose.inv() * scipy_pose_b).as_exp_coords() / 0.01)  # fmt: skip
+
+
+def _vs_align_points(cloud_a: np.ndarray, cloud_b: np.ndarray) -> Pair:
+    """One problem of N point pairs; scipy's way: centroids, align_vectors on the centred sets, t."""
+
+    def kabsch() -> tuple[Any, float]:
+        ca, cb = cloud_a.mean(axis=0), cloud_b.mean(axis=0)
+        r, rssd = ScipyRotation.align_vectors(cloud_a - ca, cloud_b - cb)
+        return ScipyTransform.from_components(ca - r.apply(cb), r), rssd / np.sqrt(len(cloud_a))
+
+    return lambda: RigidTransform.align_points(cloud_a, cloud_b), kabsch
+
+
+def _pose_scipy(setup: Callable[..., Pair], reads: int, writes: int, result: str = "transform", **more: Any) -> Scipy:
+    return Scipy(setup, reads=reads, writes=writes, result=result, group="pose", single_target=None,
+                 large_target=None, **more)  # fmt: skip
+
+
 OPERATIONS += [
-    Operation("pose_from_matrix", _pose_matrices, lambda m: _pose_arrays(RigidTransform.from_matrix(m))),
-    Operation("pose_as_matrix", _poses, lambda p: p.as_matrix()),
+    Operation("pose_from_matrix", _pose_matrices, lambda m: _pose_arrays(RigidTransform.from_matrix(m)),
+              scipy=_pose_scipy(_vs_pose_from_matrix, POSE_MATRIX, POSE, label="from_matrix")),
+    Operation("pose_as_matrix", _poses, lambda p: p.as_matrix(),
+              scipy=_pose_scipy(_pose_pair_scipy("as_matrix"), POSE, POSE_MATRIX, "array", label="as_matrix")),
     Operation("pose_from_components", lambda q: (_translations(q), Rotation.from_quat(q)),
-              lambda t, r: _pose_arrays(RigidTransform.from_components(t, r))),  # fmt: skip
+              lambda t, r: _pose_arrays(RigidTransform.from_components(t, r)),
+              scipy=_pose_scipy(_vs_pose_from_components, POSE, POSE, label="from_components")),  # fmt: skip
     Operation("pose_as_components", _poses, lambda p: p.as_components()),
     Operation("pose_from_translation", lambda q: (_translations(q),),
               lambda t: _pose_arrays(RigidTransform.from_translation(t))),  # fmt: skip
     Operation("pose_from_rotation", _rot, lambda r: _pose_arrays(RigidTransform.from_rotation(r))),
-    Operation("pose_as_dual_quat", _poses, lambda p: p.as_dual_quat()),
+    Operation("pose_as_dual_quat", _poses, lambda p: p.as_dual_quat(),
+              scipy=_pose_scipy(_vs_pose_as_dual_quat, POSE, DUAL, "dual_quat", label="as_dual_quat")),
     Operation("pose_as_dual_quat_xyzw_canonical", _poses, lambda p: p.as_dual_quat(scalar_first=False, canonical=True)),
     Operation("pose_from_dual_quat", lambda q: (_pose(q).as_dual_quat(),),
-              lambda d: _pose_arrays(RigidTransform.from_dual_quat(d))),  # fmt: skip
+              lambda d: _pose_arrays(RigidTransform.from_dual_quat(d)),
+              scipy=_pose_scipy(_vs_pose_from_dual_quat, DUAL, POSE, label="from_dual_quat")),  # fmt: skip
     Operation("pose_from_dual_quat_xyzw_drifted", lambda q: (_pose(q).as_dual_quat(scalar_first=False) * 1.01 + 1e-3,),
               lambda d: _pose_arrays(RigidTransform.from_dual_quat(d, scalar_first=False, non_unit="normalize"))),
     Operation("normalize_dual_quat", lambda q: (_pose(q).as_dual_quat() * 1.01 + 1e-3,), normalize_dual_quat),
-    Operation("pose_as_exp_coords", _poses, lambda p: p.as_exp_coords()),
+    Operation("pose_as_exp_coords", _poses, lambda p: p.as_exp_coords(),
+              scipy=_pose_scipy(_pose_pair_scipy("as_exp_coords"), POSE, TWIST, "array", tol=1e-12, label="as_exp_coords")),
     Operation("pose_from_exp_coords", lambda q: (_pose(q).as_exp_coords(),),
-              lambda e: _pose_arrays(RigidTransform.from_exp_coords(e))),  # fmt: skip
-    Operation("pose_compose", _pose_pair, lambda a, b: _pose_arrays(a * b)),
+              lambda e: _pose_arrays(RigidTransform.from_exp_coords(e)),
+              scipy=_pose_scipy(_vs_pose_from_exp_coords, TWIST, POSE, label="from_exp_coords")),  # fmt: skip
+    Operation("pose_compose", _pose_pair, lambda a, b: _pose_arrays(a * b),
+              scipy=_pose_scipy(_pose_pair_scipy("compose"), 2 * POSE, POSE, label="compose")),
     Operation("pose_compose_rotation", lambda q: (_pose(q), Rotation.from_quat(np.roll(q, 1, axis=0))),
               lambda a, r: (_pose_arrays(a * r), _pose_arrays(r @ a))),  # fmt: skip
-    Operation("pose_inv", _poses, lambda p: _pose_arrays(p.inv())),
+    Operation("pose_inv", _poses, lambda p: _pose_arrays(p.inv()),
+              scipy=_pose_scipy(_pose_pair_scipy("inv"), POSE, POSE, label="inv")),
     Operation("pose_power", lambda q: (_pose(q), _times(q) * 3), lambda p, s: _pose_arrays(p ** s)),
-    Operation("pose_apply", lambda q: (_pose(q), _vectors(q)), lambda p, v: p.apply(v)),
+    Operation("pose_apply", lambda q: (_pose(q), _vectors(q)), lambda p, v: p.apply(v),
+              scipy=_pose_scipy(_vs_pose_apply, POSE + VEC, VEC, "array", label="apply")),
     Operation("pose_apply_inverse", lambda q: (_pose(q), _vectors(q)), lambda p, v: p.apply(v, inverse=True)),
     Operation("pose_apply_vectors", lambda q: (_pose(q), _vectors(q)), lambda p, v: p.apply(v, translate=False)),
     Operation("pose_apply_vectors_inverse", lambda q: (_pose(q), _vectors(q)),
               lambda p, v: p.apply(v, translate=False, inverse=True)),  # fmt: skip
-    Operation("pose_mean", _pose_sets, lambda p: _pose_arrays(p.mean(axis=-1))),
+    Operation("pose_mean", _pose_sets, lambda p: _pose_arrays(p.mean(axis=-1)),
+              scipy=_pose_scipy(_pose_pair_scipy("mean"), POSE, POSE, tol=1e-12, label="mean")),
     Operation("pose_mean_weighted", _pose_sets, lambda p: _pose_arrays(p.mean([1.0, 2.0, 0.5], axis=-1))),
     Operation("pose_angle_to", _pose_pair, lambda a, b: a.angle_to(b)),
     Operation("pose_translation_distance", _pose_pair, lambda a, b: a.translation_distance(b)),
@@ -805,7 +886,8 @@ OPERATIONS += [
     Operation("se3_vee", lambda q: (calculus.se3_hat(_twist_inputs(q)[0]),), calculus.se3_vee),
     Operation("se3_adjoint", _poses, calculus.se3_adjoint),
     Operation("se3_log", _poses, calculus.se3_log),
-    Operation("twist_body", _pose_pair, lambda a, b: calculus.twist(a, b, 0.25)),
+    Operation("twist_body", _pose_pair, lambda a, b: calculus.twist(a, b, 0.25),
+              scipy=_pose_scipy(_vs_twist, 2 * POSE, TWIST, "array", tol=1e-9, label="twist")),
     Operation("twist_spatial", _pose_pair, lambda a, b: calculus.twist(a, b, 0.25, "spatial")),
     Operation("integrate_twist", lambda q: (_pose(q), np.roll(_pose(q).as_exp_coords(), 1, axis=0)),
               lambda p, xi: _pose_arrays(calculus.integrate_twist(p, xi, 0.5))),  # fmt: skip
@@ -826,7 +908,8 @@ def _point_sets(q: np.ndarray) -> tuple[Any, ...]:
 
 OPERATIONS += [
     Operation("pose_align_points", _point_sets,
-              lambda a, b: (_pose_arrays(RigidTransform.align_points(a, b)[0]), RigidTransform.align_points(a, b)[1])),
+              lambda a, b: (_pose_arrays(RigidTransform.align_points(a, b)[0]), RigidTransform.align_points(a, b)[1]),
+              scipy=_pose_scipy(_vs_align_points, 2 * VEC, SCALAR, tol=1e-12, label="align_points")),
     Operation("pose_align_points_scaled", _point_sets,
               lambda a, b: (lambda r: (_pose_arrays(r[0]), r[1], r[2]))(RigidTransform.align_points(a, b, scale=True))),
 ]  # fmt: skip

@@ -11,7 +11,7 @@ import pytest
 
 from benchmarks import cold_start
 from benchmarks.__main__ import main
-from benchmarks.ops import OPS, Inputs
+from benchmarks.ops import ALL_OPS, OPS, POSE_OPS, Inputs
 
 from .conftest import EPS64
 
@@ -30,14 +30,31 @@ def _same_quaternions(ours: np.ndarray, theirs: np.ndarray, tol: float = TOL) ->
     assert np.max(np.minimum(same, flipped)) <= tol
 
 
+def _same_transforms(ours, theirs, tol: float) -> None:
+    """Rigid transforms (or tuples of one and arrays) equal as 4x4 matrices, the arrays elementwise."""
+    if isinstance(ours, tuple):
+        assert isinstance(theirs, tuple) and len(ours) == len(theirs)
+        _same_transforms(ours[0], theirs[0], tol)
+        for a, b in zip(ours[1:], theirs[1:]):
+            np.testing.assert_allclose(a, b, rtol=tol, atol=tol)
+        return
+    a, b = ours.as_matrix(), theirs.as_matrix()
+    assert a.shape == b.shape
+    np.testing.assert_allclose(a, b, rtol=tol, atol=tol * max(1.0, float(np.abs(b).max())))
+
+
 @pytest.mark.parametrize("n", [1, 10])
-@pytest.mark.parametrize("name", sorted(OPS))
+@pytest.mark.parametrize("name", sorted(ALL_OPS))
 def test_agrees_with_scipy(name, n, jit):
-    entry = OPS[name]
+    entry = ALL_OPS[name]
     ours, theirs = entry.build(Inputs(n))
     a, b = ours(), theirs()
-    if entry.result == "rotation":
+    if entry.result == "transform":
+        _same_transforms(a, b, entry.tol)
+    elif entry.result == "rotation":
         _same_quaternions(a.as_quat(), b.as_quat(scalar_first=True), entry.tol)
+    elif entry.result == "dual_quat":
+        _same_quaternions(a, b, entry.tol)
     elif entry.result == "quaternion":
         _same_quaternions(a, b[..., _WXYZ], entry.tol)
     else:
@@ -56,7 +73,7 @@ def test_inputs_have_the_batch_shape(n):
 
 
 def test_every_entry_counts_its_traffic():
-    for name, entry in OPS.items():
+    for name, entry in ALL_OPS.items():
         assert entry.reads > 0 and entry.writes > 0, name
 
 
@@ -73,20 +90,14 @@ def test_import_does_not_load_numba():
     assert not after_single, "converting a single rotation imported numba"
 
 
-def test_pose_bench_entries_compute_the_same_as_scipys():
-    """The rigid-transform benchmark's two sides are the same operation."""
+def test_pose_harness_runs(capsys):
     from benchmarks import pose_bench
 
-    for n in (1, 50):
-        ours, theirs, x = pose_bench._inputs(n)
-        for name in ("twist", "align_points"):
-            mine, scipys, _, _ = pose_bench.OPERATIONS[name]
-            a, b = mine(*ours, x)(), scipys(*theirs, x)()
-            if name == "align_points":
-                assert np.abs(a[0].as_matrix() - b[0].as_matrix()).max() <= 1e-12
-                assert abs(float(a[1]) - float(b[1])) <= 1e-12
-            else:
-                assert np.abs(a - b).max() <= 1e-9 * max(1.0, np.abs(a).max())
+    assert set(POSE_OPS) >= {"compose", "inv", "apply", "from_matrix", "as_exp_coords", "twist", "align_points"}
+    pose_bench.main(["--sizes", "1", "10"])
+    out = capsys.readouterr().out
+    for name in POSE_OPS:
+        assert f"| {name} | 1 |" in out and f"| {name} | 10 |" in out
 
 
 def test_cli_bench_columnar_pieces_run(tmp_path):

@@ -114,8 +114,8 @@ def test_every_public_operation_has_an_entry():
 def test_the_registry_names_are_unique_and_its_facets_complete():
     names = [op.name for op in OPERATIONS]
     assert len(names) == len(set(names)), sorted(n for n in names if names.count(n) > 1)
-    labels = [op.scipy.label or op.name for op in OPERATIONS if op.scipy is not None]
-    assert len(labels) == len(set(labels))
+    labels = [(op.scipy.group, op.scipy.label or op.name) for op in OPERATIONS if op.scipy is not None]
+    assert len(labels) == len(set(labels)), "a label appears twice in one benchmark table"
     cases = [case.name for op in OPERATIONS for case in op.accuracy]
     assert len(cases) == len(set(cases))
     for op in OPERATIONS:
