@@ -27,18 +27,20 @@
 #include <numpy/arrayscalars.h>
 
 /* orientation/_kernels/quaternion.py */
+#define COMPOSE_TOL64 (8.0 * 2.220446049250313e-16) /* _kernels.quaternion.COMPOSE_TOL64 */
+#define COMPOSE_TOL32 (8.0 * 1.1920928955078125e-07)
 #define N2_MIN 1e-300
 #define N2_MAX 1e300
 #define FIRST_ORDER_MAX 67108864.0 /* _kernels.rotvec.FIRST_ORDER_MAX, 2^26 */
 
 enum kind {
     MATRIX_FROM_QUAT, ROTVEC_FROM_QUAT, QUAT_ANGLE, QUAT_FROM_ROTVEC, QUAT_ROTATE, EULER_FROM_QUAT_ONE,
-    QUAT_FROM_EULER_ONE, AXIS_ANGLE_FROM_QUAT, N_KINDS
+    QUAT_FROM_EULER_ONE, AXIS_ANGLE_FROM_QUAT, QUAT_COMPOSE, N_KINDS
 };
 
 static const char *const kind_names[N_KINDS] = {
     "matrix_from_quat", "rotvec_from_quat", "quat_angle", "quat_from_rotvec", "quat_rotate", "euler_from_quat_one",
-    "quat_from_euler_one", "axis_angle_from_quat",
+    "quat_from_euler_one", "axis_angle_from_quat", "quat_compose",
 };
 
 /* Python's max(a, b) and min(a, b) of two floats: b only if b > a (b < a). */
@@ -340,6 +342,21 @@ static int quat_from_rotvec(const double *v, double *o) {
     return 1;
 }
 
+/* _kernels.quaternion.compose: the Hamilton product a b, renormalised (unit_fast) where
+ * | |q|^2 - 1 | > tol (functional.quat_compose picks tol by the result's dtype) */
+static void quat_compose(const double *a, const double *b, double tol, double *o) {
+    double w = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
+    double x = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
+    double y = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
+    double z = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
+    if (fabs(w * w + x * x + y * y + z * z - 1.0) > tol) {
+        double n2 = w * w + x * x + y * y + z * z;
+        double r = n2 > 0.0 ? 1.0 / sqrt(n2) : INFINITY;
+        w *= r, x *= r, y *= r, z *= r;
+    }
+    o[0] = w, o[1] = x, o[2] = y, o[3] = z;
+}
+
 /* _kernels.quaternion.rotate (ops.quat_rotate raises for a non-finite vector) */
 static int quat_rotate(const double *q, const double *v, double *o) {
     double w = q[0], x = q[1], y = q[2], z = q[3];
@@ -547,7 +564,7 @@ static PyObject *new_scalar(int type, double value) {
 /* The result for one item, or NULL with no exception set when the Python path must
  * answer. */
 static PyObject *compute(int kind, PyObject *const *args, Py_ssize_t nargs) {
-    double in[4], in2[3], out[9];
+    double in[4], in2[3], in3[4], out[9];
     int type, type2;
     npy_intp dims[2] = {3, 3};
     switch (kind) {
@@ -614,6 +631,13 @@ static PyObject *compute(int kind, PyObject *const *args, Py_ssize_t nargs) {
         if (!quat_from_euler(in, axes, args[4] == Py_True, args[5] == Py_True, out)) return NULL;
         dims[0] = 4;
         return new_array(1, dims, type, out, 4);
+    }
+    case QUAT_COMPOSE: {
+        if (nargs != 2 || !read_item(args[0], 4, in, &type) || !read_item(args[1], 4, in3, &type2)) return NULL;
+        int f32 = type == NPY_FLOAT && type2 == NPY_FLOAT;
+        quat_compose(in, in3, f32 ? COMPOSE_TOL32 : COMPOSE_TOL64, out);
+        dims[0] = 4;
+        return new_array(1, dims, f32 ? NPY_FLOAT : NPY_DOUBLE, out, 4);
     }
     case QUAT_ROTATE:
         if (nargs != 2 || !read_item(args[0], 4, in, &type) || !read_item(args[1], 3, in2, &type2)) return NULL;

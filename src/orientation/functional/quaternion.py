@@ -72,6 +72,7 @@ def quat_multiply(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     return map2(_kq.multiply, _kq.multiply_rows, p, q, (4,))
 
 
+@c_twin
 @array_api
 def quat_compose(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     """The rotation ``p q`` (``q`` acts first) of unit quaternions, broadcasting: their
