@@ -6,6 +6,7 @@ floats enabled, as float64 tests need."""
 
 from __future__ import annotations
 
+import functools
 import importlib.util
 from dataclasses import dataclass
 from typing import Any, Callable
@@ -64,3 +65,29 @@ def params(*names: str) -> list[Any]:
 
 def get(name: str) -> Backend:
     return _MAKERS[name][0]()
+
+
+
+@functools.cache
+def _no_host_class() -> type:
+    import torch
+
+    class NoHost(torch.Tensor):
+        def __array__(self, *args, **kwargs):
+            raise AssertionError("converted to numpy")
+
+        def numpy(self, *args, **kwargs):
+            raise AssertionError("converted to numpy")
+
+        def tolist(self):
+            raise AssertionError("copied to a list")
+
+    return NoHost
+
+
+def no_host(a: np.ndarray) -> Any:
+    """``a`` as a torch tensor that refuses conversion to numpy and to lists: an operation
+    that copies its data to the host fails on it."""
+    import torch
+
+    return torch.as_tensor(a).as_subclass(_no_host_class())

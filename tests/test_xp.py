@@ -15,7 +15,7 @@ from orientation import Rotation
 from orientation import functional as F
 
 from . import edge_cases, oracle
-from .backends import get, params
+from .backends import get, no_host, params
 from .conftest import EPS64
 
 BUDGET = 8.0
@@ -165,19 +165,7 @@ def test_no_host_copy():
     """Arrays that refuse conversion to numpy go through every operation: nothing is
     copied to the host (only single booleans are read, to decide whether to raise)."""
     pytest.importorskip("torch", reason="torch not installed")
-    import torch
-
-    class NoHost(torch.Tensor):
-        def __array__(self, *args, **kwargs):
-            raise AssertionError("converted to numpy")
-
-        def numpy(self, *args, **kwargs):
-            raise AssertionError("converted to numpy")
-
-        def tolist(self):
-            raise AssertionError("copied to a list")
-
-    q = torch.as_tensor(_bank()).as_subclass(NoHost)
+    q = no_host(_bank())
     r = Rotation.from_quat(q)
     outs = [r.as_quat(), r.as_matrix(), r.as_rotvec(), r.as_mrp(), r.magnitude(), r.as_euler("ZYX", gimbal="ignore"),
             (r * r).as_quat(), r.apply(q[..., 1:]), r.power(0.5).as_quat(), r.angle_to(r),

@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from ._backend import foreign, namespace
+from ._backend import asarray_like, foreign, namespace
 
 __all__: list[str] = []
 
@@ -25,6 +25,29 @@ def copy(a: Any) -> Any:
     if type(a).__module__.startswith("jax"):
         return a
     return xp.asarray(a, copy=True)
+
+
+def like(values: Any, ref: Any) -> Any:
+    """``values`` (numbers or a numpy array) as an array of ``ref``'s library, dtype and device."""
+    if not foreign(ref):
+        return np.asarray(values, ref.dtype)
+    return asarray_like(namespace(ref), np.asarray(values, np.float64), ref)
+
+
+def zeros(ref: Any, shape: tuple[int, ...]) -> Any:
+    """Zeros of ``shape`` in ``ref``'s library, dtype and device."""
+    if not foreign(ref):
+        return np.zeros(shape, ref.dtype)
+    xp = namespace(ref)
+    return xp.broadcast_to(like(0.0, ref), shape) * 1.0  # a fresh array (the product), not a view
+
+
+def norm_last(a: Any) -> Any:
+    """The Euclidean norm along the last axis."""
+    if not foreign(a):
+        return np.linalg.norm(a, axis=-1)
+    xp = namespace(a)
+    return xp.sqrt(xp.sum(a * a, axis=-1))
 
 
 def reshape(a: Any, shape: tuple[int, ...]) -> Any:
@@ -67,6 +90,20 @@ def count_and_max(over: Any, values: Any) -> tuple[int, float]:
     xp = namespace(over)
     ones = xp.where(over, xp.ones_like(values), xp.zeros_like(values))
     return int(xp.sum(ones)), float(xp.max(values))
+
+
+def first_index(cond: Any) -> tuple[int, ...]:
+    """The index of the first True of ``cond`` (read from an eager array), as a tuple."""
+    if not foreign(cond):
+        return tuple(int(i) for i in np.unravel_index(int(np.argmax(np.ravel(cond))), cond.shape))
+    xp = namespace(cond)
+    flat = xp.reshape(cond, (-1,))
+    i = int(xp.argmax(flat.to(xp.int32) if getattr(xp, "__name__", "") == "torch" else xp.astype(flat, xp.int32)))
+    index = []
+    for n in reversed(tuple(cond.shape)):
+        index.append(i % n)
+        i //= n
+    return tuple(reversed(index))
 
 
 def text(a: Any) -> str:

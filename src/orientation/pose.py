@@ -28,6 +28,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import _arrays as A
+from ._backend import pytree
 from . import functional as F
 from ._validate import as_array, as_shape, choice, finite, warn
 from .functional.pose import Path, matrix_from_pose, pose_apply, pose_from_matrix, pose_multiply
@@ -52,9 +54,10 @@ def _parts(x: Any) -> tuple[np.ndarray, np.ndarray]:
     if isinstance(x, RigidTransform):
         return x._q, x._t
     q = x._q
-    return q, np.zeros(q.shape[:-1] + (3,), q.dtype)
+    return q, A.zeros(q, tuple(q.shape[:-1]) + (3,))
 
 
+@pytree(lambda p: ((p._q, p._t), None), lambda aux, children: _wrap(*children))
 class RigidTransform:
     """A batch of rigid transforms of any shape ``(...)``; a single one has shape ``()``.
 
@@ -120,8 +123,7 @@ class RigidTransform:
     def from_translation(cls, translation: ArrayLike) -> RigidTransform:
         """Pure translations ``(..., 3)`` (identity rotations)."""
         t = as_array(translation, (3,), "translations")
-        one = np.array([1.0, 0.0, 0.0, 0.0], t.dtype)
-        return _wrap(*F.pose_from_components(t, one))
+        return _wrap(*F.pose_from_components(t, A.like([1.0, 0.0, 0.0, 0.0], t)))
 
     @classmethod
     def from_rotation(cls, rotation: Rotation) -> RigidTransform:
@@ -129,7 +131,7 @@ class RigidTransform:
         if not isinstance(rotation, Rotation):
             raise TypeError(f"expected rotation as a Rotation, got {type(rotation).__name__}")
         q = rotation._q
-        return _wrap(q, np.zeros(q.shape[:-1] + (3,), q.dtype))
+        return _wrap(q, A.zeros(q, tuple(q.shape[:-1]) + (3,)))
 
     @classmethod
     def from_dual_quat(
@@ -164,15 +166,16 @@ class RigidTransform:
             limit = _default_tol(d.dtype) if tol is None else float(tol)
             if d.ndim == 1 and max(abs(float(norm_res)), abs(float(cos_res))) <= limit:
                 return _wrap(q, t)  # one dual quaternion, unit: no numpy on scalars
-            off = np.maximum(abs(norm_res), abs(cos_res))
+            a, b = abs(norm_res), abs(cos_res)
+            off = (a + b + abs(a - b)) / 2.0  # max(a, b), in any array library
             over = off > limit
-            n = int(np.count_nonzero(over))
+            n, worst = A.count_and_max(over, off)
             if n:
-                first = int(np.argmax(np.ravel(over)))
-                where = f" (the first at index {tuple(map(int, np.unravel_index(first, over.shape)))})" if d.ndim > 1 else ""
+                first = A.first_index(over)
+                where = f" (the first at index {first})" if d.ndim > 1 else ""
                 message = (
-                    f"{n} of {over.size} dual quaternions are not unit{where}: | |real| - 1 | and "
-                    f"|cos(real, dual)| up to {float(np.max(off)):.3g} > tol {limit:.3g}"
+                    f"{n} of {A.size(over)} dual quaternions are not unit{where}: | |real| - 1 | and "
+                    f"|cos(real, dual)| up to {worst:.3g} > tol {limit:.3g}"
                 )
                 if non_unit == "raise":
                     raise ValueError(message + "; normalize_dual_quat() or non_unit='normalize' gives the nearest unit ones")
@@ -258,7 +261,7 @@ class RigidTransform:
 
     def as_components(self) -> tuple[NDArray[np.floating], Rotation]:
         """``(translation (..., 3), rotation)``, in scipy's order."""
-        return self._t.copy(), _rotation(self._q)
+        return A.copy(self._t), _rotation(self._q)
 
     def as_dual_quat(self, *, scalar_first: bool = True, canonical: bool = False) -> NDArray[np.floating]:
         """Unit dual quaternions ``(..., 8)``: real part ``q``, dual part ``(0, t) q / 2``,
@@ -283,7 +286,7 @@ class RigidTransform:
     @property
     def translation(self) -> NDArray[np.floating]:
         """The translations ``(..., 3)`` (a copy)."""
-        return self._t.copy()
+        return A.copy(self._t)
 
     # -- group operations --------------------------------------------------------------------
 
@@ -372,13 +375,14 @@ class RigidTransform:
         atol_t = default if translation_atol is None else float(translation_atol)
         rtol_t = default if translation_rtol is None else float(translation_rtol)
         _, dist, _ = F.pose_distance(self._q, self._t, o._q, o._t)
-        size = np.maximum(np.linalg.norm(self._t, axis=-1), np.linalg.norm(o._t, axis=-1))
+        na, nb = A.norm_last(self._t), A.norm_last(o._t)
+        size = (na + nb + abs(na - nb)) / 2.0  # max(na, nb), in any library
         return self.rotation.approx_equal(o.rotation, atol, degrees=degrees) & (dist <= atol_t + rtol_t * size)
 
     def __eq__(self, other: object) -> Any:
         if not isinstance(other, RigidTransform):
             return NotImplemented
-        return (self.rotation == other.rotation) & np.all(self._t == other._t, axis=-1)
+        return (self.rotation == other.rotation) & A.all_last(self._t == other._t)
 
     def __ne__(self, other: object) -> Any:
         eq = self.__eq__(other)
@@ -408,7 +412,11 @@ class RigidTransform:
             raise TypeError("a single rigid transform (shape ()) cannot be indexed")
         q = _rotation(self._q)[index]._q  # Rotation's checks of the index
         idx = index if isinstance(index, tuple) else (index,)
-        return _wrap(q, self._t[idx + (slice(None),) if any(i is Ellipsis for i in idx) else idx])
+        if any(i is Ellipsis for i in idx):
+            idx = idx + (slice(None),)
+        elif A.foreign(self._t):
+            idx = idx + (Ellipsis,)  # the array API specifies no implicit trailing axes
+        return _wrap(q, self._t[idx])
 
     def __iter__(self) -> Iterator[RigidTransform]:
         for i in range(len(self)):
@@ -417,17 +425,14 @@ class RigidTransform:
     def reshape(self, *shape: Any) -> RigidTransform:
         """The same transforms with a new batch shape."""
         q = _rotation(self._q).reshape(*shape)._q
-        return _wrap(q, self._t.reshape(q.shape[:-1] + (3,)))
+        return _wrap(q, A.reshape(self._t, tuple(q.shape[:-1]) + (3,)))
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
         return (_wrap, (self._q, self._t))
 
     def __repr__(self) -> str:
-        def text(a: np.ndarray) -> str:
-            return repr(a.tolist()) if a.ndim == 1 else np.array2string(a, separator=", ", threshold=24, max_line_width=1000)
-
         return (
-            f"RigidTransform(shape={self.shape}, quat_wxyz={text(self._q)}, translation={text(self._t)}, "
+            f"RigidTransform(shape={self.shape}, quat_wxyz={A.text(self._q)}, translation={A.text(self._t)}, "
             f"convention={_CONVENTION!r})"
         )
 

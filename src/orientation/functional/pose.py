@@ -25,6 +25,7 @@ from .._kernels import pose as _kp
 from .._validate import as_array, choice, warn
 from .._kernels.status import NONFINITE
 from ._plumbing import F32, F64, OK, as_rows, fail, map_rows, out_dtype, shaped
+from ._seam import array_api
 from .matrix import matrix_from_quat
 from .quaternion import quat_conjugate, quat_rotate
 from .geometry import DEGENERATE_GAP, pair_batch, pair_weights
@@ -63,6 +64,7 @@ def _coded(fn: Any, loop: Any, code: int) -> tuple[Any, Any]:
     return (lambda *v: fn(*v, code)), (lambda *a: loop(*a, code))
 
 
+@array_api
 def pose_from_matrix(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Poses ``(q, t)`` of homogeneous matrices ``(..., 4, 4)``, and the orthonormality
     residual ``|M^T M - I|_F`` ``(...)`` of each rotation block.
@@ -88,6 +90,7 @@ def pose_from_matrix(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     return shaped(q, batch, (4,), dtype), shaped(t, batch, (3,), dtype), shaped(res, batch, (), dtype)
 
 
+@array_api
 def matrix_from_pose(q: np.ndarray, t: np.ndarray) -> np.ndarray:
     """Homogeneous matrices ``(..., 4, 4)`` ``[[R, t], [0, 0, 0, 1]]`` of poses."""
     if q.ndim == 1 and t.ndim == 1:
@@ -101,6 +104,7 @@ def matrix_from_pose(q: np.ndarray, t: np.ndarray) -> np.ndarray:
     return map_rows(_kp.matrix_from_pose, _kp.matrix_from_pose_rows, [(q, 1), (t, 1)], [(4, 4)])[0]
 
 
+@array_api
 def pose_from_components(t: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Poses ``(q, t)`` of translations ``(..., 3)`` and unit quaternions ``(..., 4)``,
     broadcast to one batch shape (copies); ValueError naming a NaN or infinite translation."""
@@ -110,6 +114,7 @@ def pose_from_components(t: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.n
     )
 
 
+@array_api
 def pose_multiply(qa: np.ndarray, ta: np.ndarray, qb: np.ndarray, tb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The composition ``a b`` (``b`` applied first): ``(qa qb, Ra tb + ta)``, broadcasting."""
     if qa.ndim == 1 and ta.ndim == 1 and qb.ndim == 1 and tb.ndim == 1:
@@ -120,6 +125,7 @@ def pose_multiply(qa: np.ndarray, ta: np.ndarray, qb: np.ndarray, tb: np.ndarray
     )
 
 
+@array_api
 def pose_inverse(q: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The inverse poses ``(q*, -R^T t)``."""
     if q.ndim == 1 and t.ndim == 1:
@@ -127,6 +133,7 @@ def pose_inverse(q: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return tuple(map_rows(_kp.pose_inverse, _kp.pose_inverse_rows, [(q, 1), (t, 1)], [(4,), (3,)]))
 
 
+@array_api
 def pose_apply(
     q: np.ndarray, t: np.ndarray, p: np.ndarray, *, translate: bool = True, inverse: bool = False
 ) -> np.ndarray:
@@ -152,6 +159,7 @@ def pose_apply(
     return map_rows(fn, loop, [(p, 1), (q, 1), (t, 1)], [(3,)], "point" if translate else "vector", status=True)[0]
 
 
+@array_api
 def pose_from_exp_coords(e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Poses ``Exp(phi, rho) = (Exp(phi), J_l(phi) rho)`` of twists ``(..., 6)``, rotation
     vector first; ValueError for a non-finite twist."""
@@ -161,6 +169,7 @@ def pose_from_exp_coords(e: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     )
 
 
+@array_api
 def exp_coords_from_pose(q: np.ndarray, t: np.ndarray) -> np.ndarray:
     """The principal logarithm ``(..., 6)``: rotation vector ``phi`` (angle in [0, pi],
     from the ``w >= 0`` quaternion) then ``rho = J_l(phi)^-1 t``."""
@@ -169,6 +178,7 @@ def exp_coords_from_pose(q: np.ndarray, t: np.ndarray) -> np.ndarray:
     return map_rows(_kp.exp_coords_from_pose, _kp.exp_coords_from_pose_rows, [(q, 1), (t, 1)], [(6,)])[0]
 
 
+@array_api
 def dual_quat_from_pose(q: np.ndarray, t: np.ndarray, *, scalar_first: bool = True) -> np.ndarray:
     """Unit dual quaternions ``(..., 8)``: the real part ``q``, then the dual part
     ``(0, t) q / 2``; each half ``(w, x, y, z)``, or ``(x, y, z, w)`` (scipy's layout)
@@ -179,6 +189,7 @@ def dual_quat_from_pose(q: np.ndarray, t: np.ndarray, *, scalar_first: bool = Tr
     return map_rows(fn, loop, [(q, 1), (t, 1)], [(8,)])[0]
 
 
+@array_api
 def pose_from_dual_quat(
     d: np.ndarray, *, scalar_first: bool = True
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -193,6 +204,7 @@ def pose_from_dual_quat(
     return tuple(map_rows(fn, loop, [(d, 1)], [(4,), (3,), (), ()], "dual quaternion", status=True))
 
 
+@array_api
 def normalize_dual_quat(d: np.ndarray, *, scalar_first: bool = True) -> np.ndarray:
     """The unit dual quaternions ``(..., 8)`` nearest to ``d``: both parts divided by the
     real part's norm, then the dual part's component along the real part removed (scipy's
@@ -202,6 +214,7 @@ def normalize_dual_quat(d: np.ndarray, *, scalar_first: bool = True) -> np.ndarr
     return map_rows(fn, loop, [(d, 1)], [(8,)], "dual quaternion", status=True)[0]
 
 
+@array_api
 def pose_power(q: np.ndarray, t: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``T^s = Exp(s Log T)`` for real ``s`` ``(...)``, broadcasting: the screw motion from
     the identity. The rotation part is :func:`.interpolation.quat_power` (the principal,
@@ -267,6 +280,7 @@ def pose_mean(
     return qm, shaped(out, out_batch, (3,), out_dtype(q, t))
 
 
+@array_api
 def pose_distance(
     qa: np.ndarray, ta: np.ndarray, qb: np.ndarray, tb: np.ndarray, length_scale: Any = 0.0
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -14,6 +14,7 @@ from typing import Any, Literal, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._backend import foreign
 from .._kernels import geometry as _kg
 from .._validate import ConvergenceWarning, as_array, as_shape, choice, warn
 from .geometry import DEGENERATE_GAP
@@ -118,6 +119,11 @@ def mean(
     an arbitrary answer.
     """
     choice(method, "method", ("chordal", "geodesic", "median"))
+    if foreign(q):
+        raise TypeError(
+            f"the mean of rotations takes numpy arrays only (its eigen-solve and iterations run on the "
+            f"compiled kernels), got a {type(q).__module__}.{type(q).__name__}: convert to numpy first"
+        )
     batch = q.shape[:-1]
     if q.size == 0:
         raise ValueError("the mean of an empty set of rotations is undefined")

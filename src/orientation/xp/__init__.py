@@ -31,6 +31,7 @@ from .euler import *  # noqa: F403
 from .geometry import *  # noqa: F403
 from .interpolation import *  # noqa: F403
 from .matrix import *  # noqa: F403
+from .pose import *  # noqa: F403
 from .quaternion import *  # noqa: F403
 from .rotvec import *  # noqa: F403
 from ..functional.sixd import matrix_from_6d, sixd_from_matrix, special_procrustes  # noqa: F401  (any namespace)
