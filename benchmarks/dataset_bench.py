@@ -1,15 +1,17 @@
 """``python -m benchmarks.dataset_bench``: a Parquet dataset converted quat -> ZYX Euler by
 ``orientation convert`` with ``--engine dask`` (a local cluster of worker processes) and
 ``--engine local``, against reading and writing the same dataset with pyarrow alone; then
-Polars' ``to_euler`` against the numpy call and a hand-written Polars expression.
+Polars' ``to_euler`` against the numpy call and a hand-written Polars expression (wall
+and CPU time of each call).
 
 Writes ``--files`` Parquet files of ``--rows`` random unit quaternions in all (10^8 rows in
 100 files by default) in a temporary folder, then times each contender as a fresh process
 (the Dask workers live in a cluster this script starts, kept warm as a long-lived cluster
 is; their resident memory is sampled during each run), in interleaved turns, and prints
 the median wall time, rows per second, per-core throughput and peak resident memory: of the process, and of each
-Dask worker. Options: ``--rows``, ``--files``, ``--workers`` (default 2), ``--repeats``
-(default 1), ``--polars-rows`` (default 10^7, 0 to skip), ``--dir PATH``.
+Dask worker. Options: ``--rows`` (0 to skip the dataset, for the Polars part alone),
+``--files``, ``--workers`` (default 2), ``--repeats`` (default 1), ``--polars-rows``
+(default 10^7, 0 to skip), ``--dir PATH``.
 
 The machine may be shared with other work: the ratios side by side in one run are what
 to read, not the absolute times.
@@ -183,7 +185,6 @@ def polars_bench(rows: int, repeats: int) -> None:
     import polars as pl
 
     import orientation.polars  # noqa: F401  (registers the namespace)
-    from benchmarks.timing import compare
     from orientation.functional import euler_from_quat, quat_normalize
 
     rng = np.random.default_rng(1)
@@ -203,16 +204,46 @@ def polars_bench(rows: int, repeats: int) -> None:
         "numpy normalise, then euler": lambda: euler_from_quat(quat_normalize(q), "ZYX"),
         "polars .orientation.to_euler": lambda: df.select(pl.col("q").orientation.to_euler("ZYX")),
         "  ... output='array'": lambda: df.select(pl.col("q").orientation.to_euler("ZYX", output="array")),
+        "  ... from 4 columns (a struct)": lambda: df.select(pl.struct(w, x, y, z).orientation.to_euler("ZYX")),
         "polars by hand (atan2, asin)": lambda: df.select(by_hand),
     }
     for fn in fns.values():
         fn()
-    times = compare(fns, repeats=max(repeats, 5), budget=0.2)
+    samples = _interleaved(fns, max(repeats, 5))
+    wall = {name: statistics.median(t for t, _ in s) for name, s in samples.items()}
+    cpu = {name: statistics.median(t for _, t in s) for name, s in samples.items()}
     # to_euler from "quat" normalises its input, as every reader of quaternions here does:
-    # "normalise, then euler" is the same numbers through numpy
-    print(f"\nPolars, {rows:,} rows quat -> ZYX (median of interleaved samples):")
-    for name, t in times.items():
-        print(f"  {name:32s} {t * 1e3:9.1f} ms  {rows / t:10.3g} rows/s  {t / times['numpy euler_from_quat']:5.2f}x numpy")
+    # "normalise, then euler" is the same numbers through numpy, the reference
+    ref = "numpy normalise, then euler"
+    print(
+        f"\nPolars, {rows:,} rows quat -> ZYX, medians of {max(repeats, 5)} interleaved samples; x: / {ref}; "
+        "CPU time is the process's, all threads (less sensitive to the machine's other work)"
+    )
+    print(f"  {'':32s} {'wall ms':>9s} {'x':>6s} {'CPU ms':>9s} {'x':>6s} {'rows/s':>10s}")
+    for name in fns:
+        print(
+            f"  {name:32s} {wall[name] * 1e3:9.1f} {wall[name] / wall[ref]:5.2f}x {cpu[name] * 1e3:9.1f} "
+            f"{cpu[name] / cpu[ref]:5.2f}x {rows / wall[name]:10.3g}"
+        )
+
+
+def _interleaved(fns: dict, repeats: int) -> dict[str, list[tuple[float, float]]]:
+    """Wall and CPU seconds of one call of each function, in turns (then the reverse order)."""
+    import gc
+
+    samples: dict[str, list[tuple[float, float]]] = {name: [] for name in fns}
+    names = list(fns)
+    gc.collect()
+    gc.disable()
+    try:
+        for turn in range(repeats):
+            for name in names if turn % 2 == 0 else reversed(names):
+                wall, cpu = time.perf_counter(), time.process_time()
+                fns[name]()
+                samples[name].append((time.perf_counter() - wall, time.process_time() - cpu))
+    finally:
+        gc.enable()
+    return samples
 
 
 def main(argv: list[str] | None = None) -> None:

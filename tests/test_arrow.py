@@ -1,11 +1,13 @@
 """orientation.arrow: the Arrow layouts read as the kernels' rows (views where claimed, checked
-by buffer address), results equal bit for bit to the same conversion through numpy, nulls
-refused with their row or propagated, chunked arrays chunk by chunk."""
+by buffer address), results equal bit for bit to the same conversion through numpy (block by
+block, with no full-size copy but the output), nulls refused with their row or propagated,
+chunked arrays chunk by chunk."""
 
 from __future__ import annotations
 
 import subprocess
 import sys
+import tracemalloc
 
 import numpy as np
 import pytest
@@ -14,6 +16,7 @@ pa = pytest.importorskip("pyarrow", reason="orientation.arrow needs pyarrow (the
 
 from orientation import Rotation  # noqa: E402
 from orientation import arrow as oa  # noqa: E402
+from orientation.functional import euler_from_quat, matrix_from_quat, quat_normalize  # noqa: E402
 
 RNG = np.random.default_rng(16)
 Q = Rotation.random(50, rng=16).as_quat()  # (w, x, y, z)
@@ -163,3 +166,47 @@ def test_convert_table_by_batches():
     np.testing.assert_array_equal(np.column_stack([out[c].to_numpy() for c in ("ZYX_1", "ZYX_2", "ZYX_3")]), EULER)
     with pytest.raises(ValueError, match=r"missing \['rw'\]"):
         oa.convert_table(table, ["rw", "qx", "qy", "qz"])
+
+
+def _numbers(out) -> np.ndarray:
+    """Any result of convert() as rows (n, k), NaN in null rows."""
+    if isinstance(out, list):  # columns
+        return np.column_stack([c.fill_null(np.nan).to_numpy() for c in out])
+    if isinstance(out, pa.ChunkedArray):
+        return np.concatenate([_numbers(c) for c in out.chunks])
+    if pa.types.is_struct(out.type):
+        return _numbers(out.flatten())
+    rows = np.asarray(out.values).reshape(len(out), -1).copy()
+    rows[~out.is_valid().to_numpy(zero_copy_only=False)] = np.nan
+    return rows
+
+
+def test_blocks_give_the_bits_of_one_numpy_call(monkeypatch):
+    monkeypatch.setattr(oa, "BLOCK", 7)  # 50 rows: blocks of 7, the last of 1 (of 2 in a chunk of 30)
+    mask = np.isin(np.arange(len(Q)), [0, 6, 7, 20, 49])
+    cols = [pa.array(Q[:, j], mask=mask if j == 2 else None) for j in range(4)]
+    struct = pa.StructArray.from_arrays(cols, names=["qw", "qx", "qy", "qz"])
+    listed = pa.FixedSizeListArray.from_arrays(pa.array(Q.reshape(-1)), 4, mask=pa.array(mask))
+    expected = euler_from_quat(quat_normalize(Q), "ZYX")
+    for data in (struct, listed, cols, pa.chunked_array([struct.slice(0, 20), struct.slice(20)])):
+        for layout in ("struct", "columns", "list"):
+            got = _numbers(oa.convert(data, "quat", "euler:ZYX", nulls="propagate", layout=layout))
+            assert np.isnan(got).all(axis=1).tolist() == mask.tolist()
+            np.testing.assert_array_equal(got[~mask], expected[~mask])
+    matrix = oa.convert(_list(Q), "quat", "matrix", layout="struct")
+    np.testing.assert_array_equal(_numbers(matrix), matrix_from_quat(quat_normalize(Q)).reshape(-1, 9))
+
+
+def test_struct_to_struct_copies_nothing_full_size_but_the_output():
+    n = 400_000
+    q = np.random.default_rng(4).standard_normal((n, 4))
+    struct = pa.StructArray.from_arrays([pa.array(q[:, j]) for j in range(4)], names=list("wxyz"))
+    oa.convert(struct, "quat", "euler:ZYX")  # the kernels compiled
+    tracemalloc.start()
+    try:
+        out = oa.convert(struct, "quat", "euler:ZYX")
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < n * 3 * 8 + 24 * 8 * oa.BLOCK  # an (n, 4) gathered copy would not fit
+    np.testing.assert_array_equal(_numbers(out), euler_from_quat(quat_normalize(q), "ZYX"))

@@ -19,6 +19,13 @@ one copy. Results go back the same ways: :func:`array` wraps the functional laye
 ``(n, k)`` output as a list or tensor array without copying, or as a struct (one
 transposed copy, since each field needs its own buffer).
 
+:func:`convert` makes neither copy: it converts blocks of :data:`BLOCK` rows that stay in
+the cache, gathering a struct's fields into a small scratch block and writing each
+result block into the output's rows or straight into each output field's own buffer.
+Neither the unit quaternions in between nor a transposed copy is ever full size: a
+full-size array is read once (the input) and written once (the output), and the result
+has the bits of the functional layer called on all the rows at once.
+
 :func:`convert` converts between any two representations of the command line's
 registry (``"quat"``, ``"quat:xyzw"``, ``"matrix"``, ``"rotvec"``, ``"euler:ZYX"``, a
 convention such as ``"ros"`` or ``"unity"``, see ``orientation --help``) through unit
@@ -31,6 +38,8 @@ ValueError naming the row, as everywhere in the library.
 
 from __future__ import annotations
 
+import re
+import warnings
 from collections.abc import Sequence
 from typing import Any, Literal
 
@@ -41,6 +50,7 @@ try:
 except ImportError as exc:  # an optional stack: say which extra brings it
     raise ImportError("orientation.arrow needs pyarrow: pip install 'orientation[arrow]'") from exc
 
+from ._validate import OrientationWarning, warn
 from .cli.errors import InputError
 from .cli.pipeline import _frame
 from .cli.representations import Representation, lookup
@@ -114,6 +124,63 @@ def _layout(data: Any) -> Layout:
     )
 
 
+def _read(data: Any, nulls: Nulls, offset: int) -> tuple[np.ndarray | list[np.ndarray], np.ndarray | None]:
+    """The numbers of one array as Arrow holds them, without copying: the rows ``(n, k)``
+    of a list or tensor array, or the ``k`` columns ``(n,)`` of a struct or of separate
+    columns; and the rows' validity (see :func:`values`)."""
+    if nulls not in ("refuse", "propagate"):
+        raise ValueError(f"expected nulls='refuse' or 'propagate', got {nulls!r}")
+    layout = _layout(data)
+    if isinstance(data, pa.ChunkedArray):
+        raise TypeError("expected one array; a ChunkedArray goes chunk by chunk through convert()")
+    if layout == "tensor":
+        data = data.storage
+    parts: np.ndarray | list[np.ndarray]
+    if layout in ("list", "tensor"):
+        k = data.type.list_size
+        child = data.values.slice(data.offset * k, len(data) * k)
+        parts = _buffer_view(child).reshape(len(data), k)
+        valid = _valid(data)
+        if child.null_count:
+            valid = _and(valid, _valid(child).reshape(len(data), k).all(axis=1))
+        names = [f"component {j}" for j in range(k)] if layout == "list" else [f"element {j}" for j in range(k)]
+    else:
+        if layout == "struct":
+            fields = [data.field(j) for j in range(data.type.num_fields)]
+            names = [data.type.field(j).name for j in range(data.type.num_fields)]
+            valid = _valid(data)
+        else:
+            fields = [c.combine_chunks() if isinstance(c, pa.ChunkedArray) else c for c in data]
+            names = [f"column {j}" for j in range(len(fields))]
+            valid = None
+            if len({len(f) for f in fields}) > 1:
+                raise ValueError(f"expected columns of one length, got lengths {[len(f) for f in fields]}")
+        parts = [_buffer_view(f) for f in fields]
+        for f in fields:
+            valid = _and(valid, _valid(f))
+    if valid is not None and nulls == "refuse":
+        i = int(np.flatnonzero(~valid)[0])
+        raise ValueError(
+            f"row {offset + i} has a null ({_null_where(data, layout, i, names)}); "
+            "pass nulls='propagate' to give such rows a null result"
+        )
+    return parts, valid
+
+
+def _length(parts: np.ndarray | list[np.ndarray]) -> int:
+    return len(parts[0]) if isinstance(parts, list) and parts else len(parts)
+
+
+def _gather(columns: list[np.ndarray], start: int, stop: int, out: np.ndarray | None = None) -> np.ndarray:
+    """Rows ``start:stop`` of ``k`` columns as ``(stop - start, k)`` rows (into ``out`` if given)."""
+    if out is None:
+        dtype = np.float32 if all(c.dtype == np.float32 for c in columns) else np.float64
+        out = np.empty((stop - start, len(columns)), dtype)
+    for j, c in enumerate(columns):
+        out[:, j] = c[start:stop]
+    return out
+
+
 def values(data: Any, *, nulls: Nulls = "refuse", offset: int = 0) -> tuple[np.ndarray, np.ndarray | None]:
     """Rows ``(n, k)`` of one Arrow array (or a list of ``k`` float columns) and their validity.
 
@@ -136,47 +203,9 @@ def values(data: Any, *, nulls: Nulls = "refuse", offset: int = 0) -> tuple[np.n
     valid : ndarray of bool, shape (n,), or None
         None when every row is valid.
     """
-    if nulls not in ("refuse", "propagate"):
-        raise ValueError(f"expected nulls='refuse' or 'propagate', got {nulls!r}")
-    layout = _layout(data)
-    if isinstance(data, pa.ChunkedArray):
-        raise TypeError("expected one array; a ChunkedArray goes chunk by chunk through convert()")
-    if layout == "tensor":
-        data = data.storage
-    if layout in ("list", "tensor"):
-        k = data.type.list_size
-        child = data.values.slice(data.offset * k, len(data) * k)
-        rows = _buffer_view(child).reshape(len(data), k)
-        valid = _valid(data)
-        if child.null_count:
-            valid = _and(valid, _valid(child).reshape(len(data), k).all(axis=1))
-        names = [f"component {j}" for j in range(k)] if layout == "list" else [f"element {j}" for j in range(k)]
-    else:
-        if layout == "struct":
-            fields = [data.field(j) for j in range(data.type.num_fields)]
-            names = [data.type.field(j).name for j in range(data.type.num_fields)]
-            valid = _valid(data)
-        else:
-            fields = [c.combine_chunks() if isinstance(c, pa.ChunkedArray) else c for c in data]
-            names = [f"column {j}" for j in range(len(fields))]
-            valid = None
-            if len({len(f) for f in fields}) > 1:
-                raise ValueError(f"expected columns of one length, got lengths {[len(f) for f in fields]}")
-        views = [_buffer_view(f) for f in fields]
-        dtype = np.float32 if all(v.dtype == np.float32 for v in views) else np.float64
-        rows = np.empty((len(views[0]) if views else 0, len(views)), dtype)
-        for j, v in enumerate(views):
-            rows[:, j] = v
-        for f in fields:
-            valid = _and(valid, _valid(f))
-    if valid is not None and nulls == "refuse":
-        i = int(np.flatnonzero(~valid)[0])
-        raise ValueError(
-            f"row {offset + i} has a null ({_null_where(data, layout, i, names)}); "
-            "pass nulls='propagate' to give such rows a null result"
-        )
+    parts, valid = _read(data, nulls, offset)
     # a tensor of shape (3, 3) stays flat, (n, 9): the representations take matrices row by row
-    return rows, valid
+    return (_gather(parts, 0, _length(parts)) if isinstance(parts, list) else parts), valid
 
 
 def _null_where(data: Any, layout: Layout, i: int, names: list[str]) -> str:
@@ -215,33 +244,106 @@ def array(
     rows = np.asarray(rows)
     if rows.ndim != 2 or rows.dtype.type not in (np.float64, np.float32):
         raise ValueError(f"expected float rows of shape (n, k), got {rows.dtype} of shape {rows.shape}")
-    n, k = rows.shape
-    mask = None if valid is None or valid.all() else pa.array(~valid)
+    k = rows.shape[1]
     if layout in ("list", "tensor"):
+        mask = None if valid is None or valid.all() else pa.array(~valid)
         flat = pa.array(np.ascontiguousarray(rows).reshape(-1))
         out = pa.FixedSizeListArray.from_arrays(flat, k, mask=mask)
         if layout == "list":
             return out
         tensor = pa.fixed_shape_tensor(flat.type, list(shape or (k,)))
         return pa.ExtensionArray.from_storage(tensor, out)
+    if layout in ("struct", "columns"):
+        return _wrap_columns(np.ascontiguousarray(rows.T), layout, names, valid)
+    raise ValueError(f"expected layout 'list', 'tensor', 'struct' or 'columns', got {layout!r}")
+
+
+def _wrap_columns(columns: np.ndarray, layout: Layout, names: Sequence[str] | None, valid: np.ndarray | None) -> Any:
+    """Columns ``(k, n)`` (C order, so each is one buffer) as a struct or ``k`` arrays, without copying."""
+    k = len(columns)
     if layout == "columns":
-        return [pa.array(c, mask=None if mask is None else ~valid) for c in np.ascontiguousarray(rows.T)]
-    columns = [pa.array(c) for c in np.ascontiguousarray(rows.T)]
-    if layout != "struct":
-        raise ValueError(f"expected layout 'list', 'tensor', 'struct' or 'columns', got {layout!r}")
+        return [pa.array(c, mask=None if valid is None or valid.all() else ~valid) for c in columns]
     names = list(names) if names is not None else [f"f{j}" for j in range(k)]
     if len(names) != k:
         raise ValueError(f"expected {k} field names, got {len(names)}: {names}")
-    return pa.StructArray.from_arrays(columns, names=names, mask=mask)
+    mask = None if valid is None or valid.all() else pa.array(~valid)
+    return pa.StructArray.from_arrays([pa.array(c) for c in columns], names=names, mask=mask)
 
 
-def _fill(rows: np.ndarray, valid: np.ndarray | None, source: Any, degrees: bool) -> np.ndarray:
-    """``rows`` with null rows replaced by the identity (a copy), so that they convert."""
-    if valid is None:
-        return rows
-    rows = rows.copy()
-    rows[~valid] = source.from_quat(np.array([1.0, 0.0, 0.0, 0.0]), degrees)
-    return rows
+# Rows a block of the blocked conversion: its input, quaternions and output (at most
+# 4 + 4 + 9 doubles a row) stay in the cache between the steps, so that a full-size
+# array is read (the input) and written (the output) once each. See _convert_parts.
+BLOCK = 1 << 14
+
+
+def _convert_parts(
+    pieces: Sequence[tuple[np.ndarray | list[np.ndarray], np.ndarray | None]],
+    source: Any,
+    target: Any,
+    degrees: bool | None,
+    *,
+    columns: bool,
+    offset: int = 0,
+    dtype: Any = None,
+) -> np.ndarray:
+    """:func:`convert_rows` of consecutive chunks, ``pieces`` of :func:`_read`, block by block.
+
+    Each block of :data:`BLOCK` rows is gathered (from a struct's columns) into a scratch
+    block, its null rows replaced by the identity, converted, and its result written into
+    the output: rows ``(n, k)``, or with ``columns`` the columns ``(k, n)`` that a struct's
+    fields are, so that no full-size transposed copy is made on either side. Every kernel
+    works row by row, so the result has the bits of one call on all the rows; the gimbal-lock
+    warnings of the blocks are one warning counting them all.
+    """
+    n = sum(_length(p) for p, _ in pieces)
+    identity = None
+    out = None
+    start = 0
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", OrientationWarning)
+        for parts, valid in pieces:
+            m = _length(parts)
+            scratch = None
+            for s in range(0, m or 1, BLOCK):
+                e = min(s + BLOCK, m)
+                if isinstance(parts, list):
+                    scratch = _gather(parts, s, e, None if scratch is None else scratch[: e - s])
+                    block = scratch
+                else:
+                    block = parts[s:e]
+                if valid is not None and not valid[s:e].all():
+                    if identity is None:
+                        identity = source.from_quat(np.array([1.0, 0.0, 0.0, 0.0]), source.degrees(degrees))
+                    block = block if block is scratch else block.copy()
+                    block[~valid[s:e]] = identity
+                got = convert_rows(block, source, target, degrees=degrees, offset=offset + start + s).reshape(e - s, -1)
+                if out is None:
+                    width = got.shape[1]
+                    out = np.empty((width, n) if columns else (n, width), dtype or got.dtype)
+                if columns:
+                    for j in range(out.shape[0]):
+                        out[j, start + s : start + e] = got[:, j]
+                else:
+                    out[start + s : start + e] = got
+            start += m
+    _rewarn(caught, n)
+    if out is None:
+        out = np.empty((target.width, 0) if columns else (0, target.width), dtype or np.float64)
+    return out
+
+
+_LOCKED = re.compile(r"^Gimbal lock detected: (\d+) of \d+ rotations")
+
+
+def _rewarn(caught: list[warnings.WarningMessage], n: int) -> None:
+    """The warnings of the blocks again, once each; the gimbal-lock one counting all ``n`` rows."""
+    locked = sum(int(m.group(1)) for w in caught if (m := _LOCKED.match(str(w.message))))
+    seen: dict[str, type[Warning]] = {}
+    for w in caught:
+        text = _LOCKED.sub(f"Gimbal lock detected: {locked} of {n} rotations", str(w.message))
+        seen.setdefault(text, w.category)
+    for text, category in seen.items():
+        warn(text, category)  # type: ignore[arg-type]
 
 
 def _first_bad(rows: np.ndarray, fn: Any) -> tuple[int, str]:
@@ -290,10 +392,12 @@ def convert_rows(
 
 
 def _convert_one(data: Any, source: Any, target: Any, degrees: bool | None, nulls: Nulls, layout: Layout | None, offset: int) -> Any:
-    rows, valid = values(data, nulls=nulls, offset=offset)
-    out = convert_rows(_fill(rows, valid, source, source.degrees(degrees)), source, target, degrees=degrees, offset=offset)
-    out = out.reshape(len(rows), -1)
+    parts, valid = _read(data, nulls, offset)
     layout = layout or _layout(data)
+    columns = layout in ("struct", "columns")
+    out = _convert_parts([(parts, valid)], source, target, degrees, columns=columns, offset=offset)
+    if columns:
+        return _wrap_columns(out, layout, target.columns, valid)
     shape = target.shape if layout == "tensor" and target.shape else None
     return array(out, layout, names=target.columns, valid=valid, shape=shape)
 

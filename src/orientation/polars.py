@@ -18,8 +18,10 @@ struct whose fields are ``to``'s column names (``ZYX_1, ZYX_2, ZYX_3``; ``ros_ro
 ``"quat:xyzw"``, ``"matrix"``, ``"euler:ZYX"``, any convention of
 :mod:`orientation.conventions` such as ``"ros"``).
 
-Each batch goes to the compiled kernels through Arrow memory (:mod:`orientation.arrow`):
-an ``Array`` column is read without a copy, the result wrapped without one. The
+Each batch goes to the compiled kernels through Arrow memory (:mod:`orientation.arrow`),
+block by block (:func:`orientation.arrow.convert`): an ``Array`` column is read without a
+copy and a struct's fields gathered a block at a time, and the result is written once,
+into an ``Array``'s buffer or into each struct field's own, and wrapped without a copy. The
 expressions are elementwise, so lazy and streaming queries (``collect(engine="streaming")``)
 run them batch by batch. A null in a row gives a null row (``nulls="propagate"``, as Polars
 does everywhere) unless ``nulls="refuse"``, which raises a ValueError naming the row
@@ -60,19 +62,33 @@ def _batch(series: pl.Series, source: Any, target: Any, degrees: bool | None, nu
         series = series.cast(pl.Array(dtype.inner, source.width))
     elif not isinstance(dtype, (pl.Array, pl.Struct)):
         raise TypeError(f"expected an Array, List or Struct column of {source.width} floats ({source.name}), got {dtype}")
-    data = series.to_arrow()
-    if isinstance(data, _arrow.pa.ChunkedArray):
-        data = data.combine_chunks()
-    rows, valid = _arrow.values(data, nulls=nulls)  # type: ignore[arg-type]
-    if rows.shape[1] != source.width:
-        raise ValueError(f"expected {source.width} numbers a row for {source.name}, got {rows.shape[1]}")
+    # chunk by chunk (a single chunk's to_arrow is a view, several would be concatenated)
+    pieces, start = [], 0
+    for chunk in series.get_chunks():
+        parts, valid = _arrow._read(chunk.to_arrow(), nulls, start)  # type: ignore[arg-type]
+        width = len(parts) if isinstance(parts, list) else parts.shape[1]
+        if width != source.width:
+            raise ValueError(f"expected {source.width} numbers a row for {source.name}, got {width}")
+        pieces.append((parts, valid))
+        start += len(chunk)
+    valid = _valid([v for _, v in pieces], [len(c) for c in series.get_chunks()])
+    columns = output == "struct"
     try:
-        out = _arrow.convert_rows(_arrow._fill(rows, valid, source, source.degrees(degrees)), source, target, degrees=degrees)
+        out = _arrow._convert_parts(pieces, source, target, degrees, columns=columns, dtype=np.float64)
     except _arrow.BadRowError as exc:  # Polars rebuilds a UDF's error from its message alone
         raise ValueError(str(exc)) from None
-    out = np.asarray(out, dtype=np.float64).reshape(len(rows), -1)
-    result = _arrow.array(out, "list" if output == "array" else "struct", names=target.columns, valid=valid)
+    if columns:
+        result = _arrow._wrap_columns(out, "struct", target.columns, valid)
+    else:
+        result = _arrow.array(out, "list", valid=valid)
     return pl.Series(series.name, result)
+
+
+def _valid(masks: list[np.ndarray | None], lengths: list[int]) -> np.ndarray | None:
+    """The validity of the chunks together, None when no row is null."""
+    if all(m is None for m in masks):
+        return None
+    return np.concatenate([np.ones(n, bool) if m is None else m for m, n in zip(masks, lengths)])
 
 
 def _expr(expr: pl.Expr, from_: Any, to: Any, degrees: bool | None, nulls: str, output: Output) -> pl.Expr:
