@@ -206,6 +206,7 @@ def polars_bench(rows: int, repeats: int) -> None:
         "  ... output='array'": lambda: df.select(pl.col("q").orientation.to_euler("ZYX", output="array")),
         "  ... from 4 columns (a struct)": lambda: df.select(pl.struct(w, x, y, z).orientation.to_euler("ZYX")),
         "polars by hand (atan2, asin)": lambda: df.select(by_hand),
+        "whole batch, then fields": lambda: _whole_batch(df["q"]),
     }
     for fn in fns.values():
         fn()
@@ -225,6 +226,20 @@ def polars_bench(rows: int, repeats: int) -> None:
             f"  {name:32s} {wall[name] * 1e3:9.1f} {wall[name] / wall[ref]:5.2f}x {cpu[name] * 1e3:9.1f} "
             f"{cpu[name] / cpu[ref]:5.2f}x {rows / wall[name]:10.3g}"
         )
+
+
+def _whole_batch(series):
+    """The struct of Euler angles as to_euler made it before it went block by block: all rows
+    at once (an (n, 4) array of unit quaternions in between), then one transposed copy into
+    the fields."""
+    import polars as pl
+    import pyarrow as pa
+
+    from orientation.functional import euler_from_quat, quat_normalize
+
+    e = euler_from_quat(quat_normalize(series.to_numpy()), "ZYX")
+    fields = [pa.array(c) for c in np.ascontiguousarray(e.T)]
+    return pl.Series(series.name, pa.StructArray.from_arrays(fields, names=["ZYX_1", "ZYX_2", "ZYX_3"]))
 
 
 def _interleaved(fns: dict, repeats: int) -> dict[str, list[tuple[float, float]]]:

@@ -71,7 +71,7 @@ def _batch(series: pl.Series, source: Any, target: Any, degrees: bool | None, nu
             raise ValueError(f"expected {source.width} numbers a row for {source.name}, got {width}")
         pieces.append((parts, valid))
         start += len(chunk)
-    valid = _valid([v for _, v in pieces], [len(c) for c in series.get_chunks()])
+    valid = _valid(pieces)
     columns = output == "struct"
     try:
         out = _arrow._convert_parts(pieces, source, target, degrees, columns=columns, dtype=np.float64)
@@ -84,11 +84,11 @@ def _batch(series: pl.Series, source: Any, target: Any, degrees: bool | None, nu
     return pl.Series(series.name, result)
 
 
-def _valid(masks: list[np.ndarray | None], lengths: list[int]) -> np.ndarray | None:
-    """The validity of the chunks together, None when no row is null."""
-    if all(m is None for m in masks):
+def _valid(pieces: list[tuple[Any, np.ndarray | None]]) -> np.ndarray | None:
+    """The validity of the chunks' rows together, None when no row is null."""
+    if all(v is None for _, v in pieces):
         return None
-    return np.concatenate([np.ones(n, bool) if m is None else m for m, n in zip(masks, lengths)])
+    return np.concatenate([np.ones(_arrow._length(p), bool) if v is None else v for p, v in pieces])
 
 
 def _expr(expr: pl.Expr, from_: Any, to: Any, degrees: bool | None, nulls: str, output: Output) -> pl.Expr:
