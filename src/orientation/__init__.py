@@ -16,20 +16,20 @@ Arrays of other array-API libraries (torch, JAX, CuPy) take ``xp``, the same for
 written for any namespace, at the functional layer's seam.
 """
 
-from . import functional
-from ._validate import ConvergenceWarning, OrientationWarning
-from .functional.euler import EulerSequence, interpolate_euler, unwrap_euler
-from .quaternion import Quaternion
-from .rotation import Rotation, orthonormality_residual, orthonormalize
+from __future__ import annotations
 
-# modules built on Rotation
-from . import calculus, conventions, euler, geometry, ops, statistics, trajectory  # noqa: E402  isort: skip
-from .interpolation import RotationSpline, Slerp, Squad, lerp, nlerp, sign_continuous, slerp  # noqa: E402
-from .pose import PoseSlerp, PoseSpline, RigidTransform, normalize_dual_quat, pose_slerp  # noqa: E402
-from .statistics import MeanInfo  # noqa: E402
+import importlib
+from typing import TYPE_CHECKING, Any
 
-# the array-API formulas beside the functional layer (they import no tensor library)
-from . import xp  # noqa: E402  isort: skip
+if TYPE_CHECKING:  # what the names below are, for type checkers; at run time each loads on first use
+    from . import calculus, conventions, euler, functional, geometry, ops, statistics, trajectory, xp
+    from ._validate import ConvergenceWarning, OrientationWarning
+    from .functional.euler import EulerSequence, interpolate_euler, unwrap_euler
+    from .interpolation import RotationSpline, Slerp, Squad, lerp, nlerp, sign_continuous, slerp
+    from .pose import PoseSlerp, PoseSpline, RigidTransform, normalize_dual_quat, pose_slerp
+    from .quaternion import Quaternion
+    from .rotation import Rotation, orthonormality_residual, orthonormalize
+    from .statistics import MeanInfo
 
 __all__ = [
     "Quaternion", "Rotation", "OrientationWarning", "ConvergenceWarning", "orthonormalize", "orthonormality_residual",
@@ -38,4 +38,36 @@ __all__ = [
     "MeanInfo", "functional", "calculus", "conventions", "geometry", "statistics", "trajectory",
     "RigidTransform", "pose_slerp", "PoseSlerp", "PoseSpline", "normalize_dual_quat",
 ]  # fmt: skip
+
+# Each public name is loaded from its module on first use (PEP 562), so that a program
+# using a part of the package, the command line above all, imports only that part:
+# importing every module took 140 ms, half the command's start on a small file.
+_HOMES = {
+    "._validate": ("ConvergenceWarning", "OrientationWarning"),
+    ".functional.euler": ("EulerSequence", "interpolate_euler", "unwrap_euler"),
+    ".quaternion": ("Quaternion",),
+    ".rotation": ("Rotation", "orthonormality_residual", "orthonormalize"),
+    ".interpolation": ("RotationSpline", "Slerp", "Squad", "lerp", "nlerp", "sign_continuous", "slerp"),
+    ".pose": ("PoseSlerp", "PoseSpline", "RigidTransform", "normalize_dual_quat", "pose_slerp"),
+    ".statistics": ("MeanInfo",),
+}
+_HOME = {name: module for module, names in _HOMES.items() for name in names}
+_SUBMODULES = ("functional", "calculus", "conventions", "euler", "geometry", "ops", "statistics", "trajectory", "xp")
+
+
+def __getattr__(name: str) -> Any:
+    if name in _HOME:
+        value = getattr(importlib.import_module(_HOME[name], __name__), name)
+    elif name in _SUBMODULES:
+        value = importlib.import_module(f".{name}", __name__)
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_HOME) | set(_SUBMODULES))
+
+
 __version__ = "0.1.0"

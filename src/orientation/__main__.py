@@ -8,8 +8,10 @@ the axis (1, 2, 3): every representation side by side, and the round trips.
 from __future__ import annotations
 
 import sys
+from typing import TYPE_CHECKING
 
-from . import Rotation
+if TYPE_CHECKING:  # the command line imports only what a call needs
+    from . import Rotation
 
 
 def show(r: Rotation) -> str:

@@ -41,15 +41,15 @@ try:
 except ImportError as exc:  # an optional stack: say which extra brings it
     raise ImportError("orientation.arrow needs pyarrow: pip install 'orientation[arrow]'") from exc
 
+from . import _frames
+from ._arrow_numpy import float_view, valid
 from .cli.errors import InputError
-from .cli.pipeline import _frame
 from .cli.representations import Representation, lookup
 
 __all__ = ["values", "array", "convert", "convert_rows", "convert_table", "representation", "BadRowError"]
 
 Nulls = Literal["refuse", "propagate"]
 Layout = Literal["list", "tensor", "struct", "columns"]
-_FLOATS = {pa.float64(): np.float64, pa.float32(): np.float32}
 
 
 class BadRowError(ValueError):
@@ -74,22 +74,9 @@ def representation(name: Any) -> Any:
         raise ValueError(str(exc)) from None
 
 
-def _buffer_view(a: pa.Array) -> np.ndarray:
-    """The data buffer of a float array as numpy, null slots included, without copying."""
-    dtype = _FLOATS.get(a.type)
-    if dtype is None:
-        raise TypeError(f"expected float64 or float32 values, got {a.type}")
-    buf = a.buffers()[1]
-    if buf is None:  # an empty array may have no buffer
-        return np.empty(0, dtype)
-    return np.frombuffer(buf, dtype=dtype, count=a.offset + len(a))[a.offset :]
-
-
 def _valid(a: pa.Array) -> np.ndarray | None:
     """Row validity of ``a`` as bools, or None when it has no null."""
-    if a.null_count == 0:
-        return None
-    return a.is_valid().to_numpy(zero_copy_only=False)
+    return None if a.null_count == 0 else valid(a)
 
 
 def _and(a: np.ndarray | None, b: np.ndarray | None) -> np.ndarray | None:
@@ -146,7 +133,7 @@ def values(data: Any, *, nulls: Nulls = "refuse", offset: int = 0) -> tuple[np.n
     if layout in ("list", "tensor"):
         k = data.type.list_size
         child = data.values.slice(data.offset * k, len(data) * k)
-        rows = _buffer_view(child).reshape(len(data), k)
+        rows = float_view(child).reshape(len(data), k)
         valid = _valid(data)
         if child.null_count:
             valid = _and(valid, _valid(child).reshape(len(data), k).all(axis=1))
@@ -162,7 +149,7 @@ def values(data: Any, *, nulls: Nulls = "refuse", offset: int = 0) -> tuple[np.n
             valid = None
             if len({len(f) for f in fields}) > 1:
                 raise ValueError(f"expected columns of one length, got lengths {[len(f) for f in fields]}")
-        views = [_buffer_view(f) for f in fields]
+        views = [float_view(f) for f in fields]
         dtype = np.float32 if all(v.dtype == np.float32 for v in views) else np.float64
         rows = np.empty((len(views[0]) if views else 0, len(views)), dtype)
         for j, v in enumerate(views):
@@ -187,7 +174,7 @@ def _null_where(data: Any, layout: Layout, i: int, names: list[str]) -> str:
         child = data.values.slice((data.offset + i) * k, k)
     else:
         child = pa.array([(data.field(j) if layout == "struct" else data[j])[i].as_py() for j in range(len(names))])
-    j = int(np.flatnonzero(~child.is_valid().to_numpy(zero_copy_only=False))[0])
+    j = int(np.flatnonzero(~valid(child))[0])
     return names[j]
 
 
@@ -286,7 +273,7 @@ def convert_rows(
     except ValueError:
         i, why = _first_bad(rows, to_quat)
         raise BadRowError(offset + i, f"{source.name}: {why}") from None
-    return target.from_quat(_frame(q, source, target), target.degrees(degrees))
+    return target.from_quat(_frames.between(q, source, target), target.degrees(degrees))
 
 
 def _convert_one(data: Any, source: Any, target: Any, degrees: bool | None, nulls: Nulls, layout: Layout | None, offset: int) -> Any:

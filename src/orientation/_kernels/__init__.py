@@ -457,10 +457,19 @@ def _disk_cache() -> Any:
         _impl_class = Impl
 
         def load_overload(self, sig: Any, target_context: Any) -> Any:
+            # numba's own load first refreshes the whole target context, installing every
+            # registry of implementations (0.6 s, half of it numba.np.arraymath importing
+            # scipy.linalg to probe for BLAS): what compiling needs, and compiling still
+            # does it. Machine code loaded from the disk needs only numba's runtime.
+            from numba.core.runtime import rtsys
+
             try:
-                return super().load_overload(sig, target_context)
+                rtsys.initialize(target_context)
+                with self._guard_against_spurious_io_errors():
+                    return self._load_overload(sig, target_context)
             except Exception:  # an entry damaged or deleted meanwhile: compiled afresh
                 return None
+            return None  # the guard swallowed a spurious I/O error
 
         def save_overload(self, sig: Any, data: Any) -> None:
             with contextlib.suppress(Exception):  # the code runs from memory all the same

@@ -25,6 +25,7 @@ from typing import IO, Any
 
 import numpy as np
 
+from .._arrow_numpy import float_view, floats, valid
 from .errors import InputError
 from .places import BlockLines, Lines, Place, Rows, line_breaks, numbered, record_end, undecodable
 
@@ -255,7 +256,7 @@ class ArrowCsvReader(_CsvReader):
             types.update({n: pa.float64() for n in self.names})
         table = pcsv.read_csv(
             pa.py_buffer(block),
-            read_options=pcsv.ReadOptions(column_names=self.header, block_size=len(block) + 1),
+            read_options=pcsv.ReadOptions(column_names=self.header, block_size=len(block) + 1, use_threads=False),
             parse_options=pcsv.ParseOptions(invalid_row_handler=wrong_width, newlines_in_values=b'"' in block),
             convert_options=pcsv.ConvertOptions(column_types=types, null_values=[""]),
         )
@@ -281,14 +282,18 @@ class ArrowCsvReader(_CsvReader):
         for j, (i, name) in enumerate(zip(self.cols, self.names)):
             col = batch.column(i)
             if fast:
-                values[:, j] = col.to_numpy(zero_copy_only=False)
+                values[:, j] = floats(col)
                 if col.null_count:
-                    for r in np.flatnonzero(col.is_null().to_numpy(zero_copy_only=False)).tolist():
+                    for r in np.flatnonzero(~valid(col)).tolist():
                         bad.setdefault(r, f"column {name}: an empty field is not a number")
                 continue
             try:
-                values[:, j] = col.cast(pa.float64()).to_numpy()
+                as_float = col.cast(pa.float64())
             except pa.ArrowInvalid:
+                as_float = None
+            if as_float is not None and not as_float.null_count:
+                values[:, j] = float_view(as_float)
+            else:  # words, or fields left empty: each bad field named
                 values[:, j] = _floats(col.to_pylist(), name, bad)
         breaks = line_breaks(block)
         places = BlockLines(block, 0, 0, batch.num_rows, len(wrong), self.width, breaks)
@@ -547,11 +552,11 @@ class ParquetReader(_Reader):
                 col = batch.column(i)
                 try:
                     as_float = col if col.type == pa.float64() else col.cast(pa.float64())
-                    values[:, j] = as_float.to_numpy(zero_copy_only=False)
+                    values[:, j] = floats(as_float)
                 except (pa.ArrowInvalid, pa.ArrowNotImplementedError):
                     values[:, j] = _floats(col.to_pylist(), name, bad)
                 if col.null_count:
-                    for r in np.flatnonzero(col.is_null().to_numpy(zero_copy_only=False)).tolist():
+                    for r in np.flatnonzero(~valid(col)).tolist():
                         bad.setdefault(r, f"column {name}: a missing value")
             yield Chunk(values, batch.select(self.rest_idx), start, bad)
             start += m

@@ -88,15 +88,13 @@ def parse_numbers(texts: Iterable[str], rep: Representation) -> np.ndarray:
     return a
 
 
-def _frame(q: np.ndarray, source: Representation, target: Representation) -> np.ndarray:
-    """``q`` in ``target``'s tool's axes when both ends are named conventions."""
-    a, b = source.convention, target.convention
-    if a is None or b is None or a is b:
+def _axes(q: np.ndarray, source: Representation, target: Representation) -> np.ndarray:
+    """``q`` in ``target``'s tool's axes (:func:`orientation._frames.between`)."""
+    if source.convention is None:  # no tool's axes to carry over, and conventions need not load
         return q
-    from .. import conventions
-    from ..rotation import Rotation
+    from .. import _frames
 
-    return conventions.convert_rotation(Rotation.from_quat(q), from_=a, to=b).as_quat()
+    return _frames.between(q, source, target)
 
 
 def _outputs(plan: Plan, q: np.ndarray) -> tuple[list[np.ndarray], dict[str, np.ndarray]]:
@@ -109,7 +107,7 @@ def _outputs(plan: Plan, q: np.ndarray) -> tuple[list[np.ndarray], dict[str, np.
 
     outs, locks = [], {}
     for t in plan.targets:
-        qt = _frame(q, plan.source, t)
+        qt = _axes(q, plan.source, t)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", OrientationWarning)
             a = t.from_quat(qt, t.degrees(plan.degrees))
