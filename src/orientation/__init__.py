@@ -21,6 +21,8 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
+from . import _xp_slot
+
 if TYPE_CHECKING:  # what the names below are, for type checkers; at run time each loads on first use
     from . import calculus, conventions, euler, functional, geometry, ops, statistics, trajectory, xp
     from ._validate import ConvergenceWarning, OrientationWarning
@@ -53,6 +55,11 @@ _HOMES = {
 }
 _HOME = {name: module for module, names in _HOMES.items() for name in names}
 _SUBMODULES = ("functional", "calculus", "conventions", "euler", "geometry", "ops", "statistics", "trajectory", "xp")
+
+
+# the array-API formulas load when the first array of another library reaches the
+# functional layer's seam (orientation._xp_slot)
+_xp_slot.LOAD.append(lambda: importlib.import_module(".xp", __name__))
 
 
 def __getattr__(name: str) -> Any:

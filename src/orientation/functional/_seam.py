@@ -16,14 +16,12 @@ from typing import Any, TypeVar
 import numpy as np
 
 from .._backend import foreign
+from .._xp_slot import xp
 
 __all__: list[str] = []
 
 _F = TypeVar("_F", bound=Callable[..., Any])
 _ND = np.ndarray
-XP: list[Any] = []
-""":mod:`orientation.xp`, once it is imported (it imports this layer, so it puts itself
-here; ``import orientation`` does so)."""
 
 
 def array_api(f: _F) -> _F:
@@ -35,7 +33,7 @@ def array_api(f: _F) -> _F:
     def dispatch(*args: Any, **kwargs: Any) -> Any:
         for a in args:
             if type(a) is not _ND and foreign(a):
-                return getattr(XP[0], name)(*args, **kwargs)
+                return getattr(xp(), name)(*args, **kwargs)
         return f(*args, **kwargs)
 
     return dispatch  # type: ignore[return-value]

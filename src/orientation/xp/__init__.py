@@ -15,8 +15,9 @@ read from the device to decide); traced arrays (JAX tracers, ``torch.compile``,
 Inside :func:`checks`, JAX code gets a ``jax.experimental.checkify`` check as well,
 which ``checkify.checkify`` turns into an error value.
 
-``import orientation`` loads this package, which imports no tensor library: torch, JAX
-and ``array_api_compat`` are imported when an array of theirs first arrives.
+This package loads when the first array of another library reaches the functional
+layer's seam (:mod:`orientation._xp_slot`), and imports no tensor library itself: torch,
+JAX and ``array_api_compat`` are imported when an array of theirs first arrives.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ import sys
 from collections.abc import Iterator
 
 from .._backend import _state, is_foreign, jax_setup, namespace, torch_setup
-from ..functional import _seam
+from .. import _xp_slot
 from .euler import *  # noqa: F403
 from .geometry import *  # noqa: F403
 from .interpolation import *  # noqa: F403
@@ -38,7 +39,7 @@ from ..functional.sixd import matrix_from_6d, sixd_from_matrix, special_procrust
 
 __all__ = ["checks", "is_foreign", "namespace", "prepare_torch"]
 
-_seam.XP.append(sys.modules[__name__])
+_xp_slot.XP.append(sys.modules[__name__])
 prepare_torch = torch_setup
 if "torch" in sys.modules:
     torch_setup()
