@@ -220,6 +220,21 @@ def test_core_import_loads_no_tensor_library():
     assert run.returncode == 0, run.stdout + run.stderr
 
 
+def test_the_first_tensor_loads_the_array_api_formulas():
+    """``import orientation`` does not load orientation.xp (numpy programs and the command
+    never need it); the first tensor to reach the functional layer does, in a fresh process."""
+    pytest.importorskip("torch", reason="torch not installed")
+    code = (
+        "import sys, torch\n"
+        "from orientation import functional as F\n"
+        "assert 'orientation.xp' not in sys.modules\n"
+        "m = F.matrix_from_quat(torch.tensor([[1.0, 0, 0, 0]], dtype=torch.float64))\n"
+        "assert isinstance(m, torch.Tensor) and 'orientation.xp' in sys.modules\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout + run.stderr
+
+
 def test_numpy_path_unchanged():
     """numpy input never reaches the array-API path: the functional layer's results are
     the kernels' bits (the bank through the oracle is tests/test_accuracy.py)."""
