@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["float_view", "floats", "valid"]
+__all__ = ["float_view", "floats", "numbers", "valid"]
 
 _DTYPES = {"double": np.float64, "float": np.float32}
 
@@ -45,3 +45,13 @@ def floats(a: Any) -> np.ndarray:
     if a.null_count:
         values = np.where(valid(a), values, np.nan)
     return values
+
+
+def numbers(a: Any) -> np.ndarray:
+    """A numeric array's values as floats, NaN at its nulls: :func:`floats` for float
+    arrays, integers cast to float64 by Arrow first; any other type as ``to_numpy`` gives it."""
+    if str(a.type) in _DTYPES:
+        return floats(a)
+    if str(a.type).startswith(("int", "uint")):
+        return floats(a.cast("float64"))
+    return a.to_numpy(zero_copy_only=False)

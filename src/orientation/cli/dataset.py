@@ -31,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from .._arrow_numpy import numbers
 from .errors import InputError
 
 __all__ = ["is_dataset", "dataset_command", "convert_part", "Job", "parts"]
@@ -159,7 +160,7 @@ def verified(part: str, identity: dict[str, Any], names: list[str]) -> bool:
             return False
         digest = _digest()
         for batch in f.iter_batches(batch_size=_BATCH, columns=names):
-            _update(digest, [c.to_numpy() for c in batch.columns])
+            _update(digest, [numbers(c) for c in batch.columns])
         return digest.hexdigest() == meta["checksum"]
     except Exception:  # unreadable, truncated, another file of that name: not complete
         return False
@@ -200,7 +201,7 @@ def convert_part(path: str, part: str, job: Job, resume: bool = True) -> dict[st
 
     try:
         for batch in batches:
-            values = np.column_stack([batch.column(i).to_numpy(zero_copy_only=False) for i in where]).astype(np.float64, copy=False)
+            values = np.column_stack([numbers(batch.column(i)) for i in where]).astype(np.float64, copy=False)
             try:
                 q = convert_rows(values, source, lookup("quat"), degrees=deg)
             except BadRowError as exc:
