@@ -1,8 +1,8 @@
 """Accuracy of the array-API path in float64 against the mpmath oracle: the edge-case
 bank and error measures of tests/test_accuracy.py, on each backend, within twice the
-numpy path's worst error for each conversion (the numpy path's compensated arithmetic
-is not repeated in the branch-free formulas; twice its worst is the budget the array-API
-path is held to). Run with ``-s`` for the table."""
+numpy path's worst error for each conversion, every one (the branch-free formulas
+repeat the kernels' compensated arithmetic only where it decides the worst case, as the
+rotation vector's angle does; twice the numpy path's worst is the budget). Run with ``-s`` for the table."""
 
 from __future__ import annotations
 
@@ -17,14 +17,6 @@ NAMES = [c.name for c in acc.CONVERSIONS]
 N_RANDOM = 40
 """Random rotations of the bank kept (every named edge case is kept): the oracle's cost
 is per row."""
-
-OVER_TWICE = {"from_rotvec": 4.5, "round trip/rotvec": 4.5}
-"""Conversions that miss the goal of twice the numpy path's worst, with the bound they
-do meet (the 4 eps budget of tests/test_accuracy.py, rounded up): the numpy kernel
-carries the rounding error of the angle ``|v|`` (compensated sums by fma); the
-branch-free formula rounds it once, up to ``|v| eps / 2``, which for angles near 2 pi
-is about 3 eps."""
-
 
 def _subset(args: tuple[np.ndarray, ...], labels: list[str]) -> tuple[tuple[np.ndarray, ...], list[str]]:
     seen, keep = 0, []
@@ -69,5 +61,5 @@ def test_within_twice_numpy(backend, name):
     out = tuple(be.get(o) for o in out)
     worst, i = _worst(conv, given, out)
     TABLE[(name, backend)] = (numpy_worst, worst)
-    budget = OVER_TWICE.get(name, max(2.0 * numpy_worst, 1.0))
+    budget = max(2.0 * numpy_worst, 1.0)
     assert worst <= budget, f"{name} on {backend}: {worst:.3f} eps at {labels[i]} (numpy {numpy_worst:.3f})"

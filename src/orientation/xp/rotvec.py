@@ -21,7 +21,7 @@ import math
 from typing import Any
 
 from .._backend import (
-    asarray_like, check, horner, is_torch, namespace, parts, poison, row_text, safe_norm, sign_nonneg, sqrt_where, stack,
+    asarray_like, check, eps, horner, is_torch, namespace, parts, poison, row_text, safe_norm, sign_nonneg, sqrt_where, stack,
     where_text,
 )  # fmt: skip
 from .quaternion import atan2_over
@@ -43,7 +43,11 @@ def quat_from_rotvec(v: Any) -> Any:
 
     Written on whole vectors (few, large operations: an eager library launches each one),
     with ``sin(h)/h`` and ``cos h`` of the half angle ``h`` as series in ``h^2`` below
-    ``h^2 < 1e-4`` (4 terms each: the first neglected is below 1e-21 there)."""
+    ``h^2 < 1e-4`` (4 terms each: the first neglected is below 1e-21 there). Above it the
+    angle is ``t + t_lo`` (:func:`_norm_error`) and its rounding ``d = t_lo / 2`` enters by
+    the first-order terms of the kernel (:func:`orientation._kernels.rotvec.quat_from_rotvec`):
+    ``cos(h + d) = cos h - d sin h``, ``sin(h + d) / (t + t_lo) = (sin h + d cos h - sin h
+    t_lo / t) / t``."""
     xp = namespace(v)
     t2 = xp.sum(v * v, axis=-1)
     bad = ~xp.isfinite(t2)
@@ -57,17 +61,71 @@ def quat_from_rotvec(v: Any) -> Any:
     check(v, bad, message)
     h2 = 0.25 * t2
     small = h2 < _HALF_SERIES
-    h = sqrt_where(xp, small, h2)
-    k = 0.5 * xp.where(small, horner(h2, _SINC4), xp.sin(h) / h)
-    c = xp.where(small, horner(h2, _COS4), xp.cos(h))
-    out = xp.concat([c[..., None], k[..., None] * v], axis=-1) if not is_torch(xp) else xp.cat([c[..., None], k[..., None] * v], -1)
-    return poison(xp, bad, out)
+    t = sqrt_where(xp, small, t2)
+    h = 0.5 * t
+    sn, cs = xp.sin(h), xp.cos(h)
+    d, rel = _norm_error(xp, v, t, small)
+    k = xp.where(small, 0.5 * horner(h2, _SINC4), (sn + (d * cs - sn * rel)) / t)
+    c = xp.where(small, horner(h2, _COS4), cs - d * sn)
+    return poison(xp, bad, xp.concat([c[..., None], k[..., None] * v], axis=-1))
 
 
 _HALF_SERIES = 1e-4
 _SINC4 = (1.0, -1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0)
 _COS4 = (1.0, -0.5, 1.0 / 24.0, -1.0 / 720.0)
+_FIRST_ORDER_MAX = 2.0**26
+"""Above this angle the first-order correction is dropped, as in the kernel
+(``_kernels.rotvec.FIRST_ORDER_MAX``: its neglected ``d^2 / 2`` exceeds eps / 32)."""
 
+
+def _norm_error(xp: Any, v: Any, t: Any, small: Any) -> tuple[Any, Any]:
+    """``(t_lo / 2, t_lo / t)`` with ``t_lo`` the rounding error of the norm ``t`` of
+    ``v``: ``|v| = t + t_lo`` to about eps^2 relative (the kernel's
+    ``_kernels.quaternion.norm3_exact``, without fma). Rounded once, ``|v|`` is off by up
+    to ``|v| eps`` (3 eps of rotation at 2 pi). The squares are split exactly by Veltkamp's
+    splitting (Dekker 1971, "A floating-point technique for extending the available
+    precision", Numer. Math. 18: ``x = hi + lo``, ``hi`` of half the digits, so ``hi^2`` and
+    ``hi lo`` are exact), summed with Knuth's TwoSum (TAOCP vol. 2, 4.2.2, Theorem B), and
+    ``s - t^2`` is found the same way (exact by Sterbenz: ``t^2`` is within a factor 2 of
+    ``s``). The correction is a constant for differentiation (its derivative is 0
+    analytically, and computing it costs the backward pass); it is 0 where ``small``
+    (the series serve there, and squares may underflow) and above
+    :data:`_FIRST_ORDER_MAX`."""
+    single = eps(v) > 1e-10
+    v, t = _constant(xp, v), _constant(xp, t)
+    if single and is_torch(xp):  # float64 holds the float32 norm's error exactly enough, in 6 operations
+        d = v.double()
+        r = ((xp.sqrt(xp.sum(d * d, axis=-1)) - t) / t).to(v.dtype)
+        r = xp.where(small | (t > _FIRST_ORDER_MAX), xp.zeros_like(r), r)
+        return r * t * 0.5, r
+    split = 4097.0 if single else 134217729.0  # 2^12 + 1, 2^27 + 1
+    c = v * split
+    hi = c - (c - v)
+    lo = v - hi
+    p = v * v
+    e = xp.sum((hi * hi - p) + lo * (hi + v), axis=-1)  # the squares' rounding errors
+    p0, p1, p2 = parts(p, 3)
+    s1 = p0 + p1
+    s = s1 + p2  # t2 summed again, in a known order
+    b1 = s1 - p0
+    b2 = s - s1
+    e = e + ((p0 - (s1 - b1)) + (p1 - b1)) + ((s1 - (s - b2)) + (p2 - b2))
+    c = t * split
+    th = c - (c - t)
+    r = ((s - th * th) - (t - th) * (th + t) + e) / (t * t)
+    r = xp.where(small | (t > _FIRST_ORDER_MAX), xp.zeros_like(r), 0.5 * r)
+    return r * t * 0.5, r
+
+
+def _constant(xp: Any, a: Any) -> Any:
+    """``a`` without a derivative (for terms whose derivative is 0 analytically)."""
+    if is_torch(xp):
+        return a.detach()
+    if getattr(xp, "__name__", "").startswith("jax"):
+        import jax
+
+        return jax.lax.stop_gradient(a)
+    return a
 
 def rotvec_from_quat(q: Any) -> Any:
     """Rotation vectors ``2 atan2(|v|, w) / |v| v`` (``w >= 0``), angle in [0, pi]."""
