@@ -10,7 +10,8 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from .._backend import check, eps, is_lazy, namespace, poison, row_text, stack, where_text
+from .._backend import check, eps, is_lazy, namespace, poison, row_text, where_text
+from ._ops import floor, parts, recip, stack, take_row
 from ..functional.sixd import special_procrustes
 from .quaternion import norm2
 
@@ -24,22 +25,25 @@ projected on SO(3) by :func:`polar`."""
 
 def matrix_from_quat(q: Any) -> Any:
     """``R = I + s (w [v]x + [v]x^2)``, ``s = 2 / |q|^2`` (the rounding of a stored unit
-    quaternion cancels)."""
+    quaternion cancels); the nine entries stacked once and viewed as ``(3, 3)``."""
     xp = namespace(q)
-    w, x, y, z = (q[..., i] for i in range(4))
+    w, x, y, z = parts(q, 4)
     xx, yy, zz = x * x, y * y, z * z
     xy, xz, yz = x * y, x * z, y * z
     wx, wy, wz = w * x, w * y, w * z
-    s = 2.0 / (w * w + xx + yy + zz)
-    rows = [
-        stack(xp, [1.0 - s * (yy + zz), s * (xy - wz), s * (xz + wy)]),
-        stack(xp, [s * (xy + wz), 1.0 - s * (xx + zz), s * (yz - wx)]),
-        stack(xp, [s * (xz - wy), s * (yz + wx), 1.0 - s * (xx + yy)]),
-    ]
-    return xp.stack(rows, axis=-2)
+    s = recip(xp, w * w + xx + yy + zz) * 2.0
+    n = -s  # 1 + (-s) a is 1 - s a to the bit, without torch's Python-level reflected subtraction
+    m = stack(xp, [
+        n * (yy + zz) + 1.0, s * (xy - wz), s * (xz + wy),
+        s * (xy + wz), n * (xx + zz) + 1.0, s * (yz - wx),
+        s * (xz - wy), s * (yz + wx), n * (xx + yy) + 1.0,
+    ])  # fmt: skip
+    return xp.reshape(m, tuple(m.shape[:-1]) + (3, 3))
 
 
 def _entries(m: Any) -> list[Any]:
+    if type(m).__module__.startswith("torch"):
+        return parts(m.reshape(tuple(m.shape[:-2]) + (9,)), 9)
     return [m[..., i, j] for i in range(3) for j in range(3)]
 
 
@@ -69,37 +73,26 @@ def _determinant(e: list[Any]) -> Any:
 def shepperd(xp: Any, e: list[Any]) -> Any:
     """Unit quaternions ``(..., 4)`` (``w >= 0``) of nearly orthonormal matrices given as
     their 9 entries: the column of ``S = 4 q q^T`` with the largest diagonal element
-    (Markley 2008), selected with ``where`` *before* anything is divided or rooted (so an
-    unused candidate cannot put a NaN into a gradient), then one power step ``S c`` and
-    the normalisation, as :func:`orientation._kernels.matrix.shepperd`."""
+    (Markley 2008), taken *before* anything is divided or rooted (so an unused candidate
+    cannot put a NaN into a gradient), then one power step ``S c`` and the normalisation,
+    as :func:`orientation._kernels.matrix.shepperd`. ``S`` is built once as ``(..., 4, 4)``
+    and the column taken by its index: a few whole-array operations instead of a ``where``
+    per component and candidate."""
     m00, m01, m02, m10, m11, m12, m20, m21, m22 = e
     t = m00 + m11 + m22
     s00, s11 = 1.0 + t, 1.0 + m00 - m11 - m22
     s22, s33 = 1.0 + m11 - m00 - m22, 1.0 + m22 - m00 - m11
     s01, s02, s03 = m21 - m12, m02 - m20, m10 - m01
     s12, s13, s23 = m01 + m10, m02 + m20, m12 + m21
-    b0 = (t >= m00) & (t >= m11) & (t >= m22)
-    b1 = (m00 >= m11) & (m00 >= m22)
-    b2 = m11 >= m22
-
-    def pick(c0: Any, c1: Any, c2: Any, c3: Any) -> Any:
-        return xp.where(b0, c0, xp.where(b1, c1, xp.where(b2, c2, c3)))
-
-    w = pick(s00, s01, s02, s03)
-    x = pick(s01, s11, s12, s13)
-    y = pick(s02, s12, s22, s23)
-    z = pick(s03, s13, s23, s33)
-    w, x, y, z = (
-        s00 * w + s01 * x + s02 * y + s03 * z,
-        s01 * w + s11 * x + s12 * y + s13 * z,
-        s02 * w + s12 * x + s22 * y + s23 * z,
-        s03 * w + s13 * x + s23 * y + s33 * z,
-    )
-    n2 = norm2([w, x, y, z])
-    positive = n2 > 0.0
-    r = 1.0 / xp.sqrt(xp.where(positive, n2, xp.ones_like(n2)))
-    r = xp.where(w < 0.0, -r, r)
-    return stack(xp, [w * r, x * r, y * r, z * r])
+    sm = stack(xp, [s00, s01, s02, s03, s01, s11, s12, s13, s02, s12, s22, s23, s03, s13, s23, s33])
+    sm = xp.reshape(sm, tuple(sm.shape[:-1]) + (4, 4))
+    # the first largest diagonal element, as the kernel's comparisons (ties to the lower index)
+    k = xp.argmax(stack(xp, [s00, s11, s22, s33]), axis=-1)
+    c = xp.matmul(sm, take_row(xp, sm, k)[..., None])[..., 0]
+    n2 = xp.sum(c * c, axis=-1, keepdims=True)
+    # n2 >= 1 for every matrix that is not rejected; the floor keeps the others finite
+    r = recip(xp, xp.sqrt(floor(xp, n2, 1e-30)))
+    return c * xp.where(c[..., :1] < 0.0, -r, r)
 
 
 def quat_from_matrix(m: Any) -> tuple[Any, Any]:
@@ -116,7 +109,7 @@ def quat_from_matrix(m: Any) -> tuple[Any, Any]:
     """
     xp = namespace(m)
     e = _entries(m)
-    finite = xp.isfinite(sum(e[1:], e[0]))
+    finite = xp.isfinite(xp.sum(xp.reshape(m, tuple(m.shape[:-2]) + (9,)), axis=-1))
     res = _residual(xp, e)
     res = xp.where(finite & ~xp.isnan(res), res, xp.full_like(res, math.inf))
     d = _determinant(e)

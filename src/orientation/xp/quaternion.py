@@ -11,9 +11,10 @@ import math
 from typing import Any
 
 from .._backend import (
-    batch_shape, check, eps, horner, is_torch, namespace, parts, poison, row_text, safe_norm, sqrt_where, stack,
+    batch_shape, check, eps, horner, is_lazy, is_torch, namespace, parts, poison, row_text, safe_norm, sqrt_where, stack,
     where_text,
 )  # fmt: skip
+from ._ops import floor, recip
 
 __all__ = [
     "quat_normalize", "xyzw_from_quat", "quat_dot", "quat_multiply", "quat_compose", "quat_conjugate",
@@ -125,7 +126,10 @@ def quat_compose(p: Any, q: Any) -> Any:
     n2 = xp.sum(out * out, axis=-1, keepdims=True)
     tol = 8.0 * max(eps(p), eps(q)) if hasattr(q, "dtype") else 8.0 * eps(p)
     off = xp.abs(n2 - 1.0) > tol
-    r = xp.where(off, 1.0 / xp.sqrt(xp.where(n2 > 0.0, n2, xp.ones_like(n2))), xp.ones_like(n2))
+    if not is_lazy(out) and not bool(xp.any(off)):  # eager, none off the sphere: out as it is (one boolean read)
+        return out
+    # the floor keeps a zero product (of invalid input) finite, value and gradient
+    r = xp.where(off, recip(xp, xp.sqrt(floor(xp, n2, 1e-30))), xp.ones_like(n2))
     return out * r
 
 

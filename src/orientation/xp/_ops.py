@@ -1,0 +1,57 @@
+"""Array operations the formulas of :mod:`orientation.xp` call many times per call, with
+the least Python between them: at a thousand rows an eager library's time goes to
+launching operations, so each one counts.
+
+No formula of a rotation is here.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from .. import _backend
+
+__all__: list[str] = []
+
+
+def stack(xp: Any, cs: list[Any]) -> Any:
+    """Components back into an array ``(..., len(cs))``: :func:`orientation._backend.stack`
+    without its broadcasting when every component has the same shape (the usual case)."""
+    shape = cs[0].shape
+    for c in cs[1:]:
+        if c.shape != shape:
+            return _backend.stack(xp, cs)
+    return xp.stack(cs, axis=-1)
+
+
+def recip(xp: Any, a: Any) -> Any:
+    """``1 / a``: torch's own ``reciprocal`` (``1.0 / tensor`` goes through a Python
+    wrapper that calls it), the division elsewhere."""
+    return xp.reciprocal(a) if _backend.is_torch(xp) else 1.0 / a
+
+
+def take_row(xp: Any, a: Any, k: Any) -> Any:
+    """Row ``k[...]`` of each matrix of ``a`` ``(..., n, m)``: ``(..., m)``."""
+    if _backend.is_torch(xp):  # gather: take_along_dim adds checks of its own (a few operations)
+        index = k[..., None, None].expand(tuple(k.shape) + (1, a.shape[-1]))
+        return xp.gather(a, -2, index)[..., 0, :]
+    if hasattr(xp, "take_along_axis"):
+        return xp.take_along_axis(a, k[..., None, None], axis=-2)[..., 0, :]
+    pick = xp.arange(a.shape[-2])[:, None] == k[..., None, None]  # (..., n, 1), one True
+    return xp.sum(xp.where(pick, a, xp.zeros_like(a)), axis=-2)
+
+
+def floor(xp: Any, a: Any, lo: float) -> Any:
+    """``max(a, lo)`` for a number ``lo`` (one operation on torch)."""
+    if _backend.is_torch(xp):
+        return xp.clamp_min(a, lo)
+    return xp.where(a > lo, a, xp.full_like(a, lo))
+
+
+def parts(a: Any, n: int) -> list[Any]:
+    """The ``n`` components along the last axis of ``a``. On torch they are first copied
+    to contiguous rows (one copy): an operation on a strided component costs several
+    times one on contiguous memory, and each component enters several operations."""
+    if type(a).__module__.startswith("torch") and a.ndim > 1:
+        return list(a.movedim(-1, 0).contiguous().unbind(0))
+    return [a[..., i] for i in range(n)]
