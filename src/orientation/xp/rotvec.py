@@ -21,9 +21,11 @@ import math
 from typing import Any
 
 from .._backend import (
-    asarray_like, check, eps, horner, is_torch, namespace, parts, poison, row_text, safe_norm, sign_nonneg, sqrt_where, stack,
+    asarray_like, check, eps, horner, is_torch, namespace, parts, poison, row_text, safe_norm, sign_nonneg, sqrt_where,
     where_text,
 )  # fmt: skip
+from ._ops import parts as components
+from ._ops import stack
 from .quaternion import atan2_over
 
 __all__ = ["quat_from_rotvec", "rotvec_from_quat", "quat_from_axis_angle", "axis_angle_from_quat",
@@ -49,7 +51,10 @@ def quat_from_rotvec(v: Any) -> Any:
     ``cos(h + d) = cos h - d sin h``, ``sin(h + d) / (t + t_lo) = (sin h + d cos h - sin h
     t_lo / t) / t``."""
     xp = namespace(v)
-    t2 = xp.sum(v * v, axis=-1)
+    cs = components(v, 3)
+    ps = [c * c for c in cs]
+    s1 = ps[0] + ps[1]
+    t2 = s1 + ps[2]
     bad = ~xp.isfinite(t2)
 
     def message(i: Any) -> str:
@@ -63,11 +68,17 @@ def quat_from_rotvec(v: Any) -> Any:
     small = h2 < _HALF_SERIES
     t = sqrt_where(xp, small, t2)
     h = 0.5 * t
-    sn, cs = xp.sin(h), xp.cos(h)
-    d, rel = _norm_error(xp, v, t, small)
-    k = xp.where(small, 0.5 * horner(h2, _SINC4), (sn + (d * cs - sn * rel)) / t)
-    c = xp.where(small, horner(h2, _COS4), cs - d * sn)
-    return poison(xp, bad, xp.concat([c[..., None], k[..., None] * v], axis=-1))
+    sn, co = xp.sin(h), xp.cos(h)
+    if eps(t) > 1e-10:
+        # float32: the angle rounded once (2.3 eps worst against 0.94 with the correction,
+        # which costs four times the conversion at 10^6 rows)
+        k = xp.where(small, 0.5 * horner(h2, _SINC4), sn / t)
+        c = xp.where(small, horner(h2, _COS4), co)
+    else:
+        d, rel = _norm_error(xp, cs, ps, s1, t2, t, small)
+        k = xp.where(small, 0.5 * horner(h2, _SINC4), (sn + (d * co - sn * rel)) / t)
+        c = xp.where(small, horner(h2, _COS4), co - d * sn)
+    return poison(xp, bad, stack(xp, [c, k * cs[0], k * cs[1], k * cs[2]]))
 
 
 _HALF_SERIES = 1e-4
@@ -78,9 +89,10 @@ _FIRST_ORDER_MAX = 2.0**26
 (``_kernels.rotvec.FIRST_ORDER_MAX``: its neglected ``d^2 / 2`` exceeds eps / 32)."""
 
 
-def _norm_error(xp: Any, v: Any, t: Any, small: Any) -> tuple[Any, Any]:
-    """``(t_lo / 2, t_lo / t)`` with ``t_lo`` the rounding error of the norm ``t`` of
-    ``v``: ``|v| = t + t_lo`` to about eps^2 relative (the kernel's
+def _norm_error(xp: Any, cs: list[Any], ps: list[Any], s1: Any, s: Any, t: Any, small: Any) -> tuple[Any, Any]:
+    """``(t_lo / 2, t_lo / t)`` with ``t_lo`` the rounding error of the norm ``t`` of the
+    vector of components ``cs`` (squares ``ps``, ``s1 = p0 + p1``, ``s = s1 + p2``):
+    ``|v| = t + t_lo`` to about eps^2 relative (the kernel's
     ``_kernels.quaternion.norm3_exact``, without fma). Rounded once, ``|v|`` is off by up
     to ``|v| eps`` (3 eps of rotation at 2 pi). The squares are split exactly by Veltkamp's
     splitting (Dekker 1971, "A floating-point technique for extending the available
@@ -91,27 +103,20 @@ def _norm_error(xp: Any, v: Any, t: Any, small: Any) -> tuple[Any, Any]:
     analytically, and computing it costs the backward pass); it is 0 where ``small``
     (the series serve there, and squares may underflow) and above
     :data:`_FIRST_ORDER_MAX`."""
-    single = eps(v) > 1e-10
-    v, t = _constant(xp, v), _constant(xp, t)
-    if single and is_torch(xp):  # float64 holds the float32 norm's error exactly enough, in 6 operations
-        d = v.double()
-        r = ((xp.sqrt(xp.sum(d * d, axis=-1)) - t) / t).to(v.dtype)
-        r = xp.where(small | (t > _FIRST_ORDER_MAX), xp.zeros_like(r), r)
-        return r * t * 0.5, r
-    split = 4097.0 if single else 134217729.0  # 2^12 + 1, 2^27 + 1
-    c = v * split
-    hi = c - (c - v)
-    lo = v - hi
-    p = v * v
-    e = xp.sum((hi * hi - p) + lo * (hi + v), axis=-1)  # the squares' rounding errors
-    p0, p1, p2 = parts(p, 3)
-    s1 = p0 + p1
-    s = s1 + p2  # t2 summed again, in a known order
+    cs, t = [_constant(xp, c) for c in cs], _constant(xp, t)
+    p0, p1, p2 = (_constant(xp, p) for p in ps)
+    s1, s = _constant(xp, s1), _constant(xp, s)
+    split = 134217729.0  # 2^27 + 1: float64
+    e = []
+    for c, p in zip(cs, (p0, p1, p2)):  # the squares' rounding errors
+        u = c * split
+        hi = u - (u - c)
+        e.append((hi * hi - p) + (c - hi) * (hi + c))
     b1 = s1 - p0
     b2 = s - s1
-    e = e + ((p0 - (s1 - b1)) + (p1 - b1)) + ((s1 - (s - b2)) + (p2 - b2))
-    c = t * split
-    th = c - (c - t)
+    e = (e[0] + e[1] + e[2]) + ((p0 - (s1 - b1)) + (p1 - b1)) + ((s1 - (s - b2)) + (p2 - b2))
+    u = t * split
+    th = u - (u - t)
     r = ((s - th * th) - (t - th) * (th + t) + e) / (t * t)
     r = xp.where(small | (t > _FIRST_ORDER_MAX), xp.zeros_like(r), 0.5 * r)
     return r * t * 0.5, r
