@@ -43,10 +43,9 @@ def quat_from_rotvec(v: Any) -> Any:
     """Unit quaternions ``(cos(theta/2), v sin(theta/2)/theta)`` of rotation vectors;
     ValueError (eager) or NaN (traced) for non-finite ones or norms beyond the float range.
 
-    Written on whole vectors (few, large operations: an eager library launches each one),
-    with ``sin(h)/h`` and ``cos h`` of the half angle ``h`` as series in ``h^2`` below
-    ``h^2 < 1e-4`` (4 terms each: the first neglected is below 1e-21 there). Above it the
-    angle is ``t + t_lo`` (:func:`_norm_error`) and its rounding ``d = t_lo / 2`` enters by
+    ``sin(h)/h`` and ``cos h`` of the half angle ``h`` are series in ``h^2`` below
+    ``h^2 < 1e-4`` (4 terms each: the first neglected is below 1e-21 there). Above it, in
+    float64, the angle is ``t + t_lo`` (:func:`_norm_error`) and its rounding ``d = t_lo / 2`` enters by
     the first-order terms of the kernel (:func:`orientation._kernels.rotvec.quat_from_rotvec`):
     ``cos(h + d) = cos h - d sin h``, ``sin(h + d) / (t + t_lo) = (sin h + d cos h - sin h
     t_lo / t) / t``."""
@@ -102,7 +101,9 @@ def _norm_error(xp: Any, cs: list[Any], ps: list[Any], s1: Any, s: Any, t: Any, 
     ``s``). The correction is a constant for differentiation (its derivative is 0
     analytically, and computing it costs the backward pass); it is 0 where ``small``
     (the series serve there, and squares may underflow) and above
-    :data:`_FIRST_ORDER_MAX`."""
+    :data:`_FIRST_ORDER_MAX`. A compiler that contracts ``a b - c`` into an fma (the C++
+    kernels of ``torch.compile`` may) makes the split inexact and the correction only
+    approximate; eager torch, JAX and CuPy evaluate each operation rounded."""
     cs, t = [_constant(xp, c) for c in cs], _constant(xp, t)
     p0, p1, p2 = (_constant(xp, p) for p in ps)
     s1, s = _constant(xp, s1), _constant(xp, s)
