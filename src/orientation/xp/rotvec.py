@@ -103,7 +103,8 @@ def _norm_error(xp: Any, cs: list[Any], ps: list[Any], s1: Any, s: Any, t: Any, 
     (the series serve there, and squares may underflow) and above
     :data:`_FIRST_ORDER_MAX`. A compiler that contracts ``a b - c`` into an fma (the C++
     kernels of ``torch.compile`` may) makes the split inexact and the correction only
-    approximate; eager torch, JAX and CuPy evaluate each operation rounded."""
+    approximate; eager operations are each rounded (tests/test_xp_accuracy.py measures
+    eager torch and JAX)."""
     cs, t = [_constant(xp, c) for c in cs], _constant(xp, t)
     p0, p1, p2 = (_constant(xp, p) for p in ps)
     s1, s = _constant(xp, s1), _constant(xp, s)
