@@ -21,9 +21,11 @@ import math
 from typing import Any
 
 from .._backend import (
-    asarray_like, check, horner, is_torch, namespace, parts, poison, row_text, safe_norm, sign_nonneg, sqrt_where, stack,
+    asarray_like, check, eps, horner, is_torch, namespace, parts, poison, row_text, safe_norm, sign_nonneg, sqrt_where,
     where_text,
 )  # fmt: skip
+from ._ops import parts as components
+from ._ops import stack
 from .quaternion import atan2_over
 
 __all__ = ["quat_from_rotvec", "rotvec_from_quat", "quat_from_axis_angle", "axis_angle_from_quat",
@@ -41,11 +43,17 @@ def quat_from_rotvec(v: Any) -> Any:
     """Unit quaternions ``(cos(theta/2), v sin(theta/2)/theta)`` of rotation vectors;
     ValueError (eager) or NaN (traced) for non-finite ones or norms beyond the float range.
 
-    Written on whole vectors (few, large operations: an eager library launches each one),
-    with ``sin(h)/h`` and ``cos h`` of the half angle ``h`` as series in ``h^2`` below
-    ``h^2 < 1e-4`` (4 terms each: the first neglected is below 1e-21 there)."""
+    ``sin(h)/h`` and ``cos h`` of the half angle ``h`` are series in ``h^2`` below
+    ``h^2 < 1e-4`` (4 terms each: the first neglected is below 1e-21 there). Above it, in
+    float64, the angle is ``t + t_lo`` (:func:`_norm_error`) and its rounding ``d = t_lo / 2`` enters by
+    the first-order terms of the kernel (:func:`orientation._kernels.rotvec.quat_from_rotvec`):
+    ``cos(h + d) = cos h - d sin h``, ``sin(h + d) / (t + t_lo) = (sin h + d cos h - sin h
+    t_lo / t) / t``."""
     xp = namespace(v)
-    t2 = xp.sum(v * v, axis=-1)
+    cs = components(v, 3)
+    ps = [c * c for c in cs]
+    s1 = ps[0] + ps[1]
+    t2 = s1 + ps[2]
     bad = ~xp.isfinite(t2)
 
     def message(i: Any) -> str:
@@ -57,17 +65,74 @@ def quat_from_rotvec(v: Any) -> Any:
     check(v, bad, message)
     h2 = 0.25 * t2
     small = h2 < _HALF_SERIES
-    h = sqrt_where(xp, small, h2)
-    k = 0.5 * xp.where(small, horner(h2, _SINC4), xp.sin(h) / h)
-    c = xp.where(small, horner(h2, _COS4), xp.cos(h))
-    out = xp.concat([c[..., None], k[..., None] * v], axis=-1) if not is_torch(xp) else xp.cat([c[..., None], k[..., None] * v], -1)
-    return poison(xp, bad, out)
+    t = sqrt_where(xp, small, t2)
+    h = 0.5 * t
+    sn, co = xp.sin(h), xp.cos(h)
+    if eps(t) > 1e-10:
+        # float32: the angle rounded once (2.3 eps worst against 0.94 with the correction,
+        # which costs four times the conversion at 10^6 rows)
+        k = xp.where(small, 0.5 * horner(h2, _SINC4), sn / t)
+        c = xp.where(small, horner(h2, _COS4), co)
+    else:
+        d, rel = _norm_error(xp, cs, ps, s1, t2, t, small)
+        k = xp.where(small, 0.5 * horner(h2, _SINC4), (sn + (d * co - sn * rel)) / t)
+        c = xp.where(small, horner(h2, _COS4), co - d * sn)
+    return poison(xp, bad, stack(xp, [c, k * cs[0], k * cs[1], k * cs[2]]))
 
 
 _HALF_SERIES = 1e-4
 _SINC4 = (1.0, -1.0 / 6.0, 1.0 / 120.0, -1.0 / 5040.0)
 _COS4 = (1.0, -0.5, 1.0 / 24.0, -1.0 / 720.0)
+_FIRST_ORDER_MAX = 2.0**26
+"""Above this angle the first-order correction is dropped, as in the kernel
+(``_kernels.rotvec.FIRST_ORDER_MAX``: its neglected ``d^2 / 2`` exceeds eps / 32)."""
 
+
+def _norm_error(xp: Any, cs: list[Any], ps: list[Any], s1: Any, s: Any, t: Any, small: Any) -> tuple[Any, Any]:
+    """``(t_lo / 2, t_lo / t)`` with ``t_lo`` the rounding error of the norm ``t`` of the
+    vector of components ``cs`` (squares ``ps``, ``s1 = p0 + p1``, ``s = s1 + p2``):
+    ``|v| = t + t_lo`` to about eps^2 relative (the kernel's
+    ``_kernels.quaternion.norm3_exact``, without fma). Rounded once, ``|v|`` is off by up
+    to ``|v| eps`` (3 eps of rotation at 2 pi). The squares are split exactly by Veltkamp's
+    splitting (Dekker 1971, "A floating-point technique for extending the available
+    precision", Numer. Math. 18: ``x = hi + lo``, ``hi`` of half the digits, so ``hi^2`` and
+    ``hi lo`` are exact), summed with Knuth's TwoSum (TAOCP vol. 2, 4.2.2, Theorem B), and
+    ``s - t^2`` is found the same way (exact by Sterbenz: ``t^2`` is within a factor 2 of
+    ``s``). The correction is a constant for differentiation (its derivative is 0
+    analytically, and computing it costs the backward pass); it is 0 where ``small``
+    (the series serve there, and squares may underflow) and above
+    :data:`_FIRST_ORDER_MAX`. A compiler that contracts ``a b - c`` into an fma (the C++
+    kernels of ``torch.compile`` may) makes the split inexact and the correction only
+    approximate; eager operations are each rounded (tests/test_xp_accuracy.py measures
+    eager torch and JAX)."""
+    cs, t = [_constant(xp, c) for c in cs], _constant(xp, t)
+    p0, p1, p2 = (_constant(xp, p) for p in ps)
+    s1, s = _constant(xp, s1), _constant(xp, s)
+    split = 134217729.0  # 2^27 + 1: float64
+    e = []
+    for c, p in zip(cs, (p0, p1, p2)):  # the squares' rounding errors
+        u = c * split
+        hi = u - (u - c)
+        e.append((hi * hi - p) + (c - hi) * (hi + c))
+    b1 = s1 - p0
+    b2 = s - s1
+    e = (e[0] + e[1] + e[2]) + ((p0 - (s1 - b1)) + (p1 - b1)) + ((s1 - (s - b2)) + (p2 - b2))
+    u = t * split
+    th = u - (u - t)
+    r = ((s - th * th) - (t - th) * (th + t) + e) / (t * t)
+    r = xp.where(small | (t > _FIRST_ORDER_MAX), xp.zeros_like(r), 0.5 * r)
+    return r * t * 0.5, r
+
+
+def _constant(xp: Any, a: Any) -> Any:
+    """``a`` without a derivative (for terms whose derivative is 0 analytically)."""
+    if is_torch(xp):
+        return a.detach()
+    if getattr(xp, "__name__", "").startswith("jax"):
+        import jax
+
+        return jax.lax.stop_gradient(a)
+    return a
 
 def rotvec_from_quat(q: Any) -> Any:
     """Rotation vectors ``2 atan2(|v|, w) / |v| v`` (``w >= 0``), angle in [0, pi]."""
