@@ -17,7 +17,7 @@ __all__: list[str] = []
 
 def copy(a: Any) -> Any:
     """A copy of ``a`` that keeps autograd history (torch) or ``a`` itself (JAX, immutable)."""
-    if not foreign(a):
+    if type(a) is np.ndarray or not foreign(a):
         return a.copy()
     xp = namespace(a)
     if getattr(xp, "__name__", "") == "torch":
@@ -29,14 +29,14 @@ def copy(a: Any) -> Any:
 
 def like(values: Any, ref: Any) -> Any:
     """``values`` (numbers or a numpy array) as an array of ``ref``'s library, dtype and device."""
-    if not foreign(ref):
+    if type(ref) is np.ndarray or not foreign(ref):
         return np.asarray(values, ref.dtype)
     return asarray_like(namespace(ref), np.asarray(values, np.float64), ref)
 
 
 def zeros(ref: Any, shape: tuple[int, ...]) -> Any:
     """Zeros of ``shape`` in ``ref``'s library, dtype and device."""
-    if not foreign(ref):
+    if type(ref) is np.ndarray or not foreign(ref):
         return np.zeros(shape, ref.dtype)
     xp = namespace(ref)
     return xp.broadcast_to(like(0.0, ref), shape) * 1.0  # a fresh array (the product), not a view
@@ -44,14 +44,14 @@ def zeros(ref: Any, shape: tuple[int, ...]) -> Any:
 
 def norm_last(a: Any) -> Any:
     """The Euclidean norm along the last axis."""
-    if not foreign(a):
+    if type(a) is np.ndarray or not foreign(a):
         return np.linalg.norm(a, axis=-1)
     xp = namespace(a)
     return xp.sqrt(xp.sum(a * a, axis=-1))
 
 
 def reshape(a: Any, shape: tuple[int, ...]) -> Any:
-    return a.reshape(shape) if not foreign(a) else namespace(a).reshape(a, shape)
+    return a.reshape(shape) if type(a) is np.ndarray or not foreign(a) else namespace(a).reshape(a, shape)
 
 
 def concat(arrays: list[Any], axis: int) -> Any:
@@ -63,7 +63,7 @@ def concat(arrays: list[Any], axis: int) -> Any:
 
 def all_last(cond: Any) -> Any:
     """``cond.all(axis=-1)``."""
-    return np.all(cond, axis=-1) if not foreign(cond) else namespace(cond).all(cond, axis=-1)
+    return np.all(cond, axis=-1) if type(cond) is np.ndarray or not foreign(cond) else namespace(cond).all(cond, axis=-1)
 
 
 def shape(a: Any) -> tuple[int, ...]:
@@ -85,7 +85,7 @@ def eps(dtype: Any) -> float:
 
 def count_and_max(over: Any, values: Any) -> tuple[int, float]:
     """How many of ``over`` hold and the largest of ``values`` (read from eager arrays)."""
-    if not foreign(over):
+    if type(over) is np.ndarray or not foreign(over):
         return int(np.count_nonzero(over)), float(np.max(values))
     xp = namespace(over)
     ones = xp.where(over, xp.ones_like(values), xp.zeros_like(values))
@@ -94,7 +94,7 @@ def count_and_max(over: Any, values: Any) -> tuple[int, float]:
 
 def first_index(cond: Any) -> tuple[int, ...]:
     """The index of the first True of ``cond`` (read from an eager array), as a tuple."""
-    if not foreign(cond):
+    if type(cond) is np.ndarray or not foreign(cond):
         return tuple(int(i) for i in np.unravel_index(int(np.argmax(np.ravel(cond))), cond.shape))
     xp = namespace(cond)
     flat = xp.reshape(cond, (-1,))
@@ -108,6 +108,6 @@ def first_index(cond: Any) -> tuple[int, ...]:
 
 def text(a: Any) -> str:
     """``a``'s values for a repr: numpy's printing, or the library's own repr."""
-    if not foreign(a):
+    if type(a) is np.ndarray or not foreign(a):
         return repr(a.tolist()) if a.ndim == 1 else np.array2string(a, separator=", ", threshold=24, max_line_width=1000)
     return repr(a)

@@ -34,6 +34,13 @@ from .functional.quaternion import quat_angle, quat_compose, quat_conjugate, qua
 from .functional.rotvec import quat_from_rotvec, rotvec_from_quat
 from .quaternion import Quaternion
 
+# the functional functions' numpy paths beneath the array-API seam, which the commonest
+# single calls take for numpy arrays (the seam's dispatch cost them a quarter to a third)
+_euler_from_quat_np = euler_from_quat.__wrapped__
+_quat_from_euler_np = quat_from_euler.__wrapped__
+_quat_normalize_np = quat_normalize.__wrapped__
+_quat_conjugate_np = quat_conjugate.__wrapped__
+
 __all__ = ["Rotation", "orthonormalize", "orthonormality_residual", "as_unit_quats"]
 
 
@@ -122,7 +129,8 @@ class Rotation:
         """
         if isinstance(quat, Quaternion):
             quat = quat.components
-        return _wrap(quat_normalize(as_array(quat, (4,), "quaternions"), scalar_first=scalar_first))
+        q = as_array(quat, (4,), "quaternions")
+        return _wrap((_quat_normalize_np if type(q) is np.ndarray else quat_normalize)(q, scalar_first=scalar_first))
 
     @classmethod
     def from_matrix(
@@ -234,7 +242,8 @@ class Rotation:
         by the first nonzero of x, y, z).
         """
         if scalar_first and not canonical:
-            return A.copy(self._q)
+            q = self._q
+            return q.copy() if type(q) is np.ndarray else A.copy(q)
         q = F.quat_canonical(self._q) if canonical else self._q
         return q if scalar_first else F.xyzw_from_quat(q)
 
@@ -282,7 +291,9 @@ class Rotation:
         if hasattr(seq, "to_rotation"):
             _check_units(seq, degrees)
             return seq.to_rotation(angles)
-        return _wrap(quat_from_euler(seq, as_array(angles, (), "Euler angles"), degrees=bool(degrees)))
+        a = as_array(angles, (), "Euler angles")
+        # numpy angles skip the seam's dispatch (a third of a single from_euler's time)
+        return _wrap((_quat_from_euler_np if type(a) is np.ndarray else quat_from_euler)(seq, a, degrees=bool(degrees)))
 
     def as_euler(
         self,
@@ -317,7 +328,10 @@ class Rotation:
             return seq.from_rotation(self, gimbal=gimbal)
         degrees = bool(degrees)
         if hint is None:
-            return euler_from_quat(self._q, seq, degrees, gimbal, lock_tol)
+            # stored numpy quaternions skip the seam's dispatch (a third of a single as_euler's time)
+            return (_euler_from_quat_np if type(self._q) is np.ndarray else euler_from_quat)(
+                self._q, seq, degrees, gimbal, lock_tol
+            )
         angles = euler_from_quat(self._q, seq, degrees=degrees, gimbal="ignore", lock_tol=lock_tol)
         h = as_array(hint, (3,), "hint angles")
         if not np.isfinite(h).all():
@@ -358,7 +372,8 @@ class Rotation:
 
     def inv(self) -> Rotation:
         """The inverse rotations."""
-        return _wrap(quat_conjugate(self._q))
+        q = self._q
+        return _wrap((_quat_conjugate_np if type(q) is np.ndarray else quat_conjugate)(q))
 
     def power(self, t: ArrayLike) -> Rotation:
         """Fractional rotations ``r^t``: ``t`` ``(...)`` times the angle, about the same axis.

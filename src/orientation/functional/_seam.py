@@ -20,7 +20,9 @@ from .._backend import foreign
 __all__: list[str] = []
 
 _F = TypeVar("_F", bound=Callable[..., Any])
-_ND = np.ndarray
+# numpy arrays and the plain values passed beside arrays (sequences, flags, options):
+# never another library's arrays, told apart by one set lookup rather than a call
+_NATIVE = frozenset({np.ndarray, str, bool, int, float, type(None), tuple, list, dict})
 XP: list[Any] = []
 """:mod:`orientation.xp`, once it is imported (it imports this layer, so it puts itself
 here; ``import orientation`` does so)."""
@@ -34,7 +36,7 @@ def array_api(f: _F) -> _F:
     @functools.wraps(f)
     def dispatch(*args: Any, **kwargs: Any) -> Any:
         for a in args:
-            if type(a) is not _ND and foreign(a):
+            if type(a) not in _NATIVE and foreign(a):
                 return getattr(XP[0], name)(*args, **kwargs)
         return f(*args, **kwargs)
 
