@@ -21,7 +21,9 @@ from .._xp_slot import xp
 __all__: list[str] = []
 
 _F = TypeVar("_F", bound=Callable[..., Any])
-_ND = np.ndarray
+# numpy arrays and the plain values passed beside arrays (sequences, flags, options):
+# never another library's arrays, told apart by one set lookup rather than a call
+_NATIVE = frozenset({np.ndarray, str, bool, int, float, type(None), tuple, list, dict})
 
 
 def array_api(f: _F) -> _F:
@@ -32,7 +34,7 @@ def array_api(f: _F) -> _F:
     @functools.wraps(f)
     def dispatch(*args: Any, **kwargs: Any) -> Any:
         for a in args:
-            if type(a) is not _ND and foreign(a):
+            if type(a) not in _NATIVE and foreign(a):
                 return getattr(xp(), name)(*args, **kwargs)
         return f(*args, **kwargs)
 
