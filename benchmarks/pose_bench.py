@@ -8,7 +8,8 @@ at N = 1 and N = 1 000 000. Medians of interleaved repeats (``benchmarks.timing`
 ratio is scipy's time over ours; the copy limit is numpy reading the input's bytes and
 writing a new array of the output's.
 
-Options: ``--sizes 1 1000``, ``--ops compose inv``.
+Options: ``--sizes 1 1000``, ``--ops compose inv``, ``--repeats 7`` (turns), ``--budget 0.05``
+(seconds a sample).
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ def run(sizes: tuple[int, ...], ops: list[str], repeats: int, budget: float) -> 
             calls = {"ours": ours, "scipy": theirs, "copy": copier(entry.reads * n, entry.writes * n)}
             for f in calls.values():
                 f()  # compile or load the kernels, warm the caches
-            t = compare(calls, repeats, budget, more=4 * repeats, seconds=1.0)
+            t = compare(calls, repeats, budget, more=4 * repeats, seconds=20 * budget)
             rows.append((name, n, t["ours"], t["scipy"], t["copy"]))
     return rows
 
@@ -44,9 +45,11 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=list(SIZES))
     parser.add_argument("--ops", nargs="+", default=list(POSE_OPS), choices=list(POSE_OPS))
+    parser.add_argument("--repeats", type=int, default=REPEATS)
+    parser.add_argument("--budget", type=float, default=BUDGET)
     args = parser.parse_args(argv)
     with _kernels.compiled_only():  # a long-running process's steady state (as python -m benchmarks)
-        rows = run(tuple(args.sizes), args.ops, REPEATS, BUDGET)
+        rows = run(tuple(args.sizes), args.ops, args.repeats, args.budget)
     print("| operation | N | ours | scipy | ratio | ours / copy limit |")
     print("|---|---:|---:|---:|---:|---:|")
     for name, n, ours, theirs, copy in rows:

@@ -94,7 +94,7 @@ def test_pose_harness_runs(capsys):
     from benchmarks import pose_bench
 
     assert set(POSE_OPS) >= {"compose", "inv", "apply", "from_matrix", "as_exp_coords", "twist", "align_points"}
-    pose_bench.main(["--sizes", "1", "10"])
+    pose_bench.main(["--sizes", "1", "10", "--repeats", "1", "--budget", "0"])
     out = capsys.readouterr().out
     for name in POSE_OPS:
         assert f"| {name} | 1 |" in out and f"| {name} | 10 |" in out
