@@ -209,6 +209,11 @@ def test_shape_errors_like_numpy(be):
         Rotation.from_quat(be.put(np.zeros(3)))
 
 
+def _passes_in_a_fresh_process(code: str) -> None:
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout + run.stderr
+
+
 def test_core_import_loads_no_tensor_library():
     code = (
         "import sys, numpy as np, orientation; from orientation import Rotation;"
@@ -216,8 +221,7 @@ def test_core_import_loads_no_tensor_library():
         "bad = [m for m in ('torch', 'jax', 'jaxlib', 'array_api_compat', 'array_api_strict') "
         "if m in sys.modules]; print(bad); sys.exit(1 if bad else 0)"
     )
-    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert run.returncode == 0, run.stdout + run.stderr
+    _passes_in_a_fresh_process(code)
 
 
 def test_the_first_tensor_loads_the_array_api_formulas():
@@ -231,8 +235,7 @@ def test_the_first_tensor_loads_the_array_api_formulas():
         "m = F.matrix_from_quat(torch.tensor([[1.0, 0, 0, 0]], dtype=torch.float64))\n"
         "assert isinstance(m, torch.Tensor) and 'orientation.xp' in sys.modules\n"
     )
-    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert run.returncode == 0, run.stdout + run.stderr
+    _passes_in_a_fresh_process(code)
 
 
 def test_numpy_path_unchanged():

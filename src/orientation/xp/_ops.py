@@ -55,3 +55,13 @@ def parts(a: Any, n: int) -> list[Any]:
     if type(a).__module__.startswith("torch") and a.ndim > 1:
         return list(a.movedim(-1, 0).contiguous().unbind(0))
     return [a[..., i] for i in range(n)]
+
+
+def cat(xp: Any, arrays: list[Any], axis: int = -1) -> Any:
+    """``arrays`` joined along ``axis`` (torch's ``cat``, the array API's ``concat``)."""
+    return xp.cat(arrays, axis) if _backend.is_torch(xp) else xp.concat(arrays, axis=axis)
+
+
+def cross(xp: Any, a: Any, b: Any) -> Any:
+    """Cross products of vectors ``(..., 3)``."""
+    return xp.cross(a, b, dim=-1) if _backend.is_torch(xp) else xp.linalg.cross(a, b)

@@ -14,11 +14,13 @@ from __future__ import annotations
 from typing import Any
 
 from .._backend import (
-    asarray_like, check, is_torch, namespace, parts, poison, row_text, safe_norm, sqrt_where, stack, where_text,
+    asarray_like, batch_shape, check, horner, namespace, parts, poison, row_text, safe_norm, sqrt_where, stack,
+    where_text,
 )  # fmt: skip
 from .._kernels.calculus import _B, _C, THETA_SERIES
 from .._kernels.pose import _DRIFT
 from .geometry import distance
+from ._ops import cat, cross
 from .interpolation import quat_power
 from .matrix import matrix_from_quat, quat_from_matrix
 from .quaternion import norm2, product, quat_rotate, sinc_cos
@@ -31,19 +33,10 @@ __all__ = [
 ]  # fmt: skip
 
 
-def _cat(xp: Any, arrays: list[Any]) -> Any:
-    return xp.cat(arrays, -1) if is_torch(xp) else xp.concat(arrays, axis=-1)
-
-
 def _broadcast(xp: Any, a: Any, ta: int, b: Any, tb: int) -> tuple[Any, Any]:
     """``a`` and ``b`` broadcast to one batch shape (their trailing ``ta``, ``tb`` axes kept)."""
+    batch = batch_shape((a, ta), (b, tb))
     sa, sb = tuple(a.shape), tuple(b.shape)
-    n = max(len(sa) - ta, len(sb) - tb)
-    ba, bb = (1,) * (n - len(sa) + ta) + sa[: len(sa) - ta], (1,) * (n - len(sb) + tb) + sb[: len(sb) - tb]
-    batch = tuple(x if y == 1 else y for x, y in zip(ba, bb))
-    for x, y in zip(ba, bb):
-        if x != y and 1 not in (x, y):
-            raise ValueError(f"batch shapes {sa[: len(sa) - ta]} and {sb[: len(sb) - tb]} do not broadcast")
     if batch != sa[: len(sa) - ta]:
         a = xp.broadcast_to(a, batch + sa[len(sa) - ta :])
     if batch != sb[: len(sb) - tb]:
@@ -58,17 +51,6 @@ def _finite_rows(xp: Any, a: Any, what: str) -> Any:
     return bad
 
 
-def _cross(xp: Any, a: Any, b: Any) -> Any:
-    return xp.cross(a, b, dim=-1) if is_torch(xp) else xp.linalg.cross(a, b)
-
-
-def _series(t2: Any, coeffs: tuple[float, ...]) -> Any:
-    r = coeffs[-1]
-    for c in coeffs[-2::-1]:
-        r = r * t2 + c
-    return r
-
-
 def _jacobian_apply(xp: Any, phi: Any, v: Any, inverse: bool) -> Any:
     """``J_l(phi) v = v + a phi x v + b phi x (phi x v)`` (``a = (1 - cos t)/t^2``,
     ``b = (t - sin t)/t^3``), or with ``inverse`` ``J_l(phi)^-1 v`` (``a = -1/2``,
@@ -80,13 +62,13 @@ def _jacobian_apply(xp: Any, phi: Any, v: Any, inverse: bool) -> Any:
     if inverse:
         a = -0.5
         h = 0.5 * t
-        b = xp.where(small, _series(t2, _C), 1.0 / (t * t) - xp.cos(h) / (2.0 * t * xp.sin(h)))
+        b = xp.where(small, horner(t2, _C), 1.0 / (t * t) - xp.cos(h) / (2.0 * t * xp.sin(h)))
     else:
         k, _ = sinc_cos(xp, 0.25 * t2)  # sin(t/2) / (t/2): a = k^2 / 2, no cancellation
         a = 0.5 * k * k
-        b = xp.where(small, _series(t2, _B), (t - xp.sin(t)) / (t * t * t))
-    c1 = _cross(xp, phi, v)
-    return v + a * c1 + b * _cross(xp, phi, c1)
+        b = xp.where(small, horner(t2, _B), (t - xp.sin(t)) / (t * t * t))
+    c1 = cross(xp, phi, v)
+    return v + a * c1 + b * cross(xp, phi, c1)
 
 
 def pose_from_matrix(m: Any) -> tuple[Any, Any, Any]:
@@ -117,10 +99,10 @@ def matrix_from_pose(q: Any, t: Any) -> Any:
     xp = namespace(q, t)
     q, t = _broadcast(xp, q, 1, t, 1)
     r = matrix_from_quat(q)
-    top = _cat(xp, [r, t[..., :, None]])
+    top = cat(xp, [r, t[..., :, None]])
     zero = xp.zeros_like(t[..., :1])
-    bottom = _cat(xp, [zero, zero, zero, xp.ones_like(zero)])[..., None, :]
-    return xp.cat([top, bottom], -2) if is_torch(xp) else xp.concat([top, bottom], axis=-2)
+    bottom = cat(xp, [zero, zero, zero, xp.ones_like(zero)])[..., None, :]
+    return cat(xp, [top, bottom], axis=-2)
 
 
 def pose_from_components(t: Any, q: Any) -> tuple[Any, Any]:
@@ -185,7 +167,7 @@ def exp_coords_from_pose(q: Any, t: Any) -> Any:
     xp = namespace(q, t)
     q, t = _broadcast(xp, q, 1, t, 1)
     phi = rotvec_from_quat(q)
-    return _cat(xp, [phi, _jacobian_apply(xp, phi, t, inverse=True)])
+    return cat(xp, [phi, _jacobian_apply(xp, phi, t, inverse=True)])
 
 
 def dual_quat_from_pose(q: Any, t: Any, *, scalar_first: bool = True) -> Any:
@@ -193,10 +175,10 @@ def dual_quat_from_pose(q: Any, t: Any, *, scalar_first: bool = True) -> Any:
     ``(w, x, y, z)``, or ``(x, y, z, w)`` with ``scalar_first=False``."""
     xp = namespace(q, t)
     q, t = _broadcast(xp, q, 1, t, 1)
-    d = 0.5 * product(xp, _cat(xp, [xp.zeros_like(t[..., :1]), t]), q)
+    d = 0.5 * product(xp, cat(xp, [xp.zeros_like(t[..., :1]), t]), q)
     if scalar_first:
-        return _cat(xp, [q, d])
-    return _cat(xp, [q[..., 1:], q[..., :1], d[..., 1:], d[..., :1]])
+        return cat(xp, [q, d])
+    return cat(xp, [q[..., 1:], q[..., :1], d[..., 1:], d[..., :1]])
 
 
 def _dual_parts(xp: Any, d: Any, scalar_first: bool) -> tuple[Any, Any, Any, Any]:
@@ -204,8 +186,8 @@ def _dual_parts(xp: Any, d: Any, scalar_first: bool) -> tuple[Any, Any, Any, Any
     if scalar_first:
         r, du = d[..., :4], d[..., 4:]
     else:
-        r = _cat(xp, [d[..., 3:4], d[..., :3]])
-        du = _cat(xp, [d[..., 7:8], d[..., 4:7]])
+        r = cat(xp, [d[..., 3:4], d[..., :3]])
+        du = cat(xp, [d[..., 7:8], d[..., 4:7]])
     n2 = norm2(parts(r, 4))
     bad = ~(xp.isfinite(n2 + xp.sum(du, axis=-1)) & (n2 > 0.0))
 
@@ -240,7 +222,7 @@ def normalize_dual_quat(d: Any, *, scalar_first: bool = True) -> Any:
     xp = namespace(d)
     q, du, _, bad = _dual_parts(xp, d, scalar_first)
     du = du - xp.sum(q * du, axis=-1, keepdims=True) * q
-    out = _cat(xp, [q, du]) if scalar_first else _cat(xp, [q[..., 1:], q[..., :1], du[..., 1:], du[..., :1]])
+    out = cat(xp, [q, du]) if scalar_first else cat(xp, [q[..., 1:], q[..., :1], du[..., 1:], du[..., :1]])
     return poison(xp, bad, out)
 
 

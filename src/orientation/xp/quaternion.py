@@ -14,7 +14,7 @@ from .._backend import (
     batch_shape, check, eps, horner, is_lazy, is_torch, namespace, parts, poison, row_text, safe_norm, sqrt_where, stack,
     where_text,
 )  # fmt: skip
-from ._ops import floor, recip
+from ._ops import cat, cross, floor, recip
 
 __all__ = [
     "quat_normalize", "xyzw_from_quat", "quat_dot", "quat_multiply", "quat_compose", "quat_conjugate",
@@ -97,10 +97,9 @@ def product(xp: Any, p: Any, q: Any) -> Any:
     written on whole vectors: a few large operations, as an eager library launches each."""
     pw, pv = p[..., :1], p[..., 1:]
     qw, qv = q[..., :1], q[..., 1:]
-    cross = xp.linalg.cross(pv, qv) if hasattr(xp, "linalg") and not is_torch(xp) else xp.cross(pv, qv, dim=-1)
     w = pw * qw - xp.sum(pv * qv, axis=-1, keepdims=True)
-    v = pw * qv + qw * pv + cross
-    return xp.cat([w, v], -1) if is_torch(xp) else xp.concat([w, v], axis=-1)
+    v = pw * qv + qw * pv + cross(xp, pv, qv)
+    return cat(xp, [w, v])
 
 
 def quat_multiply(p: Any, q: Any) -> Any:
