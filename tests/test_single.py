@@ -26,6 +26,7 @@ from hypothesis import strategies as st
 
 from orientation import Rotation, ops
 from orientation.functional import euler
+from orientation.functional import interpolation as fi
 from tests import edge_cases
 from tests.registry import OPERATIONS
 
@@ -378,3 +379,56 @@ def test_results_are_fresh_writable_arrays_and_rotations_still_pickle():
     assert r.as_matrix()[0, 0] != 7.0
     assert type(r.magnitude()) is np.float64 and type(Rotation.from_quat(r.as_quat().astype(np.float32)).magnitude()) is np.float32
     assert pickle.loads(pickle.dumps(r)) == r
+
+
+def _slerp_ends() -> list[tuple[np.ndarray, np.ndarray]]:
+    """Pairs from the edge bank: each quaternion against a spread of others, its own
+    negative, itself and an orthogonal one (ends a half turn apart, ``a.b = 0``)."""
+    bank = edge_cases.quaternions()
+    pairs = [(a, bank[(7 * i + j) % len(bank)]) for i, a in enumerate(bank) for j in (1, 331)]
+    for a in bank[::5]:
+        pairs += [(a, a), (a, -a), (a, np.array([-a[1], a[0], -a[3], a[2]]))]
+    return pairs
+
+
+def test_slerp_matches_the_python_path_on_the_edge_bank():
+    for a, b in _slerp_ends():
+        for t in (0.0, -0.0, 1e-300, 1e-9, 0.3, 1.0, -0.5, 1e6):
+            for path in ("short", "long", "given"):
+                for dtypes in ((np.float64,) * 3, (np.float32,) * 3, (np.float32, np.float32, np.float64)):
+                    args = (a.astype(dtypes[0]), b.astype(dtypes[1]), np.array(t, dtypes[2]), path)
+                    same(fi.quat_slerp, *args)
+                same(fi.quat_slerp, a, b, np.array(t))  # path omitted: short
+
+
+def test_slerp_leaves_other_inputs_to_python():
+    a, b = Rotation.random(2, rng=5).as_quat()
+    t = np.array(0.25)
+    for args in [(a, b, 0.25), (a, b, np.float64(0.25)), (a, b, np.array([0.25])), (a, b, t, "sideways"),
+                 (a, b, t, 0), (a, b, np.array(np.nan)), (a, b, np.array(np.inf)), (a, b, t.astype(np.float16)),
+                 (a[None], b, t), (a, b[:3], t), (a, b), (a, b, t, "short", None)]:  # fmt: skip
+        assert outcome(fi.quat_slerp, *args) == outcome(fi.quat_slerp.__wrapped__, *args), args
+    assert bits(fi.quat_slerp(a, b, t, path="long")) == bits(fi.quat_slerp.__wrapped__(a, b, t, "long"))
+
+
+def test_slerp_keys_match_the_python_path():
+    rng = np.random.default_rng(11)
+    keys = fi.key_quats(np.concatenate([Rotation.random(6, rng=rng).as_quat(), edge_cases.quaternions()[:40]]))
+    arcs = fi.slerp_arcs(keys)
+    # ordinary spacing, a segment longer than the largest float, subnormal spacing
+    spread = [np.cumsum(rng.uniform(0.1, 1.0, len(keys))), np.concatenate([np.linspace(-1.7e308, -1e308, len(keys) // 2), np.linspace(1e308, 1.7e308, len(keys) - len(keys) // 2)]),
+              np.cumsum(rng.uniform(1e-300, 2e-300, len(keys)))]  # fmt: skip
+    for times in spread:
+        f = rng.uniform(0.0, 1.0, (4, 1))
+        inside = ((1.0 - f) * times[:-1] + f * times[1:]).ravel()
+        queries = np.concatenate([times, inside, [np.nextafter(times[0], np.inf), np.nextafter(times[-1], -np.inf)]])
+        for x in queries:
+            same(fi.slerp_keys, keys, arcs, times, np.array(x))
+    # two keys: one segment
+    same(fi.slerp_keys, keys[:2], arcs[:1], np.array([0.0, 1.0]), np.array(0.75))
+    # anything else takes the Python path: float32 queries, batches of queries, strided or float32 keys
+    times = spread[0]
+    for args in [(keys, arcs, times, np.array(times[3], np.float32)), (keys, arcs, times, times[2:4]),
+                 (keys[::2], arcs[::2], times[::2], np.array(times[2])), (keys.astype(np.float32), arcs, times, np.array(times[1])),
+                 (keys, arcs[:-1], times, np.array(times[1])), (keys, arcs, times, float(times[1]))]:  # fmt: skip
+        assert outcome(fi.slerp_keys, *args) == outcome(fi.slerp_keys.__wrapped__, *args)

@@ -35,12 +35,12 @@
 
 enum kind {
     MATRIX_FROM_QUAT, ROTVEC_FROM_QUAT, QUAT_ANGLE, QUAT_FROM_ROTVEC, QUAT_ROTATE, EULER_FROM_QUAT_ONE,
-    QUAT_FROM_EULER_ONE, AXIS_ANGLE_FROM_QUAT, QUAT_COMPOSE, N_KINDS
+    QUAT_FROM_EULER_ONE, AXIS_ANGLE_FROM_QUAT, QUAT_COMPOSE, QUAT_SLERP, SLERP_KEYS, N_KINDS
 };
 
 static const char *const kind_names[N_KINDS] = {
     "matrix_from_quat", "rotvec_from_quat", "quat_angle", "quat_from_rotvec", "quat_rotate", "euler_from_quat_one",
-    "quat_from_euler_one", "axis_angle_from_quat", "quat_compose",
+    "quat_from_euler_one", "axis_angle_from_quat", "quat_compose", "quat_slerp", "slerp_keys",
 };
 
 /* Python's max(a, b) and min(a, b) of two floats: b only if b > a (b < a). */
@@ -438,6 +438,73 @@ static void multiply(const double *a, const double *b, double *o) {
     o[3] = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
 }
 
+/* _kernels.interpolation.slerp (arc, fraction, advance): a (a^-1 b)^t; path 0 short,
+ * 1 long, 2 as given (_kernels.interpolation.SHORT, LONG, GIVEN) */
+static void quat_slerp(const double *a, const double *b, double t, int path, double *o) {
+    double d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3];
+    double e = d >= 0.0 ? 1.0 : -1.0;
+    double g = ((path == 0 && d < 0.0) || (path == 1 && d > 0.0)) ? -1.0 : 1.0;
+    double conj[4] = {a[0], -a[1], -a[2], -a[3]};
+    double diff[4] = {e * b[0] - a[0], e * b[1] - a[1], e * b[2] - a[2], e * b[3] - a[3]};
+    double v[4], p[4];
+    multiply(conj, diff, v);
+    double ge = g * e;
+    double vx = ge * v[1], vy = ge * v[2], vz = ge * v[3];
+    d = g * d;
+    double s = norm3(vx, vy, vz), h, nx = 1.0, ny = 0.0, nz = 0.0;
+    if (s == 0.0) {
+        h = d >= 0.0 ? 0.0 : M_PI;
+    } else {
+        h = poly_atan2(s, d);
+        nx = vx / s;
+        ny = vy / s;
+        nz = vz / s;
+    }
+    double th = t * h;
+    double sh = sin(0.5 * th);
+    double k = sin(th);
+    p[0] = -2.0 * sh * sh;
+    p[1] = k * nx;
+    p[2] = k * ny;
+    p[3] = k * nz;
+    multiply(a, p, v);
+    o[0] = a[0] + v[0];
+    o[1] = a[1] + v[1];
+    o[2] = a[2] + v[2];
+    o[3] = a[3] + v[3];
+}
+
+/* _kernels.interpolation.slerp_keys_rows for one query x: locate (from the guess 0),
+ * segment_fraction, fraction and advance; keys (n, 4), arcs (n - 1, 4), times (n,) */
+static void slerp_keys_one(const double *keys, const double *arcs, const double *times, npy_intp n, double x,
+                           double *o) {
+    npy_intp k = 0, last = n - 2;
+    if (!(times[0] <= x && x <= times[1])) {
+        npy_intp lo = 0, hi = last;
+        while (lo < hi) {
+            npy_intp mid = (lo + hi + 1) / 2;
+            if (times[mid] <= x) {
+                lo = mid;
+            } else {
+                hi = mid - 1;
+            }
+        }
+        k = lo;
+    }
+    double t0 = times[k], t1 = times[k + 1], d = t1 - t0;
+    double u = d == INFINITY ? (0.5 * x - 0.5 * t0) / (0.5 * t1 - 0.5 * t0) : (x - t0) / d;
+    const double *arc = arcs + 4 * k, *a = keys + 4 * k;
+    double th = u * arc[0];
+    double sh = sin(0.5 * th);
+    double kk = sin(th);
+    double p[4] = {-2.0 * sh * sh, kk * arc[1], kk * arc[2], kk * arc[3]}, v[4];
+    multiply(a, p, v);
+    o[0] = a[0] + v[0];
+    o[1] = a[1] + v[1];
+    o[2] = a[2] + v[2];
+    o[3] = a[3] + v[3];
+}
+
 /* _kernels.euler.half_sincos and reduce_degrees: (cos, sin) of half an angle; 0 for
  * degrees of 2^52 or more, which the Python path reduces in integer arithmetic. */
 static int half_sincos(double angle, int degrees, double *c, double *s) {
@@ -527,6 +594,47 @@ static int read_item(PyObject *obj, npy_intp k, double *out, int *type) {
     }
     *type = t;
     return 1;
+}
+
+/* The value of a 0-d float64 or float32 ndarray, finite; its type number in *type. 0
+ * for anything else. */
+static int read_scalar(PyObject *obj, double *out, int *type) {
+    if (!PyArray_CheckExact(obj)) return 0;
+    PyArrayObject *a = (PyArrayObject *)obj;
+    if (PyArray_NDIM(a) != 0 || !PyArray_ISBEHAVED_RO(a)) return 0;
+    int t = PyArray_TYPE(a);
+    if (t == NPY_DOUBLE) {
+        *out = *(const double *)PyArray_DATA(a);
+    } else if (t == NPY_FLOAT) {
+        *out = (double)*(const float *)PyArray_DATA(a);
+    } else {
+        return 0;
+    }
+    *type = t;
+    return isfinite(*out);
+}
+
+/* The data of a C-contiguous float64 ndarray of shape (n, width) (width 0: (n,)) with
+ * n >= min_rows rows; *n set. NULL for anything else. */
+static const double *read_table(PyObject *obj, npy_intp width, npy_intp min_rows, npy_intp *n) {
+    if (!PyArray_CheckExact(obj)) return NULL;
+    PyArrayObject *a = (PyArrayObject *)obj;
+    if (PyArray_NDIM(a) != (width ? 2 : 1) || PyArray_TYPE(a) != NPY_DOUBLE || !PyArray_IS_C_CONTIGUOUS(a) ||
+        !PyArray_ISALIGNED(a) || PyArray_ISBYTESWAPPED(a))
+        return NULL;
+    if ((width && PyArray_DIM(a, 1) != width) || PyArray_DIM(a, 0) < min_rows) return NULL;
+    *n = PyArray_DIM(a, 0);
+    return (const double *)PyArray_DATA(a);
+}
+
+/* The path code of the strings "short", "long" and "given"; -1 for anything else. */
+static int read_path(PyObject *obj) {
+    static const char *const paths[3] = {"short", "long", "given"};
+    if (!PyUnicode_CheckExact(obj)) return -1;
+    for (int n = 0; n < 3; n++) {
+        if (PyUnicode_CompareWithASCIIString(obj, paths[n]) == 0) return n;
+    }
+    return -1;
 }
 
 /* A new array of shape dims (nd axes) and type number `type` holding the n values; NULL
@@ -638,6 +746,31 @@ static PyObject *compute(int kind, PyObject *const *args, Py_ssize_t nargs) {
         quat_compose(in, in3, f32 ? COMPOSE_TOL32 : COMPOSE_TOL64, out);
         dims[0] = 4;
         return new_array(1, dims, f32 ? NPY_FLOAT : NPY_DOUBLE, out, 4);
+    }
+    case QUAT_SLERP: {
+        /* (a, b, t[, path]) */
+        double t;
+        int type3, path = nargs == 4 ? read_path(args[3]) : 0;
+        if (nargs < 3 || nargs > 4 || path < 0 || !read_item(args[0], 4, in, &type) ||
+            !read_item(args[1], 4, in3, &type2) || !read_scalar(args[2], &t, &type3))
+            return NULL;
+        quat_slerp(in, in3, t, path, out);
+        dims[0] = 4;
+        int f32 = type == NPY_FLOAT && type2 == NPY_FLOAT && type3 == NPY_FLOAT;
+        return new_array(1, dims, f32 ? NPY_FLOAT : NPY_DOUBLE, out, 4);
+    }
+    case SLERP_KEYS: {
+        /* (keys, arcs, times, t): t a 0-d float64 array */
+        npy_intp n, n_arcs, n_times;
+        double x;
+        const double *keys, *arcs, *times;
+        if (nargs != 4 || (keys = read_table(args[0], 4, 2, &n)) == NULL ||
+            (arcs = read_table(args[1], 4, 1, &n_arcs)) == NULL || (times = read_table(args[2], 0, 2, &n_times)) == NULL ||
+            n_arcs != n - 1 || n_times != n || !read_scalar(args[3], &x, &type) || type != NPY_DOUBLE)
+            return NULL;
+        slerp_keys_one(keys, arcs, times, n, x, out);
+        dims[0] = 4;
+        return new_array(1, dims, NPY_DOUBLE, out, 4);
     }
     case QUAT_ROTATE:
         if (nargs != 2 || !read_item(args[0], 4, in, &type) || !read_item(args[1], 3, in2, &type2)) return NULL;

@@ -3,6 +3,7 @@ what arrived; and the one way the library warns."""
 
 from __future__ import annotations
 
+import math
 import operator
 import os
 import sys
@@ -127,6 +128,8 @@ def finite(x: Any, name: str) -> np.ndarray:
     """``x`` as a float array of any shape whose entries are all finite; the first NaN or
     infinity is a ValueError naming its index."""
     a = as_array(x, (), name)
+    if type(a) is np.ndarray and a.ndim == 0 and math.isfinite(a.item()):
+        return a  # one value: no reduction
     if foreign(a):
         check(a, ~namespace(a).isfinite(a), lambda i: f"expected finite {name}, got {row_text(a, i, 0)}{where_text(i)}")
         return a

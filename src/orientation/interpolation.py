@@ -192,6 +192,7 @@ class _Keys:
 
     times: NDArray[np.float64]
     quats: NDArray[np.float64]
+    foreign: bool
 
     def __init__(self, times: ArrayLike, rotations: Rotation) -> None:
         if not isinstance(rotations, Rotation):
@@ -200,11 +201,12 @@ class _Keys:
             raise ValueError(f"expected rotations of shape (n,), got shape {rotations.shape}")
         self.times = key_times(times, len(rotations), "rotations")
         self.quats = F.key_quats(rotations._q)
+        self.foreign = A.foreign(self.times) or A.foreign(self.quats)  # keys held in another library
 
     def queries(self, times: ArrayLike) -> NDArray[np.float64]:
         """Query times as a float64 array, checked to lie within the key times (arrays of
         another array-API library, or queries of keys held in one, stay there)."""
-        if A.foreign(times) or A.foreign(self.times) or A.foreign(self.quats):
+        if self.foreign or A.foreign(times):
             t = finite(times, "times")
             if A.foreign(t):
                 lo, hi = self.times[0], self.times[-1]
@@ -214,6 +216,8 @@ class _Keys:
             return t
         t = np.asarray(finite(times, "times"), dtype=np.float64)
         lo, hi = self.times[0], self.times[-1]
+        if t.ndim == 0 and lo <= t.item() <= hi:
+            return t  # one query: no reduction
         outside = (t < lo) | (t > hi)
         if np.any(outside):
             i = int(np.argmax(outside.ravel()))

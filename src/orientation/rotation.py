@@ -88,7 +88,8 @@ def as_unit_quats(x: Any, name: str = "quaternions") -> NDArray[np.floating]:
     (``orientation.geometry``, ``.statistics``, ``.calculus``) read a rotation argument."""
     if isinstance(x, Rotation):
         return x._q
-    return quat_normalize(as_array(x, (4,), name))
+    q = as_array(x, (4,), name)
+    return _quat_normalize_np(q) if type(q) is np.ndarray else quat_normalize(q)
 
 
 @pytree(lambda r: ((r._q,), None), lambda aux, children: _wrap(children[0]))
@@ -242,8 +243,10 @@ class Rotation:
         by the first nonzero of x, y, z).
         """
         if scalar_first and not canonical:
-            q = self._q
-            return q.copy() if type(q) is np.ndarray else A.copy(q)
+            try:
+                return self._q.copy()  # numpy, JAX and CuPy arrays
+            except AttributeError:  # torch tensors and array_api_strict arrays have no copy()
+                return A.copy(self._q)
         q = F.quat_canonical(self._q) if canonical else self._q
         return q if scalar_first else F.xyzw_from_quat(q)
 

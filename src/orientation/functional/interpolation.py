@@ -27,7 +27,7 @@ import numpy as np
 from .._kernels import interpolation as _ki
 from .._validate import choice
 from ._seam import array_api
-from ._plumbing import map_rows
+from ._plumbing import c_twin, map_rows
 
 __all__ = [
     "quat_lerp", "quat_nlerp", "quat_slerp", "quat_power", "sign_continuous",
@@ -62,6 +62,7 @@ def _pairwise(fn: Any, loop: Any, a: np.ndarray, b: np.ndarray, t: np.ndarray, c
     )[0]
 
 
+@c_twin
 @array_api
 def quat_slerp(a: np.ndarray, b: np.ndarray, t: np.ndarray, path: Path = "short") -> np.ndarray:
     """``a (a^-1 b)^t`` for unit quaternions ``a, b (..., 4)`` and ``t (...)``, broadcasting.
@@ -200,6 +201,7 @@ def _at(
     return out.reshape(t.shape + (width,)), -1 if bad is None else int(bad)
 
 
+@c_twin
 @array_api
 def slerp_keys(keys: np.ndarray, arcs: np.ndarray, times: np.ndarray, t: np.ndarray) -> np.ndarray:
     """Piecewise slerp through ``keys`` at ``times``: unit quaternions ``t.shape + (4,)``."""
