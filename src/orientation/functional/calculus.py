@@ -29,9 +29,11 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._backend import asarray_like, namespace
 from .._kernels import calculus as _kc
 from .._validate import as_array, choice, warn
 from ._plumbing import RAD_PER_DEG, map_rows
+from ._seam import array_api, numpy_only
 from .euler import EulerSequence, lock_tolerance
 from .pose import exp_coords_from_pose, pose_from_exp_coords, pose_inverse, pose_multiply
 from .quaternion import quat_compose, quat_conjugate, quat_multiply, quat_rotate
@@ -56,6 +58,7 @@ def _vec(v: Any, name: str) -> np.ndarray:
     return a
 
 
+@array_api
 def hat(v: ArrayLike) -> NDArray[np.floating]:
     """Skew matrices ``[v]x`` ``(..., 3, 3)`` with ``[v]x u = v x u`` (Solà et al. eq. 9)."""
     a = as_array(v, (3,), "vectors")
@@ -64,6 +67,7 @@ def hat(v: ArrayLike) -> NDArray[np.floating]:
     return np.stack([zero, -z, y, z, zero, -x, -y, x, zero], axis=-1).reshape(a.shape[:-1] + (3, 3))
 
 
+@array_api
 def vee(m: ArrayLike) -> NDArray[np.floating]:
     """Inverse of :func:`hat`: ``(m21 - m12, m02 - m20, m10 - m01) / 2`` for ``(..., 3, 3)``.
 
@@ -81,6 +85,7 @@ def _jacobian(fn: Any, loop: Any, rotvec: ArrayLike) -> NDArray[np.floating]:
     return map_rows(fn, loop, [(v, 1)], [(3, 3)])[0]
 
 
+@array_api
 def left_jacobian(rotvec: ArrayLike) -> NDArray[np.floating]:
     """Left Jacobian ``J_l(phi)`` ``(..., 3, 3)`` of the exponential map (Solà et al. eq. 145).
 
@@ -90,17 +95,20 @@ def left_jacobian(rotvec: ArrayLike) -> NDArray[np.floating]:
     return _jacobian(_kc.left_jacobian, _kc.left_jacobian_rows, rotvec)
 
 
+@array_api
 def right_jacobian(rotvec: ArrayLike) -> NDArray[np.floating]:
     """Right Jacobian ``J_r(phi) = J_l(-phi) = J_l(phi)^T`` (Solà et al. eq. 143)."""
     return _jacobian(_kc.right_jacobian, _kc.right_jacobian_rows, rotvec)
 
 
+@array_api
 def left_jacobian_inv(rotvec: ArrayLike) -> NDArray[np.floating]:
     """``J_l(phi)^-1 = I - [phi]x / 2 + (1/t^2 - (1 + cos t)/(2 t sin t)) [phi]x^2``
     (Solà et al. eq. 146); infinite at ``|phi| = 2 pi``."""
     return _jacobian(_kc.left_jacobian_inv, _kc.left_jacobian_inv_rows, rotvec)
 
 
+@array_api
 def right_jacobian_inv(rotvec: ArrayLike) -> NDArray[np.floating]:
     """``J_r(phi)^-1 = J_l(-phi)^-1`` (Solà et al. eq. 144)."""
     return _jacobian(_kc.right_jacobian_inv, _kc.right_jacobian_inv_rows, rotvec)
@@ -113,6 +121,12 @@ def _dt(dt: ArrayLike) -> np.ndarray:
     return d
 
 
+def _steps(d: np.ndarray, like: Any) -> Any:
+    """Time steps ``(...)`` as a column ``(..., 1)`` beside vectors ``like``, in their library."""
+    d = d[..., None]
+    return d if type(like) is np.ndarray else asarray_like(namespace(like), d, like)
+
+
 def angular_velocity(q0: np.ndarray, q1: np.ndarray, dt: ArrayLike, frame: Frame = "body") -> NDArray[np.floating]:
     """Constant angular velocity ``(..., 3)`` (rad per unit of ``dt``) turning unit
     quaternions ``q0`` into ``q1`` in time ``dt``, taking the shortest way (angle at most pi).
@@ -123,7 +137,8 @@ def angular_velocity(q0: np.ndarray, q1: np.ndarray, dt: ArrayLike, frame: Frame
     choice(frame, "frame", ("body", "world"))
     pc = quat_conjugate(q0)
     rel = quat_multiply(pc, q1) if frame == "body" else quat_multiply(q1, pc)
-    return rotvec_from_quat(rel) / _dt(dt)[..., None]
+    v = rotvec_from_quat(rel)
+    return v / _steps(_dt(dt), v)
 
 
 def angular_velocity_series(q: np.ndarray, dt: ArrayLike, frame: Frame = "body") -> NDArray[np.floating]:
@@ -151,10 +166,11 @@ def integrate(q: np.ndarray, omega: ArrayLike, dt: ArrayLike, frame: Frame = "bo
     """
     choice(frame, "frame", ("body", "world"))
     w = _vec(omega, "angular velocities")
-    step = quat_from_rotvec(w * _dt(dt)[..., None])
+    step = quat_from_rotvec(w * _steps(_dt(dt), w))
     return quat_compose(q, step) if frame == "body" else quat_compose(step, q)
 
 
+@numpy_only("its steps run in one compiled loop")
 def integrate_series(q: np.ndarray, omega: ArrayLike, dt: ArrayLike, frame: Frame = "body") -> NDArray[np.floating]:
     """Orientations ``(n + 1, ..., 4)`` from unit quaternions ``q`` ``(..., 4)`` through ``n`` steps.
 
@@ -219,6 +235,7 @@ def _euler_args(angles: ArrayLike, rates: ArrayLike, what: str, degrees: bool) -
     return a, r
 
 
+@numpy_only("the Euler-rate matrices are built in numpy")
 def angular_velocity_from_euler_rates(
     angles: ArrayLike, rates: ArrayLike, seq: Any, *, frame: Frame = "body", degrees: bool = False
 ) -> NDArray[np.floating]:
@@ -235,6 +252,7 @@ def angular_velocity_from_euler_rates(
     return np.einsum("...ij,...j->...i", e, r)
 
 
+@numpy_only("the Euler-rate matrices are built in numpy")
 def euler_rates_from_angular_velocity(
     angles: ArrayLike,
     omega: ArrayLike,
@@ -285,6 +303,7 @@ def euler_rates_from_angular_velocity(
 # sources: ``orientation._kernels.calculus`` (the SE(3) section).
 
 
+@array_api
 def se3_hat(xi: ArrayLike) -> NDArray[np.floating]:
     """The se(3) matrices ``(..., 4, 4)`` ``[[ [phi]x, rho ], [0, 0, 0, 0]]`` of twists
     ``(phi, rho)``, so that ``Exp(xi) = expm(hat(xi))``."""
@@ -295,6 +314,7 @@ def se3_hat(xi: ArrayLike) -> NDArray[np.floating]:
     return out
 
 
+@array_api
 def se3_vee(m: ArrayLike) -> NDArray[np.floating]:
     """Inverse of :func:`se3_hat` for ``(..., 4, 4)``: :func:`vee` of the rotation block
     (its skew part) then the translation column; the last row is ignored."""
@@ -309,6 +329,7 @@ def _twist_matrices(fn: Any, loop: Any, xi: ArrayLike) -> NDArray[np.floating]:
     return map_rows(fn, loop, [(v, 1)], [(6, 6)])[0]
 
 
+@array_api
 def se3_left_jacobian(xi: ArrayLike) -> NDArray[np.floating]:
     """Left Jacobian ``(..., 6, 6)`` of the SE(3) exponential, ``[[J_l(phi), 0], [Q, J_l(phi)]]``
     in the ``(phi, rho)`` order: ``Exp(xi + d) ~ Exp(J_l(xi) d) Exp(xi)`` (Barfoot &
@@ -316,22 +337,26 @@ def se3_left_jacobian(xi: ArrayLike) -> NDArray[np.floating]:
     return _twist_matrices(_kc.se3_left_jacobian, _kc.se3_left_jacobian_rows, xi)
 
 
+@array_api
 def se3_right_jacobian(xi: ArrayLike) -> NDArray[np.floating]:
     """Right Jacobian ``J_r(xi) = J_l(-xi)`` ``(..., 6, 6)``: ``Exp(xi + d) ~ Exp(xi) Exp(J_r(xi) d)``."""
     return _twist_matrices(_kc.se3_right_jacobian, _kc.se3_right_jacobian_rows, xi)
 
 
+@array_api
 def se3_left_jacobian_inv(xi: ArrayLike) -> NDArray[np.floating]:
     """``J_l(xi)^-1 = [[J^-1, 0], [-J^-1 Q J^-1, J^-1]]`` ``(..., 6, 6)``, ``J^-1 = J_l(phi)^-1``;
     infinite at ``|phi| = 2 pi``."""
     return _twist_matrices(_kc.se3_left_jacobian_inv, _kc.se3_left_jacobian_inv_rows, xi)
 
 
+@array_api
 def se3_right_jacobian_inv(xi: ArrayLike) -> NDArray[np.floating]:
     """``J_r(xi)^-1 = J_l(-xi)^-1`` ``(..., 6, 6)``."""
     return _twist_matrices(_kc.se3_right_jacobian_inv, _kc.se3_right_jacobian_inv_rows, xi)
 
 
+@array_api
 def se3_adjoint(q: np.ndarray, t: np.ndarray) -> NDArray[np.floating]:
     """Adjoint matrices ``(..., 6, 6)`` ``[[R, 0], [[t]x R, R]]`` of poses ``(q, t)``:
     ``T Exp(xi) T^-1 = Exp(Ad_T xi)`` (Solà et al. eq. 175, in the ``(phi, rho)`` order)."""

@@ -28,6 +28,7 @@ from collections.abc import Iterator
 
 from .._backend import _state, is_foreign, jax_setup, namespace, torch_setup
 from .. import _xp_slot
+from .calculus import *  # noqa: F403
 from .euler import *  # noqa: F403
 from .geometry import *  # noqa: F403
 from .interpolation import *  # noqa: F403

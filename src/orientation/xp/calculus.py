@@ -1,0 +1,210 @@
+"""Calculus on SO(3) and SE(3) on arrays of any array-API library: hat and vee, the
+Jacobians of the exponential maps and the adjoint of a pose, with the coefficients of
+:mod:`orientation._kernels.calculus` (its series and thresholds), branch-free.
+
+Same names, arguments and results as :mod:`orientation.functional.calculus`.
+
+Gradients: every coefficient is a function of ``t^2 = |phi|^2`` taken from its Taylor
+series below the kernels' thresholds, selected by the double ``where`` (the closed form
+is evaluated at a harmless angle there), so the Jacobians have finite, correct
+derivatives at the identity; half turns are ordinary points (no ``1 / sin t`` but in
+``J^-1``'s coefficient, which is finite up to ``t = 2 pi``, where ``J^-1`` is infinite).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from .._backend import check, horner, namespace, parts, poison, row_text, sqrt_where, where_text
+from .._kernels.calculus import _B, _C, THETA_SERIES
+from .._validate import as_array
+from ._ops import cat
+from .matrix import matrix_from_quat
+from .quaternion import sinc_cos
+
+__all__ = [
+    "hat", "vee", "left_jacobian", "right_jacobian", "left_jacobian_inv", "right_jacobian_inv",
+    "se3_hat", "se3_vee", "se3_left_jacobian", "se3_right_jacobian", "se3_left_jacobian_inv",
+    "se3_right_jacobian_inv", "se3_adjoint",
+]  # fmt: skip
+
+#: below this angle the SE(3) coefficients b2 and c3 are series (the kernels' ``t < 2``)
+_Q_SERIES = 2.0
+
+
+def _series(a: int, weighted: bool) -> tuple[float, ...]:
+    """The coefficients in ``t^2`` of :func:`orientation._kernels.calculus.series`:
+    ``(-1)^j k_j / (2j + a)!``, ``k_j = 2j + 2`` if ``weighted`` else 1, twelve terms."""
+    return tuple((-1) ** j * ((2 * j + 2) if weighted else 1) / math.factorial(2 * j + a) for j in range(12))
+
+
+_B2_SERIES = _series(4, False)  # (t^2/2 + cos t - 1) / t^4
+_D2_SERIES = _series(5, True)  # -(3 sin t - 2 t - t cos t) / t^5
+
+
+def jacobian_coefficients(xp: Any, t2: Any, inverse: bool) -> tuple[Any, Any]:
+    """``(a, b)`` of ``J = I + a [phi]x + b [phi]x^2`` at ``t2 = |phi|^2``: for ``J_l``,
+    ``a = (1 - cos t)/t^2 = (sin(t/2)/(t/2))^2 / 2`` and ``b = (t - sin t)/t^3``; for
+    ``J_l^-1`` (``inverse``), ``a = -1/2`` and ``b = 1/t^2 - cos(t/2) / (2 t sin(t/2))``;
+    ``b`` by its series below ``t = 0.5``, as the kernels."""
+    small = t2 < THETA_SERIES * THETA_SERIES
+    t = sqrt_where(xp, small, t2)
+    if inverse:
+        h = 0.5 * t
+        return -0.5, xp.where(small, horner(t2, _C), 1.0 / (t * t) - xp.cos(h) / (2.0 * t * xp.sin(h)))
+    k, _ = sinc_cos(xp, 0.25 * t2)
+    return 0.5 * k * k, xp.where(small, horner(t2, _B), (t - xp.sin(t)) / (t * t * t))
+
+
+def _checked(v: Any, width: int, what: str) -> tuple[Any, Any]:
+    """``v`` checked to be ``(..., width)`` real and finite: ValueError (eager), or the
+    rows to poison with NaN (traced)."""
+    v = as_array(v, (width,), what)
+    cs = parts(v, width)
+    bad = ~namespace(v).isfinite(sum(cs[1:], cs[0]))
+    check(v, bad, lambda i: f"expected finite {what}, got {row_text(v, i, 1)}{where_text(i)}")
+    return v, bad
+
+
+def _matrix(xp: Any, rows: list[list[Any]]) -> Any:
+    """Components ``rows[i][j]`` (arrays of one batch shape) as matrices ``(..., n, m)``."""
+    return xp.stack([xp.stack(r, axis=-1) for r in rows], axis=-2)
+
+
+def _skew(x: Any, y: Any, z: Any, zero: Any) -> list[list[Any]]:
+    return [[zero, -z, y], [z, zero, -x], [-y, x, zero]]
+
+
+def hat(v: Any) -> Any:
+    """Skew matrices ``[v]x`` ``(..., 3, 3)`` with ``[v]x u = v x u``."""
+    v = as_array(v, (3,), "vectors")
+    x, y, z = parts(v, 3)
+    return _matrix(namespace(v), _skew(x, y, z, namespace(v).zeros_like(x)))
+
+
+def vee(m: Any) -> Any:
+    """``(m21 - m12, m02 - m20, m10 - m01) / 2`` of matrices ``(..., 3, 3)``."""
+    m = as_array(m, (3, 3), "matrices")
+    x = m[..., 2, 1] - m[..., 1, 2]
+    y = m[..., 0, 2] - m[..., 2, 0]
+    z = m[..., 1, 0] - m[..., 0, 1]
+    return 0.5 * namespace(m).stack([x, y, z], axis=-1)
+
+
+def _jacobian(xp: Any, phi: Any, inverse: bool) -> Any:
+    """``I + a [phi]x + b [phi]x^2`` ``(..., 3, 3)`` as the kernels' ``_compose``, with
+    ``[phi]x^2 = phi phi^T - t^2 I``."""
+    x, y, z = parts(phi, 3)
+    t2 = x * x + y * y + z * z
+    a, b = jacobian_coefficients(xp, t2, inverse)
+    e = 1.0 - b * t2
+    return _matrix(xp, [[e + b * x * x, b * x * y - a * z, b * x * z + a * y],
+                        [b * y * x + a * z, e + b * y * y, b * y * z - a * x],
+                        [b * z * x - a * y, b * z * y + a * x, e + b * z * z]])  # fmt: skip
+
+
+def _so3(rotvec: Any, inverse: bool, sign: float) -> Any:
+    v, bad = _checked(rotvec, 3, "rotation vectors")
+    xp = namespace(v)
+    return poison(xp, bad[..., None], _jacobian(xp, v if sign > 0 else -v, inverse))
+
+
+def left_jacobian(rotvec: Any) -> Any:
+    """``J_l(phi)`` ``(..., 3, 3)``."""
+    return _so3(rotvec, False, 1.0)
+
+
+def right_jacobian(rotvec: Any) -> Any:
+    """``J_r(phi) = J_l(-phi)`` ``(..., 3, 3)``."""
+    return _so3(rotvec, False, -1.0)
+
+
+def left_jacobian_inv(rotvec: Any) -> Any:
+    """``J_l(phi)^-1`` ``(..., 3, 3)``; infinite at ``|phi| = 2 pi``."""
+    return _so3(rotvec, True, 1.0)
+
+
+def right_jacobian_inv(rotvec: Any) -> Any:
+    """``J_r(phi)^-1 = J_l(-phi)^-1`` ``(..., 3, 3)``."""
+    return _so3(rotvec, True, -1.0)
+
+
+# -- SE(3): twists (phi, rho), rotation vector first ------------------------------------
+
+
+def se3_hat(xi: Any) -> Any:
+    """``[[ [phi]x, rho ], [0, 0, 0, 0]]`` ``(..., 4, 4)`` of twists ``(..., 6)``."""
+    xi = as_array(xi, (6,), "twists")
+    px, py, pz, rx, ry, rz = parts(xi, 6)
+    zero = namespace(xi).zeros_like(px)
+    k = _skew(px, py, pz, zero)
+    return _matrix(namespace(xi), [k[0] + [rx], k[1] + [ry], k[2] + [rz], [zero, zero, zero, zero]])
+
+
+def se3_vee(m: Any) -> Any:
+    """:func:`vee` of the rotation block, then the translation column ``(..., 6)``."""
+    m = as_array(m, (4, 4), "se(3) matrices")
+    return cat(namespace(m), [vee(m[..., :3, :3]), m[..., :3, 3]])
+
+
+def _block6(xp: Any, a: Any, b: Any, c: Any) -> Any:
+    """``[[A, 0], [C, B]]`` ``(..., 6, 6)`` from ``(..., 3, 3)`` blocks of one shape."""
+    return cat(xp, [cat(xp, [a, xp.zeros_like(a)]), cat(xp, [c, b])], axis=-2)
+
+
+def _se3_q(xp: Any, phi: Any, rho: Any) -> Any:
+    """``Q(phi, rho)`` ``(..., 3, 3)``, the kernels' ``se3_q``: ``P/2 + a (KP + PK + KPK) +
+    b2 (K^2 P + P K^2 - 3 KPK) + c3 (KPK^2 + K^2 PK)``, ``K = [phi]x``, ``P = [rho]x``,
+    with ``b2`` and ``c3`` by their series below ``t = 2``."""
+    t2 = xp.sum(phi * phi, axis=-1)
+    _, a = jacobian_coefficients(xp, t2, False)
+    small = t2 < _Q_SERIES * _Q_SERIES
+    t = sqrt_where(xp, small, t2)  # 1 where the series are taken: the closed forms stay finite
+    tt, h = t * t, xp.sin(0.5 * t)
+    b2 = xp.where(small, horner(t2, _B2_SERIES), (0.5 * tt - 2.0 * h * h) / (tt * tt))
+    d2 = xp.where(small, -horner(t2, _D2_SERIES), (3.0 * xp.sin(t) - 2.0 * t - t * xp.cos(t)) / (tt * tt * t))
+    a, b2, c3 = a[..., None, None], b2[..., None, None], -0.5 * d2[..., None, None]
+    k, p = hat(phi), hat(rho)
+    kp, pk = k @ p, p @ k
+    kpk = k @ pk
+    return 0.5 * p + a * (kp + pk + kpk) + b2 * (k @ kp + pk @ k - 3.0 * kpk) + c3 * (kpk @ k + k @ kpk)
+
+
+def _se3(twist: Any, inverse: bool, sign: float) -> Any:
+    xi, bad = _checked(twist, 6, "twists")
+    xp = namespace(xi)
+    xi = xi if sign > 0 else -xi
+    phi, rho = xi[..., :3], xi[..., 3:]
+    j, q = _jacobian(xp, phi, inverse), _se3_q(xp, phi, rho)
+    out = _block6(xp, j, j, -(j @ (q @ j)) if inverse else q)
+    return poison(xp, bad[..., None], out)
+
+
+def se3_left_jacobian(xi: Any) -> Any:
+    """``J_l(xi) = [[J_l(phi), 0], [Q, J_l(phi)]]`` ``(..., 6, 6)``."""
+    return _se3(xi, False, 1.0)
+
+
+def se3_right_jacobian(xi: Any) -> Any:
+    """``J_r(xi) = J_l(-xi)`` ``(..., 6, 6)``."""
+    return _se3(xi, False, -1.0)
+
+
+def se3_left_jacobian_inv(xi: Any) -> Any:
+    """``J_l(xi)^-1 = [[J^-1, 0], [-J^-1 Q J^-1, J^-1]]`` ``(..., 6, 6)``."""
+    return _se3(xi, True, 1.0)
+
+
+def se3_right_jacobian_inv(xi: Any) -> Any:
+    """``J_r(xi)^-1 = J_l(-xi)^-1`` ``(..., 6, 6)``."""
+    return _se3(xi, True, -1.0)
+
+
+def se3_adjoint(q: Any, t: Any) -> Any:
+    """``[[R, 0], [[t]x R, R]]`` ``(..., 6, 6)`` of poses ``(q, t)``, broadcasting."""
+    xp = namespace(q, t)
+    r = matrix_from_quat(q)
+    c = hat(t) @ r
+    r = xp.broadcast_to(r, tuple(c.shape)) if tuple(r.shape) != tuple(c.shape) else r
+    return _block6(xp, r, r, c)
