@@ -128,6 +128,7 @@ def quat_canonical(q: np.ndarray) -> np.ndarray:
     return map1(_kq.canonical, _kq.canonical_rows, q, 1, (4,))
 
 
+@array_api
 def quat_largest_positive(q: np.ndarray) -> np.ndarray:
     """Of ``q`` and ``-q``, the one whose largest component (of x, y, z, w, ties to the
     first) is positive: the sign scipy's ``Rotation.from_matrix`` gives."""

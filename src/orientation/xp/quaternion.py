@@ -18,7 +18,7 @@ from ._ops import cat, cross, floor, recip
 
 __all__ = [
     "quat_normalize", "xyzw_from_quat", "quat_dot", "quat_multiply", "quat_compose", "quat_conjugate",
-    "quat_rotate", "quat_angle", "quat_canonical", "quat_norm", "quat_exp", "quat_log", "multiply", "norm2",
+    "quat_rotate", "quat_angle", "quat_canonical", "quat_largest_positive", "quat_norm", "quat_exp", "quat_log", "multiply", "norm2",
 ]  # fmt: skip
 
 # squared norms in [_N2_MIN, _N2_MAX] neither overflow nor underflow harmfully (as the kernels)
@@ -180,6 +180,20 @@ def quat_canonical(q: Any) -> Any:
     w, x, y, z = parts(q, 4)
     neg = (w < 0.0) | ((w == 0.0) & ((x < 0.0) | ((x == 0.0) & ((y < 0.0) | ((y == 0.0) & (z < 0.0))))))
     k = xp.where(neg, -xp.ones_like(w), xp.ones_like(w))
+    return stack(xp, [w * k, x * k, y * k, z * k])
+
+
+def quat_largest_positive(q: Any) -> Any:
+    """Of ``q`` and ``-q``, the one whose component largest in magnitude is positive, ties
+    going to the first of (x, y, z, w): the sign scipy's ``from_matrix`` gives (the kernel's
+    ``largest_positive``, its chain of comparisons as nested ``where``)."""
+    xp = namespace(q)
+    w, x, y, z = parts(q, 4)
+    ax, ay, az, aw = xp.abs(x), xp.abs(y), xp.abs(z), xp.abs(w)
+    big = xp.where(
+        (ax >= ay) & (ax >= az) & (ax >= aw), x, xp.where((ay >= az) & (ay >= aw), y, xp.where(az >= aw, z, w))
+    )
+    k = xp.where(big < 0.0, -xp.ones_like(w), xp.ones_like(w))
     return stack(xp, [w * k, x * k, y * k, z * k])
 
 
