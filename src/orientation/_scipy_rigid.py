@@ -20,12 +20,16 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import _arrays as A
 from . import functional as _F
+from ._backend import foreign
 from .pose import RigidTransform as _Pose
 from .pose import _wrap as _pose
 from .rotation import Rotation as _Rotation
 from .rotation import _wrap as _rotation
-from ._scipy_rotation import Rotation, _f64, _new, _scipy_error, _scipy_shape, _scipy_sign
+from ._scipy_rotation import (
+    Rotation, _f64, _identity_like, _new, _one_library, _scipy_error, _scipy_shape, _scipy_sign, _unsupported,
+)  # fmt: skip
 
 __all__ = ["RigidTransform"]
 
@@ -40,6 +44,8 @@ def _make(p: _Pose) -> RigidTransform:
 
 def _restore(q: np.ndarray, t: np.ndarray) -> RigidTransform:
     """Unpickling: the stored arrays as they were, bit for bit."""
+    if foreign(q):
+        return _make(_pose(q, t))
     return _make(_pose(np.array(q, dtype=np.float64), np.array(t, dtype=np.float64)))
 
 
@@ -92,7 +98,7 @@ class RigidTransform:
     def from_rotation(rotation: Rotation) -> RigidTransform:
         """Pure rotations (zero translations)."""
         q = _quat_of(rotation)
-        return _make(_Pose.from_rotation(_rotation(q.copy())))
+        return _make(_Pose.from_rotation(_rotation(A.copy(q))))
 
     @staticmethod
     def from_translation(translation: ArrayLike) -> RigidTransform:
@@ -105,6 +111,7 @@ class RigidTransform:
         translate; the batch shapes broadcast."""
         q = _quat_of(rotation)
         t = _f64(translation, "translation", 3)
+        _one_library("a transform's components", t, q)
         try:
             return _make(_Pose.from_components(t, _rotation(q)))
         except ValueError as exc:
@@ -132,13 +139,19 @@ class RigidTransform:
     def concatenate(transforms: RigidTransform | Iterable[RigidTransform]) -> RigidTransform:
         """Transforms joined along the first batch axis; single ones count as one."""
         if isinstance(transforms, RigidTransform):
-            return _make(_pose(transforms._p._q.copy(), transforms._p._t.copy()))
+            return _make(_pose(A.copy(transforms._p._q), A.copy(transforms._p._t)))
         items = list(transforms)
         if not all(isinstance(x, RigidTransform) for x in items):
             raise TypeError("input must contain RigidTransform objects only")
         if not items:
             raise IndexError("expected at least one RigidTransform to concatenate, got none")
-        return _make(_Pose.concatenate([x._p for x in items]))
+        qs = [x._p._q for x in items]
+        _one_library("the transforms to concatenate", *qs)
+        if not foreign(qs[0]):
+            return _make(_Pose.concatenate([x._p for x in items]))
+        q, t = ([A.reshape(a, (1, n)) if a.ndim == 1 else a for a in arrays]
+                for arrays, n in ((qs, 4), ([x._p._t for x in items], 3)))  # fmt: skip
+        return _make(_pose(A.concat(q, 0), A.concat(t, 0)))
 
     # -- statistics -----------------------------------------------------------------------
 
@@ -146,6 +159,7 @@ class RigidTransform:
         """The chordal mean rotation and the (weighted) mean translation over ``axis``
         (all batch axes by default)."""
         p = self._p
+        _unsupported("RigidTransform.mean", p._q, weights)
         if p.ndim == 0:
             p = _pose(p._q[None], p._t[None])
         batch = p.shape
@@ -210,6 +224,7 @@ class RigidTransform:
     def __mul__(self, other: RigidTransform) -> RigidTransform:
         if not isinstance(other, RigidTransform):
             return NotImplemented
+        _one_library("a composition", self._p._q, other._p._q)
         try:
             return _make(self._p * other._p)
         except ValueError as exc:
@@ -228,9 +243,9 @@ class RigidTransform:
             n = float(a)
         p = self._p
         if n == 0:
-            return _make(_Pose.identity(p.shape))
+            return _make(_pose(_identity_like(p._q), p._t * 0.0) if foreign(p._q) else _Pose.identity(p.shape))
         if n == 1:
-            return _make(_pose(p._q.copy(), p._t.copy()))
+            return _make(_pose(A.copy(p._q), A.copy(p._t)))
         if n == -1:
             return _make(p.inv())
         return _make(p ** n)
@@ -244,7 +259,8 @@ class RigidTransform:
         shapes of the transforms and the points broadcast."""
         v = _f64(vector, "vector", 0)
         if v.ndim == 0 or v.shape[-1] != 3:
-            raise ValueError(f"Expected vector to have shape (..., 3), got {v.shape}.")
+            raise ValueError(f"Expected vector to have shape (..., 3), got {tuple(v.shape)}.")
+        _one_library("a transform and its points", self._p._q, v)
         try:
             return self._p.apply(v, inverse=inverse)
         except ValueError as exc:
@@ -263,7 +279,7 @@ class RigidTransform:
 
     @property
     def shape(self) -> tuple[int, ...]:
-        return self._p._q.shape[:-1]
+        return tuple(self._p._q.shape[:-1])
 
     def __len__(self) -> int:
         if self._p._q.ndim == 1:
@@ -281,7 +297,7 @@ class RigidTransform:
             return _make(_pose(np.take(p._q, indexer, axis=0), np.take(p._t, indexer, axis=0)))
         if isinstance(indexer, np.ndarray) and indexer.dtype == bool:
             return _make(_pose(p._q[indexer], p._t[indexer]))
-        return _make(_pose(p._q[indexer, ...].copy(), p._t[indexer, ...].copy()))
+        return _make(_pose(A.copy(p._q[indexer, ...]), A.copy(p._t[indexer, ...])))
 
     def __setitem__(self, indexer: Any, value: RigidTransform) -> None:
         p = self._p
@@ -290,6 +306,10 @@ class RigidTransform:
         if not isinstance(value, RigidTransform):
             raise TypeError("value must be a RigidTransform object")
         q, t = p._q, p._t
+        _one_library("an assignment", q, value._p._q)
+        if hasattr(q, "at"):  # JAX arrays are immutable: the storage takes the updated copies
+            p._q, p._t = q.at[indexer].set(value._p._q), t.at[indexer].set(value._p._t)
+            return
         # q and t have the same batch shape, so the second assignment succeeds if the first
         # did, and a refused one writes nothing
         q[indexer] = value._p._q
@@ -299,7 +319,7 @@ class RigidTransform:
         if self._p._q.ndim == 1:
             raise TypeError("Single transform is not iterable.")
         for item in self._p:
-            yield _make(_pose(item._q.copy(), item._t.copy()))
+            yield _make(_pose(A.copy(item._q), A.copy(item._t)))
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
         return (_restore, (self._p._q, self._p._t))

@@ -8,6 +8,7 @@ import ast
 import inspect
 import math
 import operator
+import os
 import re
 import warnings
 from collections.abc import Iterable, Iterator
@@ -16,9 +17,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import _arrays as A
 from . import functional as _F
 from . import interpolation as _interp
 from . import statistics as _statistics
+from ._backend import foreign, namespace
 from .functional import RAD_PER_DEG
 from .rotation import Rotation as _Rotation
 from .rotation import _wrap
@@ -43,8 +46,61 @@ def _davenport_kind(order: Any) -> str:
     return _KIND[order]
 
 
+# scipy reads SCIPY_ARRAY_API once, when it is imported, and any non-empty value ("0"
+# included) turns its array-API mode on (scipy._lib._array_api_override); the drop-in reads
+# it the same way when it is imported
+ARRAY_API = bool(os.environ.get("SCIPY_ARRAY_API", False))
+
+
+def _library(x: Any) -> str:
+    """The array library of ``x`` in words (``torch.Tensor`` for its subclasses too,
+    ``numpy.ndarray``, ...)."""
+    t = type(x)
+    if any(c.__module__.startswith("torch") for c in t.__mro__[:-1]):
+        return "torch.Tensor"
+    return f"{t.__module__.split('.')[0]}.{t.__name__}"
+
+
+def _xp_arg(x: Any, name: str, tail: int) -> Any:
+    """Another library's array ``x`` kept in its library (array-API mode): real floating
+    dtypes as they are, integers and booleans in the library's default float, as scipy's."""
+    xp = namespace(x)
+    kind = str(x.dtype)
+    if "complex" in kind or not any(k in kind for k in ("float", "int", "bool")):
+        raise ValueError(f"expected `{name}` as an array of real numbers, got a {_library(x)} of dtype {x.dtype}")
+    if "float" not in kind:
+        x = xp.asarray(x, dtype=xp.asarray(1.0).dtype)
+    if tail and (x.ndim == 0 or x.shape[-1] != tail):
+        raise ValueError(f"Expected `{name}` to have shape (..., {tail}), got {tuple(x.shape)}.")
+    return x
+
+
+def _one_library(what: str, *arrays: Any) -> None:
+    """TypeError unless ``arrays`` (array-API mode) all come from one array library."""
+    libs = {_library(a) for a in arrays}
+    if len(libs) > 1:
+        raise TypeError(f"expected the arrays of {what} from one array library, got {' and '.join(sorted(libs))}")
+
+
+def _unsupported(what: str, *arrays: Any) -> None:
+    """NotImplementedError when one of ``arrays`` is another library's array: operations
+    orientation's array-API path does not have yet refuse them rather than copy to numpy."""
+    for a in arrays:
+        if ARRAY_API and foreign(a):
+            raise NotImplementedError(
+                f"{what} takes numpy arrays only: orientation's array-API path has no {what} for a "
+                f"{_library(a)} yet (convert with numpy.asarray, or run without SCIPY_ARRAY_API)"
+            )
+
+
 def _f64(x: Any, name: str, tail: int) -> np.ndarray:
-    """``x`` as float64 with ``tail`` as its last axis length (0: any shape); ValueError otherwise."""
+    """``x`` as float64 with ``tail`` as its last axis length (0: any shape); ValueError
+    otherwise. Another library's array stays in its library with SCIPY_ARRAY_API set, and
+    becomes a numpy array without it (scipy's default)."""
+    if type(x) is not np.ndarray and foreign(x):
+        if ARRAY_API:
+            return _xp_arg(x, name, tail)
+        x = np.asarray(x)
     if type(x) is not np.ndarray or x.dtype != _F64:
         expected = f"expected `{name}` as an array of real numbers"
         try:
@@ -136,6 +192,35 @@ def _scipy_shape(num: Any, shape: Any, count: Any = _rotation_count) -> tuple[in
     if any(d < 0 for d in dims):
         raise ValueError("negative dimensions are not allowed")
     return dims
+
+
+def _wxyz(q: Any) -> Any:
+    """Scalar-last quaternions ``(..., 4)`` scalar-first, as they are (not normalised)."""
+    return q[..., _WXYZ] if type(q) is np.ndarray else A.concat([q[..., 3:], q[..., :3]], -1)
+
+
+def _identity_like(q: Any) -> Any:
+    """Identity quaternions of ``q``'s shape, library and dtype."""
+    if type(q) is np.ndarray:
+        return np.broadcast_to(np.array([1.0, 0.0, 0.0, 0.0]), q.shape).copy()
+    return namespace(q).broadcast_to(A.like([1.0, 0.0, 0.0, 0.0], q), tuple(q.shape)) * 1.0
+
+
+def _join(q: Any, x: Any) -> Any:
+    """``x`` (times, vectors) in the library of the stored quaternions ``q``, as scipy puts
+    it: numpy input joins another library's rotations in their dtype, another library's
+    input to numpy rotations becomes a numpy array."""
+    if foreign(q):
+        if not foreign(x):
+            return A.like(x, q)
+        _one_library("rotations and their arguments", q, x)
+        return x
+    return np.asarray(x, _F64) if foreign(x) else x
+
+
+def _first_false(cond: Any) -> bool:
+    """Whether any of ``cond`` is False (read from the device for another library's array)."""
+    return not (np.all(cond) if type(cond) is np.ndarray else bool(namespace(cond).all(cond)))
 
 
 def _new(q: np.ndarray) -> Rotation:
@@ -296,6 +381,7 @@ class Rotation:
         orthogonal to the next; ``order`` is "e"/"extrinsic" or "i"/"intrinsic". The batch
         shapes of ``axes`` and ``angles`` broadcast, as in scipy 1.17."""
         kind = _davenport_kind(order)
+        _unsupported("Rotation.from_davenport", axes, angles)
         ax = _f64(axes, "axes", 0)
         if ax.ndim == 0 or ax.shape[-1] != 3:
             raise ValueError(f"Axes must be vectors of length 3, got axes of shape {ax.shape}.")
@@ -354,13 +440,15 @@ class Rotation:
     def concatenate(rotations: Rotation | Iterable[Rotation]) -> Rotation:
         """Rotations joined along the first batch axis; single rotations count as one."""
         if isinstance(rotations, Rotation):
-            return _new(rotations._r._q.copy())
+            return _new(A.copy(rotations._r._q))
         rots = list(rotations)
         if not all(isinstance(r, Rotation) for r in rots):
             raise TypeError("input must contain Rotation objects only")
         if not rots:
             raise IndexError("expected at least one Rotation to concatenate, got none")
-        return _new(np.concatenate([r._r._q.reshape(1, 4) if r._r._q.ndim == 1 else r._r._q for r in rots]))
+        qs = [r._r._q for r in rots]
+        _one_library("the rotations to concatenate", *qs)
+        return _new(A.concat([A.reshape(q, (1, 4)) if q.ndim == 1 else q for q in qs], 0))
 
     @classmethod
     def create_group(cls, group: str, axis: str = "Z") -> Rotation:
@@ -377,7 +465,7 @@ class Rotation:
         if canonical:
             q = _F.quat_canonical(q)
         elif scalar_first:
-            return q.copy()
+            return A.copy(q)
         if scalar_first:
             return q
         return _F.xyzw_from_quat(q)
@@ -407,6 +495,7 @@ class Rotation:
         """Davenport angles ``(..., 3)`` about three axes ``(..., 3, 3)``, each orthogonal to
         the next; batched axes broadcast with the rotations, as in scipy 1.17."""
         kind = _davenport_kind(order)
+        _unsupported("Rotation.as_davenport", self._r._q, axes)
         ax = _f64(axes, "axes", 0)
         if ax.ndim < 2 or ax.shape[-2] != 3:
             raise ValueError(f"Expected 3 axes, got {ax.shape[-2] if ax.ndim >= 2 else ax.shape}.")
@@ -436,6 +525,7 @@ class Rotation:
     def __mul__(self, other: Rotation) -> Rotation:
         if not isinstance(other, Rotation):
             return NotImplemented
+        _one_library("a composition", self._r._q, other._r._q)
         try:
             return _new(_F.quat_compose(self._r._q, other._r._q))
         except ValueError as exc:
@@ -455,9 +545,9 @@ class Rotation:
             raise ValueError("Array exponent must be a scalar")
         q = self._r._q
         if t == 0:
-            return _new(np.broadcast_to(np.array([1.0, 0.0, 0.0, 0.0]), q.shape).copy())
+            return _new(_identity_like(q))
         if t == 1 or t == -1:
-            return _new(q.copy() if t == 1 else _F.quat_conjugate(q))
+            return _new(A.copy(q) if t == 1 else _F.quat_conjugate(q))
         return _new(self._r.power(t)._q)
 
     def inv(self) -> Rotation:
@@ -468,14 +558,15 @@ class Rotation:
         """Rotate vectors ``(..., 3)`` (by the inverses with ``inverse``); batch shapes broadcast."""
         v = _f64(vectors, "vectors", 0)
         if v.ndim == 0 or v.shape[-1] != 3:
-            raise ValueError(f"Expected input of shape (..., 3), got {v.shape}.")
+            raise ValueError(f"Expected input of shape (..., 3), got {tuple(v.shape)}.")
         q = self._r._q
+        v = _join(q, v)
         try:
             return _F.quat_rotate(_F.quat_conjugate(q) if inverse else q, v)
         except ValueError as exc:
             if "do not broadcast" not in str(exc):
                 raise
-            raise ValueError(f"Cannot broadcast {self.shape} rotations to {v.shape[:-1]} vectors.") from None
+            raise ValueError(f"Cannot broadcast {self.shape} rotations to {tuple(v.shape[:-1])} vectors.") from None
 
     def magnitude(self) -> NDArray[np.float64]:
         """Rotation angles in [0, pi]."""
@@ -489,6 +580,7 @@ class Rotation:
             atol = 1e-8
         elif degrees:
             atol = atol * RAD_PER_DEG
+        _one_library("a comparison", self._r._q, other._r._q)
         try:
             angle = self._r.angle_to(other._r)
         except ValueError as exc:
@@ -498,10 +590,12 @@ class Rotation:
                 f"Expected broadcastable shapes in both rotations, got {self.shape} rotations in first and "
                 f"{other.shape} rotations in second object."
             ) from None
-        return np.atleast_1d(angle < atol)
+        near = angle < atol
+        return A.reshape(near, (1,)) if near.ndim == 0 else near
 
     def mean(self, weights: ArrayLike | None = None, axis: None | int | tuple[int, ...] = None) -> Rotation:
         """The chordal mean (Markley et al. 2007) over ``axis`` (all batch axes by default)."""
+        _unsupported("Rotation.mean", self._r._q, weights)
         q = self._r._q.reshape(1, 4) if self._r._q.ndim == 1 else self._r._q
         if q.shape[0] == 0:
             raise ValueError("Mean of an empty rotation set is undefined.")
@@ -529,6 +623,7 @@ class Rotation:
     ) -> Rotation | tuple[Rotation, NDArray[np.intp] | None, NDArray[np.intp] | None]:
         """``l * self * r`` with ``l`` from ``left`` and ``r`` from ``right`` chosen to give the
         smallest angle, for each rotation; with ``return_indices``, also the chosen indices."""
+        _unsupported("Rotation.reduce", *(r._r._q for r in (self, left, right) if isinstance(r, Rotation)))
         if left is None and right is None:
             rot = _new(self._r._q.copy())
             return (rot, None, None) if return_indices else rot
@@ -548,6 +643,7 @@ class Rotation:
         """The rotation ``R`` minimising ``sum w |a - R b|^2`` over pairs ``(N, 3)``, and
         ``rssd = sqrt(sum w |a - R b|^2)`` (pairs with infinite weight left out of the sum),
         then the sensitivity matrix ``(3, 3)`` with ``return_sensitivity``."""
+        _unsupported("Rotation.align_vectors", a, b, weights)
         va, vb = _f64(a, "a", 3), _f64(b, "b", 3)
         va, vb = (va[None] if va.ndim == 1 else va), (vb[None] if vb.ndim == 1 else vb)
         if va.shape != vb.shape or va.ndim > 2:
@@ -592,8 +688,9 @@ class Rotation:
         """The quaternions as scipy stores them, scalar-last, ``(1, 4)`` for a single rotation;
         read-only (a copy: ``Rotation`` keeps them scalar-first)."""
         q = self._r._q
-        out = _F.xyzw_from_quat(q.reshape(1, 4) if q.ndim == 1 else q)
-        out.flags.writeable = False
+        out = _F.xyzw_from_quat(A.reshape(q, (1, 4)) if q.ndim == 1 else q)
+        if type(out) is np.ndarray:
+            out.flags.writeable = False
         return out
 
     @property
@@ -603,7 +700,7 @@ class Rotation:
 
     @property
     def shape(self) -> tuple[int, ...]:
-        return self._r._q.shape[:-1]
+        return tuple(self._r._q.shape[:-1])
 
     def __bool__(self) -> bool:
         return True
@@ -623,7 +720,7 @@ class Rotation:
             return _new(np.take(q, indexer, axis=0))
         if isinstance(indexer, np.ndarray) and indexer.dtype == bool:
             return _new(q[indexer])
-        return _new(q[indexer, ...].copy())
+        return _new(A.copy(q[indexer, ...]))
 
     def __setitem__(self, indexer: Any, value: Rotation) -> None:
         q = self._r._q
@@ -631,24 +728,29 @@ class Rotation:
             raise TypeError("Single rotation is not subscriptable.")
         if not isinstance(value, Rotation):
             raise TypeError("value must be a Rotation object")
+        _one_library("an assignment", q, value._r._q)
         # in place, as scipy's: no other object shares the array (every constructor and
-        # operation of the drop-in makes a new one), so nothing else changes
-        q[indexer, ...] = value._r._q
+        # operation of the drop-in makes a new one), so nothing else changes; JAX arrays
+        # are immutable, so the storage takes the updated copy
+        if hasattr(q, "at"):
+            self._r._q = q.at[indexer, ...].set(value._r._q)
+        else:
+            q[indexer, ...] = value._r._q
 
     def __iter__(self) -> Iterator[Rotation]:
         q = self._r._q
         if q.ndim == 1:
             raise TypeError("Single rotation is not iterable.")
         for i in range(q.shape[0]):
-            yield _new(q[i].copy())
+            yield _new(A.copy(q[i, ...]))
 
     def __getstate__(self) -> tuple[NDArray[np.float64], bool]:
         q = self._r._q
-        return (q.reshape(1, 4) if q.ndim == 1 else q)[..., _XYZW], q.ndim == 1
+        return _F.xyzw_from_quat(A.reshape(q, (1, 4)) if q.ndim == 1 else q), q.ndim == 1
 
     def __setstate__(self, state: tuple[ArrayLike, bool]) -> None:
         quat, single = state
-        q = np.array(quat, dtype=_F64)[..., _WXYZ]
+        q = _wxyz(quat if foreign(quat) else np.array(quat, dtype=_F64))
         self._r = _wrap(q[0] if single else q)
 
     def __repr__(self) -> str:
@@ -735,7 +837,7 @@ def _keys(times: Any, rotations: Any) -> tuple[np.ndarray, Rotation]:
         raise ValueError("`rotations` must be a sequence of at least 2 rotations.")
     if rotations._r._q.ndim > 2:
         raise ValueError("Rotations with more than 1 leading dimension are not supported.")
-    t = _f64(times, "times", 0)
+    t = _join(rotations._r._q, _f64(times, "times", 0))
     if t.ndim != 1:
         raise ValueError(f"Expected times to be specified in a 1 dimensional array, got {t.ndim} dimensions.")
     if t.shape[0] != len(rotations):
@@ -744,7 +846,7 @@ def _keys(times: Any, rotations: Any) -> tuple[np.ndarray, Rotation]:
             f"{len(rotations)} rotations and {t.shape[0]} timestamps."
         )
     with np.errstate(over="ignore"):  # an interval beyond the float range is positive all the same
-        if np.any(np.diff(t) <= 0):
+        if np.any(np.diff(t) <= 0) if type(t) is np.ndarray else _first_false(t[1:] > t[:-1]):
             raise ValueError("Times must be in strictly increasing order.")
     return t, rotations
 
@@ -770,17 +872,17 @@ class Slerp:
     def __init__(self, times: ArrayLike, rotations: Rotation):
         self.times, rotations = _keys(times, rotations)
         with np.errstate(over="ignore"):
-            self.timedelta = np.diff(self.times)
+            self.timedelta = self.times[1:] - self.times[:-1]
         self.rotations = rotations[:-1]
         self.rotvecs = (self.rotations.inv() * rotations[1:]).as_rotvec()
-        self._slerp = _interp.Slerp(self.times, _wrap(rotations._r._q.copy()))  # later assignments to rotations leave it
+        self._slerp = _interp.Slerp(self.times, _wrap(A.copy(rotations._r._q)))  # later assignments to rotations leave it
 
     def __call__(self, times: ArrayLike) -> Rotation:
         """Rotations at ``times`` (a scalar or ``(M,)``) within ``[times[0], times[-1]]``."""
-        t = _query(times)
+        t = _join(self.times, _query(times))
         lo, hi = self.times[0], self.times[-1]
-        if not np.all((t >= lo) & (t <= hi)):
-            raise ValueError(f"Interpolation times must be within the range [{lo}, {hi}], both inclusive.")
+        if _first_false((t >= lo) & (t <= hi)):
+            raise ValueError(f"Interpolation times must be within the range [{float(lo)}, {float(hi)}], both inclusive.")
         return _new(self._slerp(t)._q)
 
 
@@ -797,6 +899,8 @@ class RotationSpline:
     """
 
     def __init__(self, times: ArrayLike, rotations: Rotation):
+        if isinstance(rotations, Rotation):
+            _unsupported("RotationSpline", times, rotations._r._q)
         self.times, self.rotations = _keys(times, rotations)
         self._spline = _interp.RotationSpline(self.times, _wrap(rotations._r._q.copy()))
 
@@ -808,6 +912,7 @@ class RotationSpline:
         """
         if order not in (0, 1, 2):
             raise ValueError("`order` must be 0, 1 or 2.")
+        _unsupported("RotationSpline", times)
         t = _query(times)
         if not np.isfinite(t).all():
             raise ValueError("expected finite times, got NaN or infinity")

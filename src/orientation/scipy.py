@@ -17,6 +17,13 @@ every call to orientation's functional layer (:mod:`orientation.functional`) aft
 adapting the arguments. The deliberate differences from scipy (non-finite input raises
 ValueError, quaternions are always normalised, degenerate means and alignments raise,
 ...) are listed in ``docs/scipy.md``.
+
+Arrays of other libraries (torch, JAX, CuPy, ``array_api_strict``) follow scipy's
+``SCIPY_ARRAY_API`` switch, read once at import as scipy reads it: without it they become
+numpy float64 arrays, as in scipy's default; with it they stay in their library and dtype
+and go through :mod:`orientation.xp` with no host copy, and the operations that path does
+not have yet (``mean``, ``align_vectors``, ``reduce``, Davenport angles,
+``RotationSpline``) raise ``NotImplementedError``.
 """
 
 from ._scipy_rigid import RigidTransform
