@@ -70,6 +70,9 @@ CASES: dict[str, Any] = {
     "getitem": lambda s, x: s.R.from_quat(x(Q))[1:3],
     "approx_equal": lambda s, x: s.R.from_quat(x(Q)).approx_equal(s.R.from_quat(x(Q))),
     "mean": lambda s, x: s.R.from_quat(x(Q)).mean(),
+    "reduce": lambda s, x: s.R.from_quat(x(Q)).reduce(s.R.from_quat(x(Q[:2]))),
+    "from_davenport": lambda s, x: s.R.from_davenport(x(np.eye(3)), "e", x(A3)),
+    "as_davenport": lambda s, x: s.R.from_quat(x(Q)).as_davenport(x(np.eye(3)[::-1].copy()), "i"),
     "align_vectors": lambda s, x: s.R.align_vectors(x(V), x(V[::-1].copy())),
     "Slerp": lambda s, x: s.Slerp(x(TIMES), s.R.from_quat(x(Q)))(x(AT)),
     "Slerp numpy times": lambda s, x: s.Slerp(TIMES, s.R.from_quat(x(Q)))(AT),
@@ -87,14 +90,14 @@ CASES: dict[str, Any] = {
     "rt.mean": lambda s, x: s.RT.from_components(x(V), s.R.from_quat(x(Q))).mean(),
 }
 
-_UNSUPPORTED = ("mean", "align_vectors", "RotationSpline", "rt.mean")
+_UNSUPPORTED = ("mean", "reduce", "from_davenport", "as_davenport", "align_vectors", "rt.mean")
 _ALL = BACKENDS
 _FLOAT64 = ("torch64", "jax64", "strict64")
 
 # (case, mode) -> {backend: the drop-in's outcome} where it departs from scipy on purpose
 # (docs/scipy.md, "Arrays of other libraries"); scipy's own outcome is pinned beside it
 DIFFERENCES: dict[tuple[str, str], dict[str, tuple[str, str]]] = {
-    **{(case, "on"): {b: ("NotImplementedError", "ok") for b in _ALL} for case in _UNSUPPORTED if case != "RotationSpline"},
+    **{(case, "on"): {b: ("NotImplementedError", "ok") for b in _ALL} for case in _UNSUPPORTED},
     # scipy 1.17's RotationSpline fails inside on every array-API input (AttributeError,
     # TypeError); the drop-in says it is not supported
     ("RotationSpline", "on"): {b: ("NotImplementedError", "error") for b in _ALL},
@@ -108,7 +111,7 @@ for _case in CASES:
     _row = DIFFERENCES.setdefault((_case, "off"), {})
     if _case != "numpy rotations apply":
         _row.update({b: ("ok", "error") for b in ("strict32", "strict64")})
-for _case in ("from_rotvec", "from_mrp", "apply", "apply inverse", "numpy rotations apply"):
+for _case in ("from_rotvec", "from_mrp", "as_davenport", "apply", "apply inverse", "numpy rotations apply"):
     DIFFERENCES[(_case, "off")]["jax64"] = ("ok", "error")
 DIFFERENCES[("numpy rotations apply", "on")] = {"jax64": ("ok", "error")}
 # identical float32 rotations: scipy composes one with the other's inverse and measures
@@ -250,7 +253,7 @@ def _mismatch(ours: Any, theirs: Any, budget: float = 8) -> str | None:
     a, b = np.asarray(ours[3]), np.asarray(theirs[3])
     tol = budget * _eps(theirs[2]) * np.maximum(1.0, np.abs(b))
     if a.shape != b.shape or not np.all(np.abs(a - b) <= tol):
-        worst = float(np.max(np.abs(a - b) / (_eps(theirs[2]) * np.maximum(1.0, np.abs(b))))) if a.shape == b.shape else "-"
+        worst = float(np.max(np.abs(a - b) / tol * budget)) if a.shape == b.shape else "-"
         return f"values differ by up to {worst} eps ({theirs[2]})"
     return None
 
@@ -309,8 +312,10 @@ def test_scipy_sign_on_the_array_api_path_as_the_kernel(name):
     from .backends import get
 
     h = 0.5
-    ties = np.array([[h, h, h, h], [-h, h, -h, h], [h, -h, -h, h], [-h, -h, h, -h], [0.0, -1.0, 0.0, 0.0],
-                     [0.0, 0.0, 0.0, -1.0], [-1.0, 0.0, 0.0, 0.0], [0.0, -0.6, 0.8, 0.0], [0.0, 0.6, -0.6, 0.0]])  # fmt: skip
+    ties = np.array([
+        [h, h, h, h], [-h, h, -h, h], [h, -h, -h, h], [-h, -h, h, -h], [0.0, -1.0, 0.0, 0.0], [0.0, 0.0, 0.0, -1.0],
+        [-1.0, 0.0, 0.0, 0.0], [0.0, -0.6, 0.8, 0.0], [0.0, 0.6, -0.6, 0.0],
+    ])  # fmt: skip
     q = np.concatenate([ties, Q, -Q])
     be = get(name)
     got = F.quat_largest_positive(be.put(q))

@@ -111,7 +111,8 @@ class RigidTransform:
         translate; the batch shapes broadcast."""
         q = _quat_of(rotation)
         t = _f64(translation, "translation", 3)
-        _one_library("a transform's components", t, q)
+        if type(t) is not type(q):
+            _one_library("a transform's components", t, q)
         try:
             return _make(_Pose.from_components(t, _rotation(q)))
         except ValueError as exc:
@@ -224,7 +225,8 @@ class RigidTransform:
     def __mul__(self, other: RigidTransform) -> RigidTransform:
         if not isinstance(other, RigidTransform):
             return NotImplemented
-        _one_library("a composition", self._p._q, other._p._q)
+        if type(self._p._q) is not type(other._p._q):
+            _one_library("a composition", self._p._q, other._p._q)
         try:
             return _make(self._p * other._p)
         except ValueError as exc:
@@ -260,7 +262,8 @@ class RigidTransform:
         v = _f64(vector, "vector", 0)
         if v.ndim == 0 or v.shape[-1] != 3:
             raise ValueError(f"Expected vector to have shape (..., 3), got {tuple(v.shape)}.")
-        _one_library("a transform and its points", self._p._q, v)
+        if type(self._p._q) is not type(v):
+            _one_library("a transform and its points", self._p._q, v)
         try:
             return self._p.apply(v, inverse=inverse)
         except ValueError as exc:

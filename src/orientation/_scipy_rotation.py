@@ -525,9 +525,11 @@ class Rotation:
     def __mul__(self, other: Rotation) -> Rotation:
         if not isinstance(other, Rotation):
             return NotImplemented
-        _one_library("a composition", self._r._q, other._r._q)
+        p, q = self._r._q, other._r._q
+        if type(p) is not type(q):
+            _one_library("a composition", p, q)
         try:
-            return _new(_F.quat_compose(self._r._q, other._r._q))
+            return _new(_F.quat_compose(p, q))
         except ValueError as exc:
             if "do not broadcast" not in str(exc):
                 raise
@@ -560,7 +562,8 @@ class Rotation:
         if v.ndim == 0 or v.shape[-1] != 3:
             raise ValueError(f"Expected input of shape (..., 3), got {tuple(v.shape)}.")
         q = self._r._q
-        v = _join(q, v)
+        if type(q) is not np.ndarray or type(v) is not np.ndarray:
+            v = _join(q, v)
         try:
             return _F.quat_rotate(_F.quat_conjugate(q) if inverse else q, v)
         except ValueError as exc:
@@ -882,7 +885,9 @@ class Slerp:
         t = _join(self.times, _query(times))
         lo, hi = self.times[0], self.times[-1]
         if _first_false((t >= lo) & (t <= hi)):
-            raise ValueError(f"Interpolation times must be within the range [{float(lo)}, {float(hi)}], both inclusive.")
+            raise ValueError(
+                f"Interpolation times must be within the range [{float(lo)}, {float(hi)}], both inclusive."
+            )
         return _new(self._slerp(t)._q)
 
 

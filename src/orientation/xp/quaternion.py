@@ -18,7 +18,8 @@ from ._ops import cat, cross, floor, recip
 
 __all__ = [
     "quat_normalize", "xyzw_from_quat", "quat_dot", "quat_multiply", "quat_compose", "quat_conjugate",
-    "quat_rotate", "quat_angle", "quat_canonical", "quat_largest_positive", "quat_norm", "quat_exp", "quat_log", "multiply", "norm2",
+    "quat_rotate", "quat_angle", "quat_canonical", "quat_largest_positive", "quat_norm", "quat_exp", "quat_log",
+    "multiply", "norm2",
 ]  # fmt: skip
 
 # squared norms in [_N2_MIN, _N2_MAX] neither overflow nor underflow harmfully (as the kernels)
