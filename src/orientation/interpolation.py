@@ -29,7 +29,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _arrays as A
 from . import functional as F
-from ._backend import check, where_text
+from ._backend import asarray_like, check, is_lazy, namespace
 from ._validate import as_array, finite
 from .functional.interpolation import Path, quat_lerp, quat_nlerp, quat_power, quat_slerp
 from .rotation import Rotation, _wrap
@@ -161,6 +161,15 @@ def sign_continuous(quat: Any, axis: int = 0) -> Any:
 # -- key-frame interpolators -------------------------------------------------------------------
 
 
+def _nan_where(bad: Any, t: Any) -> Any:
+    """Times ``t`` with NaN where ``bad`` holds (it broadcasts), for traced input: eager
+    input has raised already, traced input cannot, and NaN times give NaN rotations."""
+    if not (is_lazy(t) or is_lazy(bad)):
+        return t
+    xp = namespace(t, bad)
+    return xp.where(bad, xp.full_like(t, float("nan")), t)
+
+
 def key_times(times: ArrayLike, n: int, what: str) -> NDArray[np.float64]:
     """Key times as float64 ``(n,)``, checked: finite, at least two, one per key (``n``
     keys, called ``what`` in messages), strictly increasing. Arrays of another
@@ -169,9 +178,10 @@ def key_times(times: ArrayLike, n: int, what: str) -> NDArray[np.float64]:
         t = finite(times, "key times")
         if t.ndim != 1 or t.shape[0] < 2 or t.shape[0] != n:
             raise ValueError(f"expected {n} key times (n >= 2) of shape (n,), got {tuple(t.shape)}")
-        check(t, t[1:] <= t[:-1], lambda i: f"expected strictly increasing key times, got times[{i[0] + 1}] after "
-                                            f"times[{i[0]}]")  # fmt: skip
-        return t
+        bad = t[1:] <= t[:-1]
+        check(t, bad, lambda i: f"expected strictly increasing key times, got times[{i[0] + 1}] = {float(t[i[0] + 1])} "
+                                f"after times[{i[0]}] = {float(t[i[0]])}")  # fmt: skip
+        return _nan_where(namespace(t).any(bad), t)
     t = np.asarray(finite(times, "key times"), dtype=np.float64)
     if t.ndim != 1:
         raise ValueError(f"expected key times of shape (n,), got {t.shape}")
@@ -206,12 +216,16 @@ class _Keys:
         another array-API library, or queries of keys held in one, stay there)."""
         if A.foreign(times) or A.foreign(self.times) or A.foreign(self.quats):
             t = finite(times, "times")
-            if A.foreign(t):
-                lo, hi = self.times[0], self.times[-1]
-                lo, hi = (lo, hi) if A.foreign(lo) else (float(lo), float(hi))
-                check(t, (t < lo) | (t > hi), lambda i: f"expected times within the key times, got one outside"
-                                                        f"{where_text(i)}")  # fmt: skip
-            return t
+            if not A.foreign(t):  # numpy queries of keys held in another library join it
+                ref = self.quats if A.foreign(self.quats) else self.times
+                t = asarray_like(namespace(ref), np.asarray(t, dtype=np.float64), ref)
+            lo, hi = self.times[0], self.times[-1]
+            lo, hi = (lo, hi) if A.foreign(lo) else (float(lo), float(hi))
+            outside = (t < lo) | (t > hi)
+            flat = namespace(t).reshape(t, (-1,))
+            check(outside, namespace(t).reshape(outside, (-1,)), lambda i: f"expected times within the key times "
+                  f"[{float(lo)}, {float(hi)}], got {float(flat[i[0]])} at index {i[0]}")  # fmt: skip
+            return _nan_where(outside, t)
         t = np.asarray(finite(times, "times"), dtype=np.float64)
         lo, hi = self.times[0], self.times[-1]
         outside = (t < lo) | (t > hi)

@@ -119,6 +119,7 @@ def slerp_arcs(keys: np.ndarray) -> np.ndarray:
     return arcs
 
 
+@array_api
 def squad_controls(keys: np.ndarray) -> np.ndarray:
     """Shoemake's inner control points ``(n, 4)``: ``s_k = q_k exp(-(log(q_k^-1 q_k+1) +
     log(q_k^-1 q_k-1)) / 4)`` (Shoemake 1987), the end keys being their own."""
@@ -206,6 +207,7 @@ def slerp_keys(keys: np.ndarray, arcs: np.ndarray, times: np.ndarray, t: np.ndar
     return _at(_ki.slerp_keys_rows, 4, keys, arcs, times, t)[0]
 
 
+@array_api
 def squad_keys(keys: np.ndarray, controls: np.ndarray, times: np.ndarray, t: np.ndarray) -> np.ndarray:
     """Squad through ``keys`` with ``controls`` (:func:`squad_controls`): ``squad(q_k,
     q_k+1, s_k, s_k+1; u) = slerp(slerp(q_k, q_k+1; u), slerp(s_k, s_k+1; u); 2u(1 - u))``,

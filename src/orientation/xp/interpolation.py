@@ -1,7 +1,8 @@
 """Slerp and powers of rotations on arrays of any array-API library: the formulas of
 :mod:`orientation._kernels.interpolation` (the arc ``a^-1 b`` from the small difference
 ``e b - a``, the increment ``(cos h + n sin h)^t - 1 = (-2 sin^2(t h/2), n sin(t h))``
-free of cancellation, then ``a + a p``), branch-free, and piecewise slerp through keys.
+free of cancellation, then ``a + a p``), branch-free, and the key-frame curves built on
+them: piecewise slerp and Squad through keys.
 
 Gradients are finite everywhere, at equal ends too: ``n sin(t h) = v t sinc(t h) h / |v|``
 with ``h / |v| = atan2(|v|, d) / |v|`` a series in ``|v|^2`` near 0. Where ``a`` and ``b``
@@ -18,12 +19,17 @@ from ..functional.interpolation import _PATHS
 from .._validate import choice
 from .._kernels.interpolation import GIVEN, LONG, SHORT
 from .._backend import asarray_like, is_torch, namespace, parts, safe_norm, stack
+from ._ops import cat
 from .quaternion import atan2_over, multiply, sinc_cos
+from .rotvec import quat_from_rotvec
 
-__all__ = ["quat_slerp", "quat_power", "key_quats", "slerp_arcs", "slerp_keys"]
+__all__ = ["quat_slerp", "quat_power", "key_quats", "slerp_arcs", "slerp_keys", "squad_controls", "squad_keys"]
 
 
-def _slerp(xp: Any, a: list[Any], b: list[Any], t: Any, path: int) -> list[Any]:
+def _arc(xp: Any, a: list[Any], b: list[Any], path: int) -> tuple[list[Any], Any, Any, Any]:
+    """The arc of ``a^-1 b`` (``b``'s sign set by ``path``, as the kernel's ``arc``): its
+    vector part ``v`` from the small difference, ``h / |v|`` and ``h = atan2(|v|, d)`` in
+    [0, pi], and where it is ``-1`` exactly (no axis: the x axis, as the kernel)."""
     d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
     one = xp.ones_like(d)
     e = xp.where(d >= 0.0, one, -one)  # the sign of b nearer to a
@@ -44,9 +50,13 @@ def _slerp(xp: Any, a: list[Any], b: list[Any], t: Any, path: int) -> list[Any]:
     s_safe = xp.where(s > 0.0, s, one)
     h_over_s = xp.where(d >= 0.0, pos, (math.pi - xp.atan2(s, xp.abs(d))) / s_safe)
     h = h_over_s * s
-    # a^-1 b = -1 exactly (no axis): the x axis, as the kernel
     antipodal = (s2 <= 0.0) & (d < 0.0)
     h = xp.where(antipodal, xp.full_like(h, math.pi), h)
+    return [vx, vy, vz], h_over_s, h, antipodal
+
+
+def _slerp(xp: Any, a: list[Any], b: list[Any], t: Any, path: int) -> list[Any]:
+    (vx, vy, vz), h_over_s, h, antipodal = _arc(xp, a, b, path)
     th = t * h
     k_sinc, _ = sinc_cos(xp, th * th)
     k = t * k_sinc * h_over_s  # sin(t h) / s
@@ -55,6 +65,14 @@ def _slerp(xp: Any, a: list[Any], b: list[Any], t: Any, path: int) -> list[Any]:
     p = [-2.0 * sh * sh, px, k * vy, k * vz]
     w, x, y, z = multiply(a, p)
     return [a[0] + w, a[1] + x, a[2] + y, a[3] + z]
+
+
+def _log_arc(xp: Any, a: list[Any], b: list[Any]) -> list[Any]:
+    """``log(a^-1 b) = h n`` (a pure quaternion's vector part) along the given arc."""
+    (vx, vy, vz), h_over_s, h, antipodal = _arc(xp, a, b, GIVEN)
+    zero = xp.zeros_like(h)
+    return [xp.where(antipodal, h, h_over_s * vx), xp.where(antipodal, zero, h_over_s * vy),
+            xp.where(antipodal, zero, h_over_s * vz)]  # fmt: skip
 
 
 def quat_slerp(a: Any, b: Any, t: Any, path: str = "short") -> Any:
@@ -99,21 +117,58 @@ def slerp_arcs(keys: Any) -> Any:
     return keys[1:, :]
 
 
-def slerp_keys(keys: Any, ends: Any, times: Any, queries: Any) -> Any:
-    """Piecewise slerp through sign-continuous key quaternions ``(n, 4)`` (``ends`` =
-    ``keys[1:]``) at increasing key times ``(n,)``, at ``queries`` of any shape: the
-    segment by ``searchsorted``, its ends by ``take``, then slerp along the keys as
-    given. Differentiable in the keys, the key times and the queries."""
-    xp = namespace(keys, ends, times, queries)
+def _segments(xp: Any, keys: Any, times: Any, queries: Any) -> tuple[Any, Any, Any]:
+    """The segment of each query ``(m,)`` (``queries`` flattened; the end segments
+    extrapolate), by ``searchsorted``, and the fraction of it elapsed; and the key times
+    and queries as arrays of ``keys``' library."""
     times = asarray_like(xp, times, keys)
     queries = asarray_like(xp, queries, keys)
     n = times.shape[0]
     flat = xp.reshape(queries, (-1,))
     seg = xp.clip(xp.searchsorted(times, flat, side="right") - 1, 0, n - 2)
     t0, t1 = _take(xp, times, seg), _take(xp, times, seg + 1)
+    return seg, (flat - t0) / (t1 - t0), queries
+
+
+def slerp_keys(keys: Any, ends: Any, times: Any, queries: Any) -> Any:
+    """Piecewise slerp through sign-continuous key quaternions ``(n, 4)`` (``ends`` =
+    ``keys[1:]``) at increasing key times ``(n,)``, at ``queries`` of any shape: the
+    segment by ``searchsorted``, its ends by ``take``, then slerp along the keys as
+    given. Differentiable in the keys, the key times and the queries."""
+    xp = namespace(keys, ends, times, queries)
+    seg, u, queries = _segments(xp, keys, times, queries)
     a, b = _take(xp, keys, seg), _take(xp, ends, seg)
-    u = (flat - t0) / (t1 - t0)
     out = stack(xp, _slerp(xp, parts(a, 4), parts(b, 4), u, GIVEN))
+    return xp.reshape(out, tuple(queries.shape) + (4,))
+
+
+def squad_controls(keys: Any) -> Any:
+    """Shoemake's inner control points ``s_k = q_k exp(-(log(q_k^-1 q_k+1) +
+    log(q_k^-1 q_k-1)) / 4)`` of sign-continuous keys ``(n, 4)``, the end keys their own.
+    Gradients are finite at identical neighbours (zero arcs: :func:`_arc`'s series and
+    :func:`~orientation.xp.rotvec.quat_from_rotvec`'s)."""
+    xp = namespace(keys)
+    q = parts(keys[1:-1, :], 4)
+    after = _log_arc(xp, q, parts(keys[2:, :], 4))
+    before = _log_arc(xp, q, parts(keys[:-2, :], 4))
+    # exp(u) of a pure quaternion u is the rotation by the rotation vector 2u
+    e = quat_from_rotvec(stack(xp, [-0.5 * (p + m) for p, m in zip(after, before)]))
+    inner = stack(xp, multiply(q, parts(e, 4)))
+    return cat(xp, [keys[:1, :], inner, keys[-1:, :]], axis=0)
+
+
+def squad_keys(keys: Any, controls: Any, times: Any, queries: Any) -> Any:
+    """Squad through ``keys`` with ``controls`` (:func:`squad_controls`) at ``queries`` of
+    any shape: ``slerp(slerp(q_k, q_k+1; u), slerp(s_k, s_k+1; u); 2u(1 - u))`` along the
+    quaternions as given, ``u`` the fraction of the segment elapsed. Differentiable in the
+    keys, the key times and the queries (at a key, the segment after it is taken: the
+    derivative in time is that side's)."""
+    xp = namespace(keys, controls, times, queries)
+    seg, u, queries = _segments(xp, keys, times, queries)
+    nxt = seg + 1
+    a = _slerp(xp, parts(_take(xp, keys, seg), 4), parts(_take(xp, keys, nxt), 4), u, GIVEN)
+    b = _slerp(xp, parts(_take(xp, controls, seg), 4), parts(_take(xp, controls, nxt), 4), u, GIVEN)
+    out = stack(xp, _slerp(xp, a, b, 2.0 * u * (1.0 - u), GIVEN))
     return xp.reshape(out, tuple(queries.shape) + (4,))
 
 

@@ -1,0 +1,209 @@
+"""Key-frame interpolators on the array-API path: ``Squad`` and ``RotationSpline``
+through keys held in torch, JAX and array_api_strict arrays give numpy's curves (to a
+few eps), in that library; their gradients in the key quaternions and the query times
+are finite and right, at queries exactly on keys and at identical consecutive keys (zero
+arcs) too: ``torch.autograd.gradcheck`` in float64, and ``jax.grad`` against finite
+differences of the numpy kernels (an implementation independent of the one
+differentiated)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from orientation import Rotation, RotationSpline, Squad
+from orientation import functional as F
+
+from .backends import available, get, params
+from .conftest import EPS64
+
+BUDGET = 8.0
+"""Rotation error allowed against the numpy path, in eps (as tests/test_xp.py)."""
+
+FD_STEP = 2.0**-20
+FD_TOL = 5e7 * EPS64
+"""Central differences with step ``2^-20`` (about 1e-6) of functions whose third
+derivatives are of order 10: truncation ``h^2 f''' / 6`` below 1e-11, rounding ``eps / h``
+about 2e-10; 1e-8 (5e7 eps) holds both with a margin."""
+
+TIMES = np.array([0.0, 0.5, 2.0, 2.5, 4.0, 7.0])
+ON_KEYS = TIMES.copy()
+BETWEEN = np.array([0.1, 0.93, 2.2, 3.1, 5.5, 6.9])
+
+
+def _keys(kind: str) -> np.ndarray:
+    """Sign-continuous key quaternions ``(6, 4)``: random ones with a ``w < 0`` among
+    them, or the same with keys 2 and 3 identical (a zero arc)."""
+    q = F.key_quats(Rotation.random(6, rng=5).as_quat())
+    if kind == "repeated":
+        q = q.copy()
+        q[3] = q[2]
+    return q
+
+
+KINDS = ["random", "repeated"]
+
+
+@pytest.fixture(params=params())
+def be(request):
+    return get(request.param)
+
+
+def _angle_eps(q_a: np.ndarray, q_b: np.ndarray) -> float:
+    """Largest rotation angle between quaternion arrays, in eps (sign-free)."""
+    v = F.quat_multiply(F.quat_conjugate(q_a), q_b)
+    return float(np.max(2 * np.arctan2(np.linalg.norm(v[..., 1:], axis=-1), np.abs(v[..., 0])))) / EPS64
+
+
+def _native(be, out, ref):
+    assert be.is_native(out), type(out)
+    got = be.get(out)
+    assert got.dtype == ref.dtype and got.shape == ref.shape
+    return got
+
+
+# -- values ---------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_squad_matches_numpy(be, kind):
+    keys = Rotation.from_quat(_keys(kind))
+    queries = np.concatenate([np.linspace(0.0, 7.0, 29), ON_KEYS]).reshape(5, 7)
+    ref = Squad(TIMES, keys)(queries).as_quat()
+    tensor_keys = Rotation.from_quat(be.put(keys.as_quat()))
+    for times in (TIMES, be.put(TIMES)):
+        got = _native(be, Squad(times, tensor_keys)(be.put(queries)).as_quat(), ref)
+        assert _angle_eps(got, ref) <= BUDGET
+    # numpy queries of tensor keys join the keys' library
+    assert _angle_eps(_native(be, Squad(TIMES, tensor_keys)(queries).as_quat(), ref), ref) <= BUDGET
+    controls = F.squad_controls(_keys(kind))
+    assert _angle_eps(_native(be, F.squad_controls(be.put(_keys(kind))), controls), controls) <= BUDGET
+
+
+def test_squad_eager_errors_like_numpy(be):
+    keys = Rotation.random(6, rng=5)
+    tensor_keys = Rotation.from_quat(be.put(keys.as_quat()))
+    for bad_query in (np.array([1.0, 7.5]), np.array([-1.0])):
+        with pytest.raises(ValueError) as numpy_error:
+            Squad(TIMES, keys)(bad_query)
+        for q in (bad_query, be.put(bad_query)):
+            with pytest.raises(ValueError) as ours:
+                Squad(TIMES, tensor_keys)(q)
+            assert str(ours.value) == str(numpy_error.value)
+    times = TIMES.copy()
+    times[3] = times[2]
+    with pytest.raises(ValueError) as numpy_error:
+        Squad(times, keys)
+    with pytest.raises(ValueError) as ours:
+        Squad(be.put(times), tensor_keys)
+    assert str(ours.value) == str(numpy_error.value)
+
+
+@pytest.mark.skipif(not available("jax"), reason="jax (and array_api_compat) not installed: pip install -e '.[jax]'")
+def test_squad_under_jax_jit():
+    """One compiled function from key quaternions and queries to the curve: numpy's
+    values; NaN, not an exception, for a query outside the key times and for key times
+    out of order (traced values cannot raise)."""
+    import jax
+    import jax.numpy as jnp
+
+    get("jax")  # 64-bit floats
+    keys = _keys("random")
+    ref = Squad(TIMES, Rotation.from_quat(keys))(BETWEEN).as_quat()
+
+    @jax.jit
+    def curve(q, times, t):
+        return Squad(times, Rotation.from_quat(q))(t).as_quat()
+
+    got = np.asarray(curve(jnp.asarray(keys), jnp.asarray(TIMES), jnp.asarray(BETWEEN)))
+    assert _angle_eps(got, ref) <= BUDGET
+    got = np.asarray(curve(jnp.asarray(keys), jnp.asarray(TIMES), jnp.asarray([1.0, 7.5])))
+    assert np.isfinite(got[0]).all() and np.isnan(got[1]).all()
+    backwards = TIMES[::-1].copy()
+    assert np.isnan(np.asarray(curve(jnp.asarray(keys), jnp.asarray(backwards), jnp.asarray([1.0])))).all()
+
+
+# -- gradients ------------------------------------------------------------------------------
+
+
+def _squad(keys, t):
+    return F.squad_keys(keys, F.squad_controls(keys), TIMES, t)
+
+
+def _torch():
+    if not available("torch"):
+        pytest.skip("torch (and array_api_compat) not installed: pip install -e '.[torch]'")
+    import torch
+
+    return torch
+
+
+def _gradcheck(torch, f, *arrays):
+    args = tuple(torch.tensor(a, dtype=torch.float64, requires_grad=True) for a in arrays)
+    assert torch.autograd.gradcheck(f, args, eps=1e-7, atol=1e-6, rtol=1e-6)
+
+
+def _differences(f, x: np.ndarray, one_sided: bool = False) -> np.ndarray:
+    """The Jacobian ``f(x).shape + x.shape`` by central (or forward) differences."""
+    cols = []
+    for i in range(x.size):
+        e = np.zeros(x.size)
+        e[i] = FD_STEP
+        e = e.reshape(x.shape)
+        if one_sided:  # second order: (-3 f(x) + 4 f(x + h) - f(x + 2h)) / 2h
+            cols.append((-3 * f(x) + 4 * f(x + e) - f(x + 2 * e)) / (2 * FD_STEP))
+        else:
+            cols.append((f(x + e) - f(x - e)) / (2 * FD_STEP))
+    return np.moveaxis(np.stack(cols), 0, -1).reshape(np.shape(f(x)) + x.shape)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("queries", [BETWEEN, ON_KEYS], ids=["between keys", "on keys"])
+def test_squad_gradcheck_in_the_keys(kind, queries):
+    torch = _torch()
+    _gradcheck(torch, lambda q: _squad(q, torch.tensor(queries)), _keys(kind))
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_squad_gradients_in_the_query_times(kind):
+    """Between keys: gradcheck. On a key the curve's speed jumps (the control points are
+    those of even spacing): the derivative is the one of the segment after the key (before
+    it, for the last key), against one-sided differences of the numpy path."""
+    torch = _torch()
+    keys = _keys(kind)
+    _gradcheck(torch, lambda t: _squad(torch.tensor(keys), t), BETWEEN)
+    t = torch.tensor(ON_KEYS, requires_grad=True)
+    jac = torch.autograd.functional.jacobian(lambda t: _squad(torch.tensor(keys), t), t).numpy()
+    rates = np.stack([jac[i, :, i] for i in range(len(ON_KEYS))])
+    for i, tk in enumerate(ON_KEYS):
+        sign = -1.0 if i == len(ON_KEYS) - 1 else 1.0
+        ref = _differences(lambda x: sign * _squad(keys, sign * x), np.array(sign * tk), one_sided=True)
+        assert np.allclose(rates[i], ref, rtol=0, atol=FD_TOL), (i, rates[i], ref)
+
+
+@pytest.mark.skipif(not available("jax"), reason="jax (and array_api_compat) not installed: pip install -e '.[jax]'")
+@pytest.mark.parametrize("kind", KINDS)
+def test_squad_jax_grad_against_numpy_differences(kind):
+    """``jax.grad`` of a scalar of the curve against central differences of the
+    numpy path, in the key quaternions (queries between and on keys) and in the queries
+    between keys. The keys are normalised first: off the unit sphere the formulas differ
+    (on a key the numpy path may take the segment before it, at its end, and the array-API
+    path the one after it, at its start: the same rotation on the sphere only)."""
+    import jax
+    import jax.numpy as jnp
+
+    get("jax")
+    keys = _keys(kind)
+    weights = np.random.default_rng(3).standard_normal((len(BETWEEN), 4))
+
+    def loss(q, t):  # of unit keys: the gradient along the sphere, whatever the formulas do off it
+        return (_squad(F.quat_normalize(q), t) * weights).sum()
+
+    grad = jax.grad(loss, argnums=(0, 1))  # (jitted, its compilation alone takes 20 s)
+    for queries in (BETWEEN, ON_KEYS):
+        g_keys, g_t = (np.asarray(g) for g in grad(jnp.asarray(keys), jnp.asarray(queries)))
+        assert np.isfinite(g_keys).all() and np.isfinite(g_t).all()
+        ref = _differences(lambda q: loss(q, queries), keys)
+        assert np.allclose(g_keys, ref, rtol=0, atol=FD_TOL)
+    ref = _differences(lambda t: loss(keys, t), BETWEEN)
+    assert np.allclose(np.asarray(grad(jnp.asarray(keys), jnp.asarray(BETWEEN))[1]), ref, rtol=0, atol=FD_TOL)
