@@ -207,3 +207,117 @@ def test_squad_jax_grad_against_numpy_differences(kind):
         assert np.allclose(g_keys, ref, rtol=0, atol=FD_TOL)
     ref = _differences(lambda t: loss(keys, t), BETWEEN)
     assert np.allclose(np.asarray(grad(jnp.asarray(keys), jnp.asarray(BETWEEN))[1]), ref, rtol=0, atol=FD_TOL)
+
+
+# -- the rotation spline --------------------------------------------------------------------
+
+SPLINE_BUDGET = 24.0
+"""The rotation spline's error against the numpy path, in eps: its rates are iterated to a
+tolerance of 1e-14 relative (45 eps) on both paths, stopping at the same step, the
+rounding of the two solves apart (block elimination there, a dense inverse here);
+16 eps worst over 30 random key sets of 2 to 40 keys, up to 2 rad apart."""
+
+
+def _rate_eps(got: np.ndarray, ref: np.ndarray, scale: float) -> float:
+    return float(np.max(np.abs(got - ref))) / (scale * EPS64)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("e", [0, -80, 90], ids=["as given", "2^-80", "2^90"])
+def test_rotation_spline_matches_numpy(be, kind, e):
+    """Rotations, angular velocities and accelerations; key times in a unit the spline is
+    computed in as given, and far from it (scaled by ``2^e``, the spline by ``2^-e``)."""
+    keys = Rotation.from_quat(_keys(kind))
+    times = np.ldexp(TIMES, e)
+    queries = np.ldexp(np.concatenate([np.linspace(0.0, 7.0, 29), ON_KEYS]).reshape(5, 7), e)
+    spline = RotationSpline(times, keys)
+    refs = [spline(queries).as_quat(), spline(queries, 1), spline(queries, 2)]
+    tensor_keys = Rotation.from_quat(be.put(keys.as_quat()))
+    for t in (times, be.put(times)):
+        ours = RotationSpline(t, tensor_keys)
+        got = _native(be, ours(be.put(queries)).as_quat(), refs[0])
+        assert _angle_eps(got, refs[0]) <= SPLINE_BUDGET
+        for order in (1, 2):
+            got = _native(be, ours(be.put(queries), order), refs[order])
+            scale = float(np.max(np.abs(refs[1]))) ** order  # (rad per time unit)^order
+            assert _rate_eps(got, refs[order], scale) <= SPLINE_BUDGET, order
+
+
+def test_rotation_spline_eager_errors_like_numpy(be):
+    """Queries outside the key times; keys whose rates' iteration diverges; intervals too
+    unequal to represent: numpy's ValueErrors, word for word."""
+    rng = np.random.default_rng(11)
+    cases = [(TIMES, Rotation.random(6, rng=rng), np.array([7.5])),
+             (np.array([0.0, 2.0**-10, 1.0, 2.0]), Rotation.random(4, rng=rng), None),
+             (np.array([0.0, 2.0**-700, 1.0, 2.0]), Rotation.random(4, rng=rng), None)]  # fmt: skip
+    for times, keys, query in cases:
+        with pytest.raises(ValueError) as numpy_error:
+            RotationSpline(times, keys)(query) if query is not None else RotationSpline(times, keys)
+        tensor_keys = Rotation.from_quat(be.put(keys.as_quat()))
+        with pytest.raises(ValueError) as ours:
+            RotationSpline(be.put(times), tensor_keys)(be.put(query)) if query is not None else \
+                RotationSpline(be.put(times), tensor_keys)  # fmt: skip
+        assert str(ours.value) == str(numpy_error.value)
+
+
+@pytest.mark.skipif(not available("jax"), reason="jax (and array_api_compat) not installed: pip install -e '.[jax]'")
+def test_rotation_spline_under_jax_jit():
+    """Compiled from key quaternions to rotations and rates: numpy's values; NaN for keys
+    whose iteration does not converge (traced values cannot raise)."""
+    import jax
+    import jax.numpy as jnp
+
+    get("jax")
+    keys = _keys("random")
+    spline = RotationSpline(TIMES, Rotation.from_quat(keys))
+
+    @jax.jit
+    def curve(q, times, t):
+        s = RotationSpline(times, Rotation.from_quat(q))
+        return s(t).as_quat(), s(t, 1), s(t, 2)
+
+    got = [np.asarray(g) for g in curve(jnp.asarray(keys), jnp.asarray(TIMES), jnp.asarray(BETWEEN))]
+    assert _angle_eps(got[0], spline(BETWEEN).as_quat()) <= SPLINE_BUDGET
+    for order in (1, 2):
+        scale = float(np.max(np.abs(spline(BETWEEN, 1)))) ** order
+        assert _rate_eps(got[order], spline(BETWEEN, order), scale) <= SPLINE_BUDGET
+    diverging = np.array([0.0, 2.0**-10, 1.0, 2.0])
+    q4 = Rotation.random(4, rng=np.random.default_rng(11)).as_quat()
+    out = curve(jnp.asarray(q4), jnp.asarray(diverging), jnp.asarray([0.5]))
+    assert all(np.isnan(np.asarray(o)).all() for o in out)
+
+
+def _spline(keys, t, order=0):
+    return F.spline_keys(keys, F.spline_coefficients(keys, TIMES), TIMES, t, order)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("queries", [BETWEEN, ON_KEYS], ids=["between keys", "on keys"])
+def test_rotation_spline_gradcheck(kind, queries):
+    """In the keys and the query times (the curve is C2: on keys too), for the rotations
+    and the angular velocities."""
+    torch = _torch()
+    for order in (0, 1):
+        _gradcheck(torch, lambda q, t: _spline(q, t, order), _keys(kind), queries)
+
+
+@pytest.mark.skipif(not available("jax"), reason="jax (and array_api_compat) not installed: pip install -e '.[jax]'")
+@pytest.mark.parametrize("kind", KINDS)
+def test_rotation_spline_jax_grad_against_numpy_differences(kind):
+    """``jax.grad`` of a scalar of the curve against central differences of the numpy
+    path (keys normalised first, as for Squad), in the keys and in the queries, between
+    keys and on them."""
+    import jax
+    import jax.numpy as jnp
+
+    get("jax")
+    keys = _keys(kind)
+    queries = np.concatenate([BETWEEN, ON_KEYS])
+    weights = np.random.default_rng(4).standard_normal((len(queries), 4))
+
+    def loss(q, t):
+        return (_spline(F.quat_normalize(q), t) * weights).sum()
+
+    g_keys, g_t = (np.asarray(g) for g in jax.grad(loss, argnums=(0, 1))(jnp.asarray(keys), jnp.asarray(queries)))
+    assert np.allclose(g_keys, _differences(lambda q: loss(q, queries), keys), rtol=0, atol=FD_TOL)
+    assert np.allclose(g_t, _differences(lambda t: loss(keys, t), queries), rtol=0, atol=FD_TOL)

@@ -321,7 +321,7 @@ class RotationSpline:
         t = self._keys.times
         # computed in a time unit where the key intervals are moderate (the same curve)
         self._exponent = F.spline_time_exponent(t)
-        self._times = np.ldexp(t, self._exponent) if self._exponent else t
+        self._times = F.spline_times(t, self._exponent)
         self._coeff = F.spline_coefficients(self._keys.quats, self._times)
 
     @property

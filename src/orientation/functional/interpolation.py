@@ -32,7 +32,7 @@ from ._plumbing import map_rows
 __all__ = [
     "quat_lerp", "quat_nlerp", "quat_slerp", "quat_power", "sign_continuous",
     "key_quats", "slerp_arcs", "slerp_keys", "squad_controls", "squad_keys", "spline_time_exponent",
-    "spline_coefficients", "spline_keys",
+    "spline_times", "spline_coefficients", "spline_keys",
 ]  # fmt: skip
 
 Path = Literal["short", "long", "given"]
@@ -128,6 +128,7 @@ def squad_controls(keys: np.ndarray) -> np.ndarray:
     return controls
 
 
+@array_api
 def spline_time_exponent(times: np.ndarray) -> int:
     """The exponent ``k`` such that the rotation spline through key times ``times`` is
     computed at the times ``ldexp(times, k)``: 0 when every key interval is within
@@ -144,7 +145,12 @@ def spline_time_exponent(times: np.ndarray) -> int:
         dt = np.diff(times)
     if not np.isfinite(dt).all():  # an interval beyond the float range: its half is not
         dt, halved = np.diff(times * 0.5), 1
-    lo, hi = float(dt.min()), float(dt.max())
+    return _time_exponent(float(dt.min()), float(dt.max()), halved)
+
+
+def _time_exponent(lo: float, hi: float, halved: int) -> int:
+    """:func:`spline_time_exponent` of the smallest and largest key intervals ``lo, hi``
+    (of the times halved ``halved`` times)."""
     e_lo, e_hi = math.frexp(lo)[1] + halved, math.frexp(hi)[1] + halved
     if e_hi - e_lo > _SPLINE_SPAN:
         raise ValueError(
@@ -156,6 +162,13 @@ def spline_time_exponent(times: np.ndarray) -> int:
     return -((e_lo + e_hi) // 2)
 
 
+@array_api
+def spline_times(times: np.ndarray, exponent: int) -> np.ndarray:
+    """Key times ``times * 2^exponent`` (:func:`spline_time_exponent`), exact."""
+    return np.ldexp(times, exponent) if exponent else times
+
+
+@array_api
 def spline_coefficients(keys: np.ndarray, times: np.ndarray) -> np.ndarray:
     """The rotation spline's cubic coefficients ``(n - 1, 9)``: on segment ``k`` the rotation
     is ``q_k exp(r(tau))``, ``r`` a cubic in the rotation vector, ``tau = t - times[k]``.
@@ -215,6 +228,7 @@ def squad_keys(keys: np.ndarray, controls: np.ndarray, times: np.ndarray, t: np.
     return _at(_ki.squad_keys_rows, 4, keys, controls, times, t)[0]
 
 
+@array_api
 def spline_keys(
     keys: np.ndarray, coefficients: np.ndarray, times: np.ndarray, t: np.ndarray, order: int = 0, exponent: int = 0
 ) -> np.ndarray:

@@ -67,9 +67,9 @@ def _slerp(xp: Any, a: list[Any], b: list[Any], t: Any, path: int) -> list[Any]:
     return [a[0] + w, a[1] + x, a[2] + y, a[3] + z]
 
 
-def _log_arc(xp: Any, a: list[Any], b: list[Any]) -> list[Any]:
-    """``log(a^-1 b) = h n`` (a pure quaternion's vector part) along the given arc."""
-    (vx, vy, vz), h_over_s, h, antipodal = _arc(xp, a, b, GIVEN)
+def _log_arc(xp: Any, a: list[Any], b: list[Any], path: int = GIVEN) -> list[Any]:
+    """``log(a^-1 b) = h n`` (a pure quaternion's vector part), ``b``'s sign set by ``path``."""
+    (vx, vy, vz), h_over_s, h, antipodal = _arc(xp, a, b, path)
     zero = xp.zeros_like(h)
     return [xp.where(antipodal, h, h_over_s * vx), xp.where(antipodal, zero, h_over_s * vy),
             xp.where(antipodal, zero, h_over_s * vz)]  # fmt: skip
@@ -123,11 +123,16 @@ def _segments(xp: Any, keys: Any, times: Any, queries: Any) -> tuple[Any, Any, A
     and queries as arrays of ``keys``' library."""
     times = asarray_like(xp, times, keys)
     queries = asarray_like(xp, queries, keys)
-    n = times.shape[0]
     flat = xp.reshape(queries, (-1,))
-    seg = xp.clip(xp.searchsorted(times, flat, side="right") - 1, 0, n - 2)
-    t0, t1 = _take(xp, times, seg), _take(xp, times, seg + 1)
+    seg = locate(xp, times, flat)
+    t0, t1 = take(xp, times, seg), take(xp, times, seg + 1)
     return seg, (flat - t0) / (t1 - t0), queries
+
+
+def locate(xp: Any, times: Any, flat: Any) -> Any:
+    """The segment ``k`` of each of the times ``flat (m,)``, ``times[k] <= t <
+    times[k + 1]`` (the last segment from the last key on, the first before the first)."""
+    return xp.clip(xp.searchsorted(times, flat, side="right") - 1, 0, times.shape[0] - 2)
 
 
 def slerp_keys(keys: Any, ends: Any, times: Any, queries: Any) -> Any:
@@ -137,7 +142,7 @@ def slerp_keys(keys: Any, ends: Any, times: Any, queries: Any) -> Any:
     given. Differentiable in the keys, the key times and the queries."""
     xp = namespace(keys, ends, times, queries)
     seg, u, queries = _segments(xp, keys, times, queries)
-    a, b = _take(xp, keys, seg), _take(xp, ends, seg)
+    a, b = take(xp, keys, seg), take(xp, ends, seg)
     out = stack(xp, _slerp(xp, parts(a, 4), parts(b, 4), u, GIVEN))
     return xp.reshape(out, tuple(queries.shape) + (4,))
 
@@ -166,12 +171,12 @@ def squad_keys(keys: Any, controls: Any, times: Any, queries: Any) -> Any:
     xp = namespace(keys, controls, times, queries)
     seg, u, queries = _segments(xp, keys, times, queries)
     nxt = seg + 1
-    a = _slerp(xp, parts(_take(xp, keys, seg), 4), parts(_take(xp, keys, nxt), 4), u, GIVEN)
-    b = _slerp(xp, parts(_take(xp, controls, seg), 4), parts(_take(xp, controls, nxt), 4), u, GIVEN)
+    a = _slerp(xp, parts(take(xp, keys, seg), 4), parts(take(xp, keys, nxt), 4), u, GIVEN)
+    b = _slerp(xp, parts(take(xp, controls, seg), 4), parts(take(xp, controls, nxt), 4), u, GIVEN)
     out = stack(xp, _slerp(xp, a, b, 2.0 * u * (1.0 - u), GIVEN))
     return xp.reshape(out, tuple(queries.shape) + (4,))
 
 
-def _take(xp: Any, a: Any, index: Any) -> Any:
+def take(xp: Any, a: Any, index: Any) -> Any:
     """``a[index]`` along the first axis (torch's ``take`` has no axis)."""
     return xp.index_select(a, 0, index) if is_torch(xp) else xp.take(a, index, axis=0)
