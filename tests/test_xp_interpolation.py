@@ -321,3 +321,86 @@ def test_rotation_spline_jax_grad_against_numpy_differences(kind):
     g_keys, g_t = (np.asarray(g) for g in jax.grad(loss, argnums=(0, 1))(jnp.asarray(keys), jnp.asarray(queries)))
     assert np.allclose(g_keys, _differences(lambda q: loss(q, queries), keys), rtol=0, atol=FD_TOL)
     assert np.allclose(g_t, _differences(lambda t: loss(keys, t), queries), rtol=0, atol=FD_TOL)
+
+
+# -- poses: PoseSlerp and pose_slerp ---------------------------------------------------------
+
+PATHS = ["decoupled", "screw"]
+
+
+def _poses() -> tuple[np.ndarray, np.ndarray]:
+    return _keys("random"), np.random.default_rng(2).standard_normal((6, 3))
+
+
+def _translation_eps(got: np.ndarray, ref: np.ndarray) -> float:
+    return float(np.max(np.abs(got - ref))) / (float(np.max(np.abs(ref))) * EPS64)
+
+
+@pytest.mark.parametrize("path", PATHS)
+def test_pose_slerp_matches_numpy(be, path):
+    """Rotations (as rotations: on a key the two paths may take the segments on either
+    side of it, ``q`` and ``-q``) and translations, extrapolated beyond the keys too."""
+    from orientation import RigidTransform
+    from orientation.pose import PoseSlerp, pose_slerp
+
+    q, t = _poses()
+    queries = np.concatenate([np.linspace(-1.0, 8.0, 23), ON_KEYS])
+    poses = RigidTransform.from_components(t, Rotation.from_quat(q))
+    ref = PoseSlerp(TIMES, poses, path=path, extrapolate=True)(queries)
+    tensor_poses = RigidTransform.from_components(be.put(t), Rotation.from_quat(be.put(q)))
+    for times in (TIMES, be.put(TIMES)):
+        got = PoseSlerp(times, tensor_poses, path=path, extrapolate=True)(be.put(queries))
+        assert _angle_eps(_native(be, got.rotation.as_quat(), ref.rotation.as_quat()), ref.rotation.as_quat()) <= BUDGET
+        assert _translation_eps(_native(be, got.translation, ref.translation), ref.translation) <= 4 * BUDGET
+    s = np.array([0.0, 0.2, 0.7, 1.0])
+    ref = pose_slerp(poses[0], poses[3], s, path=path)
+    got = pose_slerp(tensor_poses[0], tensor_poses[3], be.put(s), path=path)
+    assert _angle_eps(_native(be, got.rotation.as_quat(), ref.rotation.as_quat()), ref.rotation.as_quat()) <= BUDGET
+    assert _translation_eps(_native(be, got.translation, ref.translation), ref.translation) <= BUDGET
+    with pytest.raises(ValueError) as numpy_error:
+        PoseSlerp(TIMES, poses, path=path)(np.array([7.5]))
+    with pytest.raises(ValueError) as ours:
+        PoseSlerp(TIMES, tensor_poses, path=path)(be.put(np.array([7.5])))
+    assert str(ours.value) == str(numpy_error.value)
+
+
+def _pose_curve(q, t, x, path):
+    oq, ot = F.pose_slerp_keys(q, t, TIMES, x, path)
+    return oq, ot
+
+
+@pytest.mark.parametrize("path", PATHS)
+@pytest.mark.parametrize("queries", [BETWEEN, ON_KEYS], ids=["between keys", "on keys"])
+def test_pose_slerp_gradcheck(path, queries):
+    """In the key rotations and translations (queries between and on keys), and in the
+    queries between keys."""
+    torch = _torch()
+    q, t = _poses()
+    x = torch.tensor(queries)
+    _gradcheck(torch, lambda q, t: _pose_curve(q, t, x, path), q, t)
+    if queries is BETWEEN:
+        _gradcheck(torch, lambda x: _pose_curve(torch.tensor(q), torch.tensor(t), x, path), queries)
+
+
+@pytest.mark.skipif(not available("jax"), reason="jax (and array_api_compat) not installed: pip install -e '.[jax]'")
+@pytest.mark.parametrize("path", PATHS)
+def test_pose_slerp_jax_grad_against_numpy_differences(path):
+    import jax
+    import jax.numpy as jnp
+
+    get("jax")
+    q, t = _poses()
+    rng = np.random.default_rng(6)
+    wq, wt = rng.standard_normal((len(BETWEEN), 4)), rng.standard_normal((len(BETWEEN), 3))
+
+    def loss(q, t, x):  # rotations as matrices: the sign of q on keys does not enter
+        oq, ot = _pose_curve(F.quat_normalize(q), t, x, path)
+        return (F.matrix_from_quat(oq)[..., 0, :] * wq[..., :3]).sum() + (ot * wt).sum()
+
+    grads = jax.grad(loss, argnums=(0, 1, 2))
+    for x in (BETWEEN, ON_KEYS):
+        gq, gt, gx = (np.asarray(g) for g in grads(jnp.asarray(q), jnp.asarray(t), jnp.asarray(x)))
+        assert np.allclose(gq, _differences(lambda v: loss(v, t, x), q), rtol=0, atol=FD_TOL)
+        assert np.allclose(gt, _differences(lambda v: loss(q, v, x), t), rtol=0, atol=FD_TOL)
+        if x is BETWEEN:
+            assert np.allclose(gx, _differences(lambda v: loss(q, t, v), x), rtol=0, atol=FD_TOL)

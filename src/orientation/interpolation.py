@@ -212,27 +212,38 @@ class _Keys:
         self.quats = F.key_quats(rotations._q)
 
     def queries(self, times: ArrayLike) -> NDArray[np.float64]:
-        """Query times as a float64 array, checked to lie within the key times (arrays of
-        another array-API library, or queries of keys held in one, stay there)."""
-        if A.foreign(times) or A.foreign(self.times) or A.foreign(self.quats):
-            t = finite(times, "times")
-            if not A.foreign(t):  # numpy queries of keys held in another library join it
-                ref = self.quats if A.foreign(self.quats) else self.times
-                t = asarray_like(namespace(ref), np.asarray(t, dtype=np.float64), ref)
-            lo, hi = self.times[0], self.times[-1]
-            lo, hi = (lo, hi) if A.foreign(lo) else (float(lo), float(hi))
-            outside = (t < lo) | (t > hi)
-            flat = namespace(t).reshape(t, (-1,))
-            check(outside, namespace(t).reshape(outside, (-1,)), lambda i: f"expected times within the key times "
-                  f"[{float(lo)}, {float(hi)}], got {float(flat[i[0]])} at index {i[0]}")  # fmt: skip
-            return _nan_where(outside, t)
-        t = np.asarray(finite(times, "times"), dtype=np.float64)
-        lo, hi = self.times[0], self.times[-1]
+        """Query times checked to lie within the key times (:func:`query_times`)."""
+        return query_times(times, self.times, self.quats)
+
+
+def query_times(times: ArrayLike, keys: Any, ref: Any, extrapolate: bool = False, hint: str = "") -> Any:
+    """Query times as a float64 array, checked to lie within the key times ``keys`` unless
+    ``extrapolate`` (``hint`` ends the message). Arrays of another array-API library, or
+    queries of keys (``keys``, or the key data ``ref``) held in one, stay there: their
+    check reads one boolean, and traced ones get NaN where outside."""
+    if A.foreign(times) or A.foreign(keys) or A.foreign(ref):
+        t = finite(times, "times")
+        if not A.foreign(t):  # numpy queries of keys held in another library join it
+            like = ref if A.foreign(ref) else keys
+            t = asarray_like(namespace(like), np.asarray(t, dtype=np.float64), like)
+        if extrapolate:
+            return t
+        lo, hi = keys[0], keys[-1]
+        lo, hi = (lo, hi) if A.foreign(lo) else (float(lo), float(hi))
         outside = (t < lo) | (t > hi)
-        if np.any(outside):
-            i = int(np.argmax(outside.ravel()))
-            raise ValueError(f"expected times within the key times [{lo}, {hi}], got {t.ravel()[i]} at index {i}")
+        flat = namespace(t).reshape(t, (-1,))
+        check(outside, namespace(t).reshape(outside, (-1,)), lambda i: f"expected times within the key times "
+              f"[{float(lo)}, {float(hi)}], got {float(flat[i[0]])} at index {i[0]}{hint}")  # fmt: skip
+        return _nan_where(outside, t)
+    t = np.asarray(finite(times, "times"), dtype=np.float64)
+    if extrapolate:
         return t
+    lo, hi = keys[0], keys[-1]
+    outside = (t < lo) | (t > hi)
+    if np.any(outside):
+        i = int(np.argmax(outside.ravel()))
+        raise ValueError(f"expected times within the key times [{lo}, {hi}], got {t.ravel()[i]} at index {i}{hint}")
+    return t
 
 
 class Slerp:

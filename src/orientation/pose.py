@@ -33,7 +33,7 @@ from ._backend import pytree
 from . import functional as F
 from ._validate import as_array, as_shape, choice, finite, warn
 from .functional.pose import Path, matrix_from_pose, pose_apply, pose_from_matrix, pose_multiply
-from .interpolation import key_times
+from .interpolation import key_times, query_times
 from .rotation import Rotation, _default_tol, orthonormality_policy
 from .rotation import _wrap as _rotation
 
@@ -504,27 +504,20 @@ class PoseSlerp:
         self.times = key_times(times, len(p), "poses")
         self.path = path
         self.extrapolate = bool(extrapolate)
-        self._q = np.ascontiguousarray(p._q, dtype=np.float64)
-        self._t = np.ascontiguousarray(p._t, dtype=np.float64)
+        if A.foreign(p._q):  # arrays of another library stay in it
+            self._q, self._t = p._q, p._t
+        else:
+            self._q = np.ascontiguousarray(p._q, dtype=np.float64)
+            self._t = np.ascontiguousarray(p._t, dtype=np.float64)
 
     def __call__(self, times: ArrayLike) -> RigidTransform:
-        x = np.asarray(finite(times, "times"), dtype=np.float64)
-        _queries(x, self.times, self.extrapolate, "PoseSlerp")
+        x = _queries(times, self.times, self._q, self.extrapolate, "PoseSlerp")
         return _wrap(*F.pose_slerp_keys(self._q, self._t, self.times, x, self.path))
 
 
-def _queries(x: np.ndarray, times: np.ndarray, extrapolate: bool, cls: str) -> None:
-    """ValueError naming the first query time outside the key times, unless ``extrapolate``."""
-    if extrapolate:
-        return
-    lo, hi = times[0], times[-1]
-    outside = (x < lo) | (x > hi)
-    if np.any(outside):
-        i = int(np.argmax(outside.ravel()))
-        raise ValueError(
-            f"expected times within the key times [{lo}, {hi}], got {x.ravel()[i]} at index {i}; "
-            f"{cls}(..., extrapolate=True) extends the end segments"
-        )
+def _queries(times: ArrayLike, keys: Any, ref: Any, extrapolate: bool, cls: str) -> Any:
+    """Query times, a ValueError naming the first outside the key times unless ``extrapolate``."""
+    return query_times(times, keys, ref, extrapolate, f"; {cls}(..., extrapolate=True) extends the end segments")
 
 
 class PoseSpline:
@@ -569,7 +562,6 @@ class PoseSpline:
         if order not in (0, 1, 2):
             raise ValueError(f"expected order 0 (poses), 1 (twists) or 2 (their rates of change), got {order!r}")
         choice(frame, "frame", ("body", "spatial", "world"))
-        x = np.asarray(finite(times, "times"), dtype=np.float64)
-        _queries(x, self.times, self.extrapolate, "PoseSpline")
+        x = _queries(np.asarray(finite(times, "times"), dtype=np.float64), self.times, None, self.extrapolate, "PoseSpline")
         out = F.pose_spline_keys(self._spline, x, order, frame)
         return _wrap(*out) if order == 0 else out

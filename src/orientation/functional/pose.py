@@ -222,6 +222,7 @@ def pose_power(q: np.ndarray, t: np.ndarray, s: np.ndarray) -> tuple[np.ndarray,
     return tuple(map_rows(_kp.pose_power, _kp.pose_power_rows, [(q, 1), (t, 1), (s, 0)], [(4,), (3,)]))
 
 
+@array_api
 def pose_slerp(
     qa: np.ndarray, ta: np.ndarray, qb: np.ndarray, tb: np.ndarray, s: np.ndarray, path: Path = "decoupled"
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -238,6 +239,7 @@ def pose_slerp(
     return tuple(map_rows(fn, loop, [(qa, 1), (ta, 1), (qb, 1), (tb, 1), (s, 0)], [(4,), (3,)]))
 
 
+@array_api
 def pose_slerp_keys(
     q: np.ndarray, t: np.ndarray, times: np.ndarray, x: np.ndarray, path: Path = "decoupled"
 ) -> tuple[np.ndarray, np.ndarray]:

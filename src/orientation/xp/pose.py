@@ -6,7 +6,8 @@ Gradients: the exponential coordinates' ``J_l(phi)`` and ``J_l(phi)^-1`` take th
 coefficients from series in ``|phi|^2`` below ``|phi| = 0.5`` (the kernels' series and
 threshold, :data:`orientation._kernels.calculus.THETA_SERIES`), selected by the double
 ``where``, so ``Exp`` and ``Log`` have finite, correct derivatives at the identity; the
-rotation parts are :mod:`.rotvec`'s (see there for the half turn).
+rotation parts are :mod:`.rotvec`'s (see there for the half turn). Pose slerp and its
+piecewise curve through keys follow the kernel's two paths (decoupled, screw).
 """
 
 from __future__ import annotations
@@ -18,18 +19,20 @@ from .._backend import (
     where_text,
 )  # fmt: skip
 from .._kernels.calculus import _B, _C, THETA_SERIES
-from .._kernels.pose import _DRIFT
+from .._kernels.pose import _DRIFT, DECOUPLED
+from ..functional.pose import _PATHS
+from .._validate import choice
 from .geometry import distance
 from ._ops import cat, cross
-from .interpolation import quat_power
+from .interpolation import locate, quat_power, quat_slerp, take
 from .matrix import matrix_from_quat, quat_from_matrix
-from .quaternion import norm2, product, quat_rotate, sinc_cos
+from .quaternion import norm2, product, quat_conjugate, quat_rotate, sinc_cos
 from .rotvec import quat_from_rotvec, rotvec_from_quat
 
 __all__ = [
     "pose_from_matrix", "matrix_from_pose", "pose_from_components", "pose_multiply", "pose_inverse", "pose_apply",
     "pose_from_exp_coords", "exp_coords_from_pose", "dual_quat_from_pose", "pose_from_dual_quat",
-    "normalize_dual_quat", "pose_power", "pose_distance",
+    "normalize_dual_quat", "pose_power", "pose_distance", "pose_slerp", "pose_slerp_keys",
 ]  # fmt: skip
 
 
@@ -247,3 +250,43 @@ def pose_distance(qa: Any, ta: Any, qb: Any, tb: Any, length_scale: Any = 0.0) -
     d2 = xp.sum(d * d, axis=-1)
     scaled = angle * float(length_scale)
     return angle, safe_norm(xp, d2), safe_norm(xp, d2 + scaled * scaled)
+
+
+def pose_slerp(qa: Any, ta: Any, qb: Any, tb: Any, s: Any, path: str = "decoupled") -> tuple[Any, Any]:
+    """Poses a fraction ``s`` ``(...)`` of the way from ``a`` to ``b``, broadcasting: the
+    rotation by slerp on the short arc; the translation on the straight line (exact at
+    both ends, from the nearer one) or (``path="screw"``) ``ta + Ra J_l(s phi) s rho``,
+    ``(phi, rho)`` the principal twist of ``a^-1 b`` (the kernel's formulas)."""
+    code = _PATHS[choice(path, "path", tuple(_PATHS))]
+    xp = namespace(qa, ta, qb, tb, s)
+    s = asarray_like(xp, s, qa)
+    return _pose_slerp(xp, qa, ta, qb, tb, s, code)
+
+
+def _pose_slerp(xp: Any, qa: Any, ta: Any, qb: Any, tb: Any, s: Any, code: int) -> tuple[Any, Any]:
+    q = quat_slerp(qa, qb, s)
+    d = tb - ta
+    s1 = s[..., None]
+    if code == DECOUPLED:
+        return q, xp.where(s1 <= 0.5, ta + s1 * d, tb - (1.0 - s1) * d)
+    qc = quat_conjugate(qa)
+    log = exp_coords_from_pose(*_broadcast(xp, product(xp, *_broadcast(xp, qc, 1, qb, 1)), 1, quat_rotate(qc, d), 1))
+    phi, rho = _broadcast(xp, s1 * log[..., :3], 1, s1 * log[..., 3:], 1)
+    return q, ta + quat_rotate(qa, _jacobian_apply(xp, phi, rho, inverse=False))
+
+
+def pose_slerp_keys(q: Any, t: Any, times: Any, x: Any, path: str = "decoupled") -> tuple[Any, Any]:
+    """Piecewise :func:`pose_slerp` through key poses ``q (n, 4)``, ``t (n, 3)`` at
+    increasing ``times (n,)``, at ``x`` of any shape (the end segments extend beyond the
+    keys); differentiable in the keys, the key times and ``x``."""
+    code = _PATHS[choice(path, "path", tuple(_PATHS))]
+    xp = namespace(q, t, times, x)
+    times = asarray_like(xp, times, q)
+    x = asarray_like(xp, x, q)
+    flat = xp.reshape(x, (-1,))
+    seg = locate(xp, times, flat)
+    nxt = seg + 1
+    t0, t1 = take(xp, times, seg), take(xp, times, nxt)
+    oq, ot = _pose_slerp(xp, take(xp, q, seg), take(xp, t, seg), take(xp, q, nxt), take(xp, t, nxt),
+                         (flat - t0) / (t1 - t0), code)  # fmt: skip
+    return xp.reshape(oq, tuple(x.shape) + (4,)), xp.reshape(ot, tuple(x.shape) + (3,))
