@@ -404,3 +404,21 @@ def test_pose_slerp_jax_grad_against_numpy_differences(path):
         assert np.allclose(gt, _differences(lambda v: loss(q, v, x), t), rtol=0, atol=FD_TOL)
         if x is BETWEEN:
             assert np.allclose(gx, _differences(lambda v: loss(q, t, v), x), rtol=0, atol=FD_TOL)
+
+
+def test_no_host_copy():
+    """Building and evaluating every key-frame curve on a tensor type that refuses
+    conversion to numpy and to lists: nothing leaves the device but single numbers."""
+    torch = _torch()
+    from orientation import RigidTransform
+    from orientation.pose import PoseSlerp
+
+    from .backends import no_host
+
+    keys = Rotation.from_quat(no_host(_keys("random")))
+    times, queries = no_host(TIMES), no_host(BETWEEN)
+    for curve in (Squad(times, keys), RotationSpline(times, keys)):
+        assert isinstance(curve(queries).as_quat(), torch.Tensor)
+    assert isinstance(RotationSpline(times, keys)(queries, 2), torch.Tensor)
+    poses = RigidTransform.from_components(no_host(_poses()[1]), keys)
+    assert isinstance(PoseSlerp(times, poses, path="screw")(queries).translation, torch.Tensor)
