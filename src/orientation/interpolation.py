@@ -29,7 +29,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _arrays as A
 from . import functional as F
-from ._backend import check, where_text
+from ._backend import asarray_like, check, is_lazy, namespace
 from ._validate import as_array, finite
 from .functional.interpolation import Path, quat_lerp, quat_nlerp, quat_power, quat_slerp
 from .rotation import Rotation, _wrap
@@ -161,6 +161,15 @@ def sign_continuous(quat: Any, axis: int = 0) -> Any:
 # -- key-frame interpolators -------------------------------------------------------------------
 
 
+def _nan_where(bad: Any, t: Any) -> Any:
+    """Times ``t`` with NaN where ``bad`` holds (it broadcasts), for traced input: eager
+    input has raised already, traced input cannot, and NaN times give NaN rotations."""
+    if not (is_lazy(t) or is_lazy(bad)):
+        return t
+    xp = namespace(t, bad)
+    return xp.where(bad, xp.full_like(t, float("nan")), t)
+
+
 def key_times(times: ArrayLike, n: int, what: str) -> NDArray[np.float64]:
     """Key times as float64 ``(n,)``, checked: finite, at least two, one per key (``n``
     keys, called ``what`` in messages), strictly increasing. Arrays of another
@@ -169,9 +178,10 @@ def key_times(times: ArrayLike, n: int, what: str) -> NDArray[np.float64]:
         t = finite(times, "key times")
         if t.ndim != 1 or t.shape[0] < 2 or t.shape[0] != n:
             raise ValueError(f"expected {n} key times (n >= 2) of shape (n,), got {tuple(t.shape)}")
-        check(t, t[1:] <= t[:-1], lambda i: f"expected strictly increasing key times, got times[{i[0] + 1}] after "
-                                            f"times[{i[0]}]")  # fmt: skip
-        return t
+        bad = t[1:] <= t[:-1]
+        check(t, bad, lambda i: f"expected strictly increasing key times, got times[{i[0] + 1}] = {float(t[i[0] + 1])} "
+                                f"after times[{i[0]}] = {float(t[i[0]])}")  # fmt: skip
+        return _nan_where(namespace(t).any(bad), t)
     t = np.asarray(finite(times, "key times"), dtype=np.float64)
     if t.ndim != 1:
         raise ValueError(f"expected key times of shape (n,), got {t.shape}")
@@ -192,7 +202,6 @@ class _Keys:
 
     times: NDArray[np.float64]
     quats: NDArray[np.float64]
-    foreign: bool
 
     def __init__(self, times: ArrayLike, rotations: Rotation) -> None:
         if not isinstance(rotations, Rotation):
@@ -201,28 +210,42 @@ class _Keys:
             raise ValueError(f"expected rotations of shape (n,), got shape {rotations.shape}")
         self.times = key_times(times, len(rotations), "rotations")
         self.quats = F.key_quats(rotations._q)
-        self.foreign = A.foreign(self.times) or A.foreign(self.quats)  # keys held in another library
 
     def queries(self, times: ArrayLike) -> NDArray[np.float64]:
-        """Query times as a float64 array, checked to lie within the key times (arrays of
-        another array-API library, or queries of keys held in one, stay there)."""
-        if self.foreign or A.foreign(times):
-            t = finite(times, "times")
-            if A.foreign(t):
-                lo, hi = self.times[0], self.times[-1]
-                lo, hi = (lo, hi) if A.foreign(lo) else (float(lo), float(hi))
-                check(t, (t < lo) | (t > hi), lambda i: f"expected times within the key times, got one outside"
-                                                        f"{where_text(i)}")  # fmt: skip
+        """Query times checked to lie within the key times (:func:`query_times`)."""
+        return query_times(times, self.times, self.quats)
+
+
+def query_times(times: ArrayLike, keys: Any, ref: Any, extrapolate: bool = False, hint: str = "") -> Any:
+    """Query times as a float64 array, checked to lie within the key times ``keys`` unless
+    ``extrapolate`` (``hint`` ends the message). Arrays of another array-API library, or
+    queries of keys (``keys``, or the key data ``ref``) held in one, stay there: their
+    check reads one boolean, and traced ones get NaN where outside."""
+    if A.foreign(times) or A.foreign(keys) or A.foreign(ref):
+        t = finite(times, "times")
+        if not A.foreign(t):  # numpy queries of keys held in another library join it
+            like = ref if A.foreign(ref) else keys
+            t = asarray_like(namespace(like), np.asarray(t, dtype=np.float64), like)
+        if extrapolate:
             return t
-        t = np.asarray(finite(times, "times"), dtype=np.float64)
-        lo, hi = self.times[0], self.times[-1]
-        if t.ndim == 0 and lo <= t.item() <= hi:
-            return t  # one query: no reduction
+        lo, hi = keys[0], keys[-1]
+        lo, hi = (lo, hi) if A.foreign(lo) else (float(lo), float(hi))
         outside = (t < lo) | (t > hi)
-        if np.any(outside):
-            i = int(np.argmax(outside.ravel()))
-            raise ValueError(f"expected times within the key times [{lo}, {hi}], got {t.ravel()[i]} at index {i}")
+        flat = namespace(t).reshape(t, (-1,))
+        check(outside, namespace(t).reshape(outside, (-1,)), lambda i: f"expected times within the key times "
+              f"[{float(lo)}, {float(hi)}], got {float(flat[i[0]])} at index {i[0]}{hint}")  # fmt: skip
+        return _nan_where(outside, t)
+    t = np.asarray(finite(times, "times"), dtype=np.float64)
+    if extrapolate:
         return t
+    lo, hi = keys[0], keys[-1]
+    if t.ndim == 0 and lo <= t.item() <= hi:
+        return t  # one query: no reduction
+    outside = (t < lo) | (t > hi)
+    if np.any(outside):
+        i = int(np.argmax(outside.ravel()))
+        raise ValueError(f"expected times within the key times [{lo}, {hi}], got {t.ravel()[i]} at index {i}{hint}")
+    return t
 
 
 class Slerp:
@@ -311,7 +334,7 @@ class RotationSpline:
         t = self._keys.times
         # computed in a time unit where the key intervals are moderate (the same curve)
         self._exponent = F.spline_time_exponent(t)
-        self._times = np.ldexp(t, self._exponent) if self._exponent else t
+        self._times = F.spline_times(t, self._exponent)
         self._coeff = F.spline_coefficients(self._keys.quats, self._times)
 
     @property

@@ -33,14 +33,15 @@ __all__ = [
 _Q_SERIES = 2.0
 
 
-def _series(a: int, weighted: bool) -> tuple[float, ...]:
+def series_coefficients(a: int, weighted: bool) -> tuple[float, ...]:
     """The coefficients in ``t^2`` of :func:`orientation._kernels.calculus.series`:
     ``(-1)^j k_j / (2j + a)!``, ``k_j = 2j + 2`` if ``weighted`` else 1, twelve terms."""
     return tuple((-1) ** j * ((2 * j + 2) if weighted else 1) / math.factorial(2 * j + a) for j in range(12))
 
 
-_B2_SERIES = _series(4, False)  # (t^2/2 + cos t - 1) / t^4
-_D2_SERIES = _series(5, True)  # -(3 sin t - 2 t - t cos t) / t^5
+_B2_SERIES = series_coefficients(4, False)  # (t^2/2 + cos t - 1) / t^4
+_D1_SERIES = series_coefficients(4, True)  # (2 - 2 cos t - t sin t) / t^4
+_D2_SERIES = tuple(-c for c in series_coefficients(5, True))  # (3 sin t - 2 t - t cos t) / t^5
 
 
 def jacobian_coefficients(xp: Any, t2: Any, inverse: bool) -> tuple[Any, Any]:
@@ -55,6 +56,18 @@ def jacobian_coefficients(xp: Any, t2: Any, inverse: bool) -> tuple[Any, Any]:
         return -0.5, xp.where(small, horner(t2, _C), 1.0 / (t * t) - xp.cos(h) / (2.0 * t * xp.sin(h)))
     k, _ = sinc_cos(xp, 0.25 * t2)
     return 0.5 * k * k, xp.where(small, horner(t2, _B), (t - xp.sin(t)) / (t * t * t))
+
+
+def rate_coefficients(xp: Any, t2: Any) -> tuple[Any, Any]:
+    """``(d1, d2)`` of :func:`orientation._kernels.calculus.jacobian_rate_coefficients` at
+    ``t2 = |phi|^2``: ``d1 = (2 - 2 cos t - t sin t) / t^4``, ``d2 = (3 sin t - 2 t - t cos t)
+    / t^5``, by their series below ``t = 2``, as the kernels."""
+    series = t2 < _Q_SERIES * _Q_SERIES
+    t = sqrt_where(xp, series, t2)  # 1 where the series are taken: the closed forms stay finite
+    sn, co, tt = xp.sin(t), xp.cos(t), t * t
+    d1 = xp.where(series, horner(t2, _D1_SERIES), (2.0 - 2.0 * co - t * sn) / (tt * tt))
+    d2 = xp.where(series, horner(t2, _D2_SERIES), (3.0 * sn - 2.0 * t - t * co) / (tt * tt * t))
+    return d1, d2
 
 
 def _checked(v: Any, width: int, what: str) -> tuple[Any, Any]:
@@ -163,7 +176,7 @@ def _se3_q(xp: Any, phi: Any, rho: Any) -> Any:
     t = sqrt_where(xp, small, t2)  # 1 where the series are taken: the closed forms stay finite
     tt, h = t * t, xp.sin(0.5 * t)
     b2 = xp.where(small, horner(t2, _B2_SERIES), (0.5 * tt - 2.0 * h * h) / (tt * tt))
-    d2 = xp.where(small, -horner(t2, _D2_SERIES), (3.0 * xp.sin(t) - 2.0 * t - t * xp.cos(t)) / (tt * tt * t))
+    _, d2 = rate_coefficients(xp, t2)
     a, b2, c3 = a[..., None, None], b2[..., None, None], -0.5 * d2[..., None, None]
     k, p = hat(phi), hat(rho)
     kp, pk = k @ p, p @ k
