@@ -124,20 +124,26 @@ def pair_batch(a: np.ndarray, b: np.ndarray, w: np.ndarray) -> tuple[int, ...]:
         ) from None
 
 
-def _align_inputs(a: Any, b: Any, weights: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[int, ...]]:
-    va = as_array(a, (3,), "vectors a")
-    vb = as_array(b, (3,), "vectors b")
+def vector_pairs(va: Any, vb: Any) -> tuple[Any, Any, int]:
+    """Vectors ``a``, ``b`` ``(..., n, 3)`` (one vector ``(3,)`` is one pair) of any array
+    library, and ``n``; ValueError where the numbers of vectors differ or are 0."""
     if va.ndim == 1:
         va = va[None]
     if vb.ndim == 1:
         vb = vb[None]
     if va.shape[-2] != vb.shape[-2]:
         raise ValueError(
-            f"expected as many vectors in a as in b, got shapes {va.shape} and {vb.shape} (axis -2 differs)"
+            f"expected as many vectors in a as in b, got shapes {tuple(va.shape)} and {tuple(vb.shape)} "
+            "(axis -2 differs)"
         )
-    n = va.shape[-2]
+    n = int(va.shape[-2])
     if n == 0:
         raise ValueError("expected at least one pair of vectors, got none")
+    return va, vb, n
+
+
+def _align_inputs(a: Any, b: Any, weights: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[int, ...]]:
+    va, vb, n = vector_pairs(as_array(a, (3,), "vectors a"), as_array(b, (3,), "vectors b"))
     if weights is None:
         w = np.broadcast_to(np.float64(1.0), (n,))
     else:
@@ -157,6 +163,7 @@ def _align_inputs(a: Any, b: Any, weights: Any) -> tuple[np.ndarray, np.ndarray,
     return va, vb, wb, batch
 
 
+@array_api
 def align_vectors(
     a: ArrayLike, b: ArrayLike, weights: ArrayLike | None = None, *, return_sensitivity: bool = False
 ) -> tuple[NDArray[np.floating], ...]:

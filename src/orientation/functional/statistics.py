@@ -4,7 +4,8 @@ Functions take and return plain arrays of unit quaternions ``(..., 4)``, scalar-
 ``(w, x, y, z)``. Every mean is insensitive to the sign of each quaternion (``q`` and
 ``-q`` are one rotation) and returns ``w >= 0``. Formulas: ``orientation._kernels.geometry``
 (``mean_rows``, Markley's matrix and its top eigenvector); the geodesic and median
-refinements are written here in terms of :mod:`.quaternion` and :mod:`.rotvec`.
+refinements are written here in terms of :mod:`.quaternion` and :mod:`.rotvec`. Arrays
+of other array-API libraries go to :func:`orientation.xp.statistics.mean`.
 """
 
 from __future__ import annotations
@@ -14,9 +15,9 @@ from typing import Any, Literal, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._backend import foreign
 from .._kernels import geometry as _kg
 from .._validate import ConvergenceWarning, as_array, as_shape, choice, warn
+from ._seam import array_api
 from .geometry import DEGENERATE_GAP
 from .quaternion import quat_compose, quat_conjugate, quat_multiply
 from .rotvec import quat_from_rotvec, rotvec_from_quat
@@ -76,6 +77,7 @@ def _chordal(q: np.ndarray, w: np.ndarray | None, n: int) -> tuple[np.ndarray, n
 _MATMUL_MIN = 4096
 
 
+@array_api
 def mean(
     q: np.ndarray,
     weights: ArrayLike | None = None,
@@ -119,11 +121,6 @@ def mean(
     an arbitrary answer.
     """
     choice(method, "method", ("chordal", "geodesic", "median"))
-    if foreign(q):
-        raise TypeError(
-            f"the mean of rotations takes numpy arrays only (its eigen-solve and iterations run on the "
-            f"compiled kernels), got a {type(q).__module__}.{type(q).__name__}: convert to numpy first"
-        )
     batch = q.shape[:-1]
     if q.size == 0:
         raise ValueError("the mean of an empty set of rotations is undefined")

@@ -35,6 +35,7 @@ from .matrix import *  # noqa: F403
 from .pose import *  # noqa: F403
 from .quaternion import *  # noqa: F403
 from .rotvec import *  # noqa: F403
+from .statistics import *  # noqa: F403
 from ..functional.sixd import matrix_from_6d, sixd_from_matrix, special_procrustes  # noqa: F401  (any namespace)
 
 __all__ = ["checks", "is_foreign", "namespace", "prepare_torch"]

@@ -65,3 +65,21 @@ def cat(xp: Any, arrays: list[Any], axis: int = -1) -> Any:
 def cross(xp: Any, a: Any, b: Any) -> Any:
     """Cross products of vectors ``(..., 3)``."""
     return xp.cross(a, b, dim=-1) if _backend.is_torch(xp) else xp.linalg.cross(a, b)
+
+
+def amax(xp: Any, a: Any, axis: Any, keepdims: bool = False) -> Any:
+    """The largest entry along ``axis`` (an int or a tuple): torch's ``amax`` (its ``max``
+    with an axis returns indices too), the array API's ``max`` elsewhere."""
+    if _backend.is_torch(xp):
+        return xp.amax(a, dim=axis, keepdim=keepdims)
+    return xp.max(a, axis=axis, keepdims=keepdims)
+
+
+def count(xp: Any, mask: Any) -> int:
+    """How many entries of a boolean array are True (read from the device)."""
+    return int(xp.sum(mask.to(xp.int64) if _backend.is_torch(xp) else xp.astype(mask, xp.int64)))
+
+
+def permute(xp: Any, a: Any, axes: tuple[int, ...]) -> Any:
+    """``a`` with its axes in the order ``axes`` (torch's ``permute``, the array API's ``permute_dims``)."""
+    return a.permute(axes) if _backend.is_torch(xp) else xp.permute_dims(a, axes)
