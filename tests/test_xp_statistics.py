@@ -1,5 +1,6 @@
-"""The mean of rotations and Wahba's problem on the array-API path: ``Rotation.mean``
-and ``Rotation.align_vectors`` (and ``functional.mean``, ``functional.align_vectors``) on
+"""The mean of rotations and Wahba's problem on the array-API path: ``Rotation.mean``,
+``Rotation.align_vectors``, ``RigidTransform.align_points`` and ``RigidTransform.mean``
+(and their functional functions) on
 torch, JAX and array_api_strict arrays give the numpy path's results (its Jacobi
 eigen-solve, an oracle independent of ``eigh``) and scipy's, within a few eps over the
 top eigenvalue gap; the same errors and warnings for eager input, NaN for invalid traced
@@ -15,7 +16,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation as SciRotation
 
-from orientation import OrientationWarning, Rotation
+from orientation import OrientationWarning, RigidTransform, Rotation
 from orientation import functional as F
 
 from .backends import available, get, no_host, params
@@ -172,11 +173,14 @@ ALIGNS = {
 def _gap(a, b, w) -> float:
     """The relative top eigenvalue gap of Davenport's matrix of one float64 problem: the
     numpy path's conditioning, computed here by numpy's eigh."""
-    a, b = np.broadcast_arrays(np.atleast_2d(a), np.atleast_2d(b))
+    a, b = np.atleast_2d(a), np.atleast_2d(b)
     w = np.ones(a.shape[-2]) if w is None else np.where(np.isinf(w), 0.0, w)
+    batch = np.broadcast_shapes(a.shape[:-2], b.shape[:-2], w.shape[:-1])
+    a, b = np.broadcast_to(a, batch + a.shape[-2:]), np.broadcast_to(b, batch + b.shape[-2:])
     w = np.broadcast_to(w, a.shape[:-1])
-    if a.shape[-2] == 1 or not np.all(np.isfinite(w)):
-        return 1.0
+    coincident = not (np.all(np.any(a != 0, -1)) and np.all(np.any(b != 0, -1)))
+    if a.shape[-2] == 1 or not np.all(np.isfinite(w)) or coincident:
+        return 1.0  # one pair, a primary pair, or coincident points (the identity, exactly): no eigen-solve
     a = a / np.max(np.abs(a), axis=(-2, -1), keepdims=True)
     b = b / np.max(np.abs(b), axis=(-2, -1), keepdims=True)
     w = w / np.max(w, axis=-1, keepdims=True)
@@ -229,7 +233,8 @@ def test_align_vectors_matches_scipy(be, case):
         sums = np.sum(wf * (np.sum(a * a, -1) + np.sum(b * b, -1)))
         assert abs(float(be.get(ours[1])) * np.sqrt(wf.sum()) - theirs[1]) <= BUDGET * EPS64 * sums / theirs[1]
     if sens:
-        assert np.max(np.abs(_native(be, ours[2]) - theirs[2])) <= BUDGET * EPS64 * np.max(np.abs(theirs[2])) / _gap(a, b, w)
+        err = np.max(np.abs(_native(be, ours[2]) - theirs[2]))
+        assert err <= BUDGET * EPS64 * np.max(np.abs(theirs[2])) / _gap(a, b, w)
 
 
 def test_align_vectors_float32_stays_float32(be):
@@ -327,7 +332,9 @@ _SAME = np.tile(_cluster((1,), 0.1, 30), (4, 1))  # identical rotations: the low
 
 
 @torch_only
-@pytest.mark.parametrize("case", ["cluster", "weighted", "wide", "one item", "axis 1 of (3, 5)", "identical", "geodesic"])
+@pytest.mark.parametrize(
+    "case", ["cluster", "weighted", "wide", "one item", "axis 1 of (3, 5)", "identical", "geodesic"]
+)
 def test_mean_gradients(case):
     """``gradcheck`` of the mean against the weights and the quaternions; for identical
     rotations ``eigh``'s own derivative is NaN (it divides by the gaps between the lower
@@ -437,3 +444,145 @@ def test_jax_traced_degenerate_and_bad_input():
     assert np.isnan(q[2]).all() and np.isnan(rms[2]) and np.isfinite(np.delete(q, 2, axis=0)).all()
     g = jax.grad(lambda a: jnp.sum(F.align_vectors(a, jnp.asarray(_PAR))[0]))(jnp.asarray(_PAR))
     assert np.isfinite(np.asarray(g)).all()
+
+
+# -- point-set registration ------------------------------------------------------------------
+
+
+def _points(shape: tuple[int, ...], s: float, noise: float, seed: int, offset: float = 0.0):
+    g = np.random.default_rng(seed)
+    b = g.standard_normal(shape + (3,)) * 3.0 + offset
+    a = s * Rotation.random(rng=seed).apply(b) + g.standard_normal(3) + noise * g.standard_normal(shape + (3,))
+    return a, b
+
+
+_PA, _PB = _points((7,), 1.0, 0.01, 40)
+_LINE = np.outer(np.arange(4.0), [1.0, 2.0, -0.5])
+POINTS = {
+    "rigid": (_PA, _PB, None, False),
+    "weighted": (_PA, _PB, _G.uniform(0.0, 2.0, 7), False),
+    "scaled": (*_points((7,), 2.5, 0.01, 41), None, True),
+    "far from the origin": (*_points((6,), 1.0, 1e-3, 42, offset=1e6), None, False),
+    "batched, broadcast": (*_points((3, 5), 1.0, 0.1, 43), _G.uniform(0.5, 1.0, (2, 1, 5)), True),
+    "mirror image": (_PA * np.array([1.0, 1.0, -1.0]), _PA, None, False),
+    "coincident": (_PA, np.ones((7, 3)), None, True),
+    "collinear": (_LINE @ Rotation.random(rng=3).as_matrix().T, _LINE, None, False),
+}
+
+
+@pytest.mark.parametrize("case", POINTS)
+def test_align_points_matches_numpy(be, case):
+    a, b, w, scale = POINTS[case]
+    with warnings.catch_warnings(record=True) as ref_warnings:
+        warnings.simplefilter("always")
+        ref = F.pose_align_points(a, b, w, scale=scale)
+    with warnings.catch_warnings(record=True) as got_warnings:
+        warnings.simplefilter("always")
+        got = F.pose_align_points(be.put(a), be.put(b), None if w is None else be.put(w), scale=scale)
+    assert [str(x.message) for x in got_warnings] == [str(x.message) for x in ref_warnings]
+    q, t, s, rms = (_native(be, x) for x in got)
+    assert [x.shape for x in (q, t, s, rms)] == [np.shape(x) for x in ref]
+    if case == "collinear":  # the turn about the line is free: check the fit instead
+        assert abs(float(rms) - float(ref[3])) <= BUDGET * EPS64 * np.max(np.abs(a))
+        return
+    gap = _gap(a - np.mean(a, axis=-2, keepdims=True), b - np.mean(b, axis=-2, keepdims=True), w)
+    assert _angle_eps(q, ref[0]) <= BUDGET / gap
+    size = max(np.max(np.abs(a)), np.max(np.abs(b)) * np.max(ref[2]))
+    assert np.max(np.abs(t - ref[1])) <= BUDGET * EPS64 * size / gap
+    assert np.max(np.abs(s - ref[2])) <= BUDGET * EPS64 * np.max(ref[2]) / gap
+    assert np.max(np.abs(rms - ref[3])) <= BUDGET * EPS64 * size / gap
+
+
+def test_align_points_facade_and_scipy(be):
+    a, b, _, _ = POINTS["weighted"]
+    w = POINTS["weighted"][2]
+    theirs = SciRotation.from_quat(F.pose_align_points(a, b, w)[0], scalar_first=True)
+    pose, rms = RigidTransform.align_points(be.put(a), be.put(b), be.put(w))
+    assert be.is_native(pose.translation) and be.is_native(rms)
+    assert _angle_eps(_native(be, pose.rotation.as_quat()), theirs.as_quat(scalar_first=True)) <= BUDGET
+    moved = _native(be, pose.apply(be.put(b)))
+    assert abs(np.sqrt(np.sum(w * np.sum((a - moved) ** 2, -1)) / w.sum()) - float(be.get(rms))) <= BUDGET * EPS64 * 10
+
+
+BAD_POINTS = [
+    (_nan_in(_PA, (3, 1)), _PB, None, {}),
+    (_PA, _nan_in(_PB, (0, 0)), None, {}),
+    (_PA, _PB, -np.ones(7), {}),
+    (_PA, _PB, np.zeros(7), {}),
+    (_PA, _PB, np.ones(6), {}),
+    (_PA, _PB[:6], None, {}),
+    (_PA[0], _PB[0], None, {}),
+    (_PA[:0], _PB[:0], None, {}),
+    (POINTS["collinear"][0], _LINE, None, {"degenerate": "raise"}),
+    (_PA, _PB, None, {"degenerate": "maybe"}),
+]
+
+
+@pytest.mark.parametrize("i", range(len(BAD_POINTS)))
+def test_align_points_errors_like_numpy(be, i):
+    a, b, w, kw = BAD_POINTS[i]
+    with pytest.raises(ValueError) as ref:
+        F.pose_align_points(a, b, w, **kw)
+    with pytest.raises(ValueError) as got:
+        F.pose_align_points(be.put(a), be.put(b), None if w is None else be.put(w), **kw)
+    assert str(got.value) == str(ref.value)
+
+
+@torch_only
+@pytest.mark.parametrize("case", ["weighted", "scaled", "batched, broadcast"])
+def test_align_points_gradients(case):
+    a, b, w, scale = POINTS[case]
+    w = np.ones(a.shape[-2]) if w is None else w
+    for k in range(4):
+        _gradcheck(lambda a, b, w, k=k: F.pose_align_points(a, b, w, scale=scale)[k], a, b, w)
+
+
+@pytest.mark.skipif(not available("jax"), reason="jax (and array_api_compat) not installed")
+def test_align_points_jax_jit():
+    import jax
+    import jax.numpy as jnp
+
+    get("jax")
+    a, b, w, scale = POINTS["batched, broadcast"]
+    ref = F.pose_align_points(a, b, w, scale=True)
+    fit = jax.jit(lambda a, b, w: F.pose_align_points(a, b, w, scale=True))
+    got = fit(jnp.asarray(a), jnp.asarray(b), jnp.asarray(w))
+    gap = _gap(a - np.mean(a, axis=-2, keepdims=True), b - np.mean(b, axis=-2, keepdims=True), w)
+    assert _angle_eps(np.asarray(got[0]), ref[0]) <= BUDGET / gap
+    size = max(np.max(np.abs(a)), np.max(np.abs(b)) * np.max(ref[2]))
+    assert np.max(np.abs(np.asarray(got[1]) - ref[1])) <= BUDGET * EPS64 * size / gap
+
+
+# -- the mean of rigid transforms ------------------------------------------------------------
+
+_TQ = _cluster((3, 5), 0.3, 50)
+_TT = _G.standard_normal((3, 5, 3)) * np.geomspace(1e-3, 1e3, 5)[:, None]
+_TW = _G.uniform(0.0, 2.0, (3, 5))
+
+
+@pytest.mark.parametrize("axis", [None, 0, 1])
+@pytest.mark.parametrize("weighted", [False, True])
+def test_pose_mean_matches_numpy(be, axis, weighted):
+    w = _TW if weighted else None
+    ref = RigidTransform.from_components(_TT, Rotation.from_quat(_TQ)).mean(w, axis=axis)
+    pose = RigidTransform.from_components(be.put(_TT), Rotation.from_quat(be.put(_TQ)))
+    got = pose.mean(None if w is None else be.put(w), axis=axis)
+    gap = np.min(F.mean(_TQ, w, axis=axis, return_info=True)[1].gap)
+    assert _angle_eps(_native(be, got.rotation.as_quat()), ref.rotation.as_quat()) <= BUDGET / gap
+    t = _native(be, got.translation)
+    assert np.max(np.abs(t - ref.translation)) <= BUDGET * EPS64 * np.max(np.abs(_TT))
+
+
+@pytest.mark.parametrize("w", [-_TW, np.zeros((3, 5)), np.ones(4)], ids=["negative", "zero", "shape"])
+def test_pose_mean_errors_like_numpy(be, w):
+    with pytest.raises(ValueError) as ref:
+        RigidTransform.from_components(_TT, Rotation.from_quat(_TQ)).mean(w)
+    with pytest.raises(ValueError) as got:
+        RigidTransform.from_components(be.put(_TT), Rotation.from_quat(be.put(_TQ))).mean(be.put(w))
+    assert str(got.value) == str(ref.value)
+
+
+@torch_only
+def test_pose_mean_gradients():
+    for k in (0, 1):
+        _gradcheck(lambda q, t, w, k=k: F.pose_mean(q, t, w, axis=1)[k], _TQ, _TT, _TW + 0.1)

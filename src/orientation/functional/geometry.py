@@ -237,10 +237,7 @@ def align_vectors(
     degenerate = gap <= DEGENERATE_GAP * scale
     k = int(np.count_nonzero(degenerate))
     if k:
-        warn(
-            f"{k} of {p} alignment problems have no unique optimal rotation (the vectors are all "
-            "parallel, or only the primary pair has weight); one optimal rotation was returned"
-        )
+        warn_not_unique(k, p)
     dtype = np.float32 if va.dtype == np.float32 and vb.dtype == np.float32 else np.float64
     q_out = quat.reshape(batch + (4,)).astype(dtype, copy=False)
     rms_out = rms.reshape(batch).astype(dtype, copy=False)
@@ -261,6 +258,14 @@ def align_vectors(
         with np.errstate(over="ignore"):  # back from rescaled problems; inf beyond the float range
             sens = sens * sens_factor[:, None, None]
     return q_out, rms_out, sens.reshape(batch + (3, 3)).astype(dtype, copy=False)
+
+
+def warn_not_unique(k: int, p: int) -> None:
+    """The warning for ``k`` of ``p`` alignment problems without a unique solution."""
+    warn(
+        f"{k} of {p} alignment problems have no unique optimal rotation (the vectors are all "
+        "parallel, or only the primary pair has weight); one optimal rotation was returned"
+    )
 
 
 # The range of sqrt(sum w |a|^2 sum w |b|^2) in which the sums, Davenport's matrix and

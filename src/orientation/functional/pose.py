@@ -253,6 +253,7 @@ def pose_slerp_keys(
     return oq.reshape(x.shape + (4,)), ot.reshape(x.shape + (3,))
 
 
+@array_api
 def pose_mean(
     q: np.ndarray, t: np.ndarray, weights: Any = None, *, axis: int | tuple[int, ...] | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -299,6 +300,7 @@ def pose_distance(
 _COINCIDENT = 64.0
 
 
+@array_api
 def pose_align_points(
     a: Any, b: Any, weights: Any = None, *, scale: bool = False, degenerate: str = "warn"
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -378,15 +380,20 @@ def _report_degenerate(
     coincident = (np.sqrt(spread[:, 0]) <= tol * size_a) | (np.sqrt(spread[:, 1]) <= tol * size_b)
     collinear = ~coincident & (gap <= DEGENERATE_GAP * spread[:, 2])
     k_same, k_line = int(np.count_nonzero(coincident)), int(np.count_nonzero(collinear))
-    if not (k_same or k_line):
-        return
+    if k_same or k_line:
+        first = np.unravel_index(int(np.argmax(coincident | collinear)), batch) if batch else ()
+        degenerate_report(k_same, k_line, p, first, mode)
+
+
+def degenerate_report(k_same: int, k_line: int, p: int, first: tuple[int, ...], mode: str) -> None:
+    """Warn or raise (``mode``) about ``k_same`` problems of coincident and ``k_line`` of
+    collinear points among ``p``, the first at batch index ``first`` (``()`` for one)."""
     parts = []
     if k_same:
         parts.append(f"{k_same} with coincident points (any rotation fits; the one returned is arbitrary)")
     if k_line:
         parts.append(f"{k_line} with collinear points (the turn about their line is not determined)")
-    first = np.unravel_index(int(np.argmax(coincident | collinear)), batch) if batch else ()
-    where = f", the first at index {tuple(map(int, first))}" if batch else ""
+    where = f", the first at index {tuple(map(int, first))}" if first != () else ""
     message = f"{k_same + k_line} of {p} point-set alignments have no unique rotation: " + " and ".join(parts) + where
     if mode == "raise":
         raise ValueError(message + "; degenerate='warn' or 'ignore' returns one optimal motion instead")

@@ -153,10 +153,7 @@ def mean(
     bad = np.flatnonzero(gap <= DEGENERATE_GAP)
     if bad.size:
         where = f" (set {tuple(map(int, np.unravel_index(bad[0], out_batch)))})" if out_batch else ""
-        raise ValueError(
-            f"{bad.size} of {gap.size} sets have no unique mean{where}: the top two eigenvalues "
-            f"of sum w q q^T coincide (gap {float(gap[bad[0]]):.3g})"
-        )
+        raise ValueError(no_unique_mean(bad.size, gap.size, where, float(gap[bad[0]])))
     iterations = np.zeros(m.shape[0], dtype=int)
     converged = np.ones(m.shape[0], dtype=bool)
     if method != "chordal":
@@ -166,18 +163,31 @@ def mean(
         m, iterations, converged = _refine(m, sets, set_weights, method, int(max_iterations), limit)
         short = int(converged.size - np.count_nonzero(converged))
         if short and not return_info:
-            warn(
-                f"{short} of {converged.size} sets did not converge within max_iterations={int(max_iterations)} "
-                f"(the {method} mean's last step was above tol={limit:.3g} rad), so they are the last iterate: "
-                "raise max_iterations or tol, pass return_info=True to check MeanInfo.converged instead, or "
-                "warnings.simplefilter('ignore' or 'error', orientation.ConvergenceWarning) to silence or escalate this",
-                ConvergenceWarning,
-            )
+            warn_unconverged(short, converged.size, int(max_iterations), method, limit)
     dtype = np.float32 if q.dtype == np.float32 else np.float64
     out = m.reshape(out_batch + (4,)).astype(dtype, copy=False)
     if not return_info:
         return out
     return out, MeanInfo(gap.reshape(out_batch), iterations.reshape(out_batch), converged.reshape(out_batch))
+
+
+def no_unique_mean(k: int, p: int, where: str, gap: float) -> str:
+    """The error of ``k`` of ``p`` sets whose chordal mean is not unique, the first at ``where``."""
+    return (
+        f"{k} of {p} sets have no unique mean{where}: the top two eigenvalues "
+        f"of sum w q q^T coincide (gap {gap:.3g})"
+    )
+
+
+def warn_unconverged(short: int, p: int, max_iterations: int, method: str, limit: float) -> None:
+    """The warning for ``short`` of ``p`` sets whose iteration did not converge."""
+    warn(
+        f"{short} of {p} sets did not converge within max_iterations={max_iterations} "
+        f"(the {method} mean's last step was above tol={limit:.3g} rad), so they are the last iterate: "
+        "raise max_iterations or tol, pass return_info=True to check MeanInfo.converged instead, or "
+        "warnings.simplefilter('ignore' or 'error', orientation.ConvergenceWarning) to silence or escalate this",
+        ConvergenceWarning,
+    )
 
 
 def _refine(

@@ -15,8 +15,8 @@ import numpy as np
 from .._backend import (
     asarray_like, check, eps, is_foreign, is_lazy, is_torch, namespace, parts, poison, safe_norm, sign_nonneg, stack,
 )  # fmt: skip
-from .._validate import as_array, choice, warn
-from ..functional.geometry import vector_pairs
+from .._validate import as_array, choice
+from ..functional.geometry import vector_pairs, warn_not_unique
 from ..functional.sixd import _transpose
 from ._ops import amax, count, cross
 from .matrix import matrix_from_quat
@@ -135,7 +135,8 @@ def shortest_arc(xp: Any, u: Any, v: Any) -> Any:
     m2 = xp.sum(s * s, axis=-1, keepdims=True)
     dd = u - v
     d2 = xp.sum(dd * dd, axis=-1, keepdims=True)
-    anti = (m2 <= 0.0) | ((xp.sum(c * c, axis=-1, keepdims=True) <= 0.0) & (xp.sum(u * v, axis=-1, keepdims=True) < 0.0))
+    parallel = xp.sum(c * c, axis=-1, keepdims=True) <= 0.0
+    anti = (m2 <= 0.0) | (parallel & (xp.sum(u * v, axis=-1, keepdims=True) < 0.0))
     m = safe_norm(xp, xp.where(anti, xp.ones_like(m2), m2))
     r = 1.0 / xp.sqrt(xp.where(anti, xp.ones_like(m2), m2 + d2))
     general = stack(xp, [(m * r)[..., 0], *parts(c * (2.0 * r / m), 3)])
@@ -147,7 +148,7 @@ def _shape_of(x: Any) -> tuple[int, ...]:
     return tuple(int(d) for d in x.shape)
 
 
-def _pair_batch(a: Any, b: Any, sw: tuple[int, ...]) -> tuple[int, ...]:
+def pair_batch(a: Any, b: Any, sw: tuple[int, ...]) -> tuple[int, ...]:
     sa, sb = _shape_of(a)[:-2], _shape_of(b)[:-2]
     try:
         return tuple(np.broadcast_shapes(sa, sb, sw))
@@ -155,12 +156,23 @@ def _pair_batch(a: Any, b: Any, sw: tuple[int, ...]) -> tuple[int, ...]:
         raise ValueError(f"batch shapes of a {sa}, b {sb} and weights {sw} do not broadcast") from None
 
 
-def _take(xp: Any, x: Any, ref: Any, tail: tuple[int, ...], name: str) -> Any:
+def take(xp: Any, x: Any, ref: Any, tail: tuple[int, ...], name: str) -> Any:
     """``x`` (an array of ``ref``'s library, or anything numpy reads) checked as
     :func:`orientation._validate.as_array` checks it, in ``ref``'s library."""
     if is_foreign(x):
         return as_array(x, tail, name)
     return asarray_like(xp, as_array(x, tail, name), ref)
+
+
+def pair_weights(xp: Any, weights: Any, ref: Any, like: Any, n: int, what: str) -> Any:
+    """Weights ``(..., n)`` of ``n`` pairs (each a ``what``), checked for their shape only;
+    ones like ``like[..., 0]`` where None."""
+    if weights is None:
+        return xp.ones_like(like[..., 0])
+    w = take(xp, weights, ref, (), "weights")
+    if w.ndim == 0 or int(w.shape[-1]) != n:
+        raise ValueError(f"expected weights of shape (..., {n}), one per {what}, got {_shape_of(w)}")
+    return w
 
 
 def _say(text: str) -> Any:
@@ -185,14 +197,9 @@ def align_vectors(a: Any, b: Any, weights: Any = None, *, return_sensitivity: bo
     """
     ref = next(x for x in (a, b, weights) if is_foreign(x))
     xp = namespace(a, b, weights)
-    va, vb, n = vector_pairs(_take(xp, a, ref, (3,), "vectors a"), _take(xp, b, ref, (3,), "vectors b"))
-    if weights is None:
-        w = xp.ones_like(va[..., 0])
-    else:
-        w = _take(xp, weights, ref, (), "weights")
-        if w.ndim == 0 or int(w.shape[-1]) != n:
-            raise ValueError(f"expected weights of shape (..., {n}), one per vector pair, got {_shape_of(w)}")
-    batch = _pair_batch(va, vb, () if weights is None else _shape_of(w)[:-1])
+    va, vb, n = vector_pairs(take(xp, a, ref, (3,), "vectors a"), take(xp, b, ref, (3,), "vectors b"))
+    w = pair_weights(xp, weights, ref, va, n, "vector pair")
+    batch = pair_batch(va, vb, () if weights is None else _shape_of(w)[:-1])
     va, vb = xp.broadcast_to(va, batch + (n, 3)), xp.broadcast_to(vb, batch + (n, 3))
     w = xp.broadcast_to(w, batch + (n,))
     subject = next((x for x in (va, vb, w) if is_lazy(x)), va)
@@ -204,13 +211,16 @@ def align_vectors(a: Any, b: Any, weights: Any = None, *, return_sensitivity: bo
         two = xp.sum(xp.where(primary, xp.ones_like(w), xp.zeros_like(w)), axis=-1) > 1.0
         check(subject, two, _say("expected at most one infinite weight per problem"))
         none = ~xp.any(w > 0.0, axis=-1)
-        text = "a positive weight for the single pair, got 0" if n == 1 else "some positive weight in every problem, got all-zero weights"
+        text = "a positive weight for the single pair, got 0" if n == 1 else (
+            "some positive weight in every problem, got all-zero weights"
+        )
         check(subject, none, _say("expected " + text))
         invalid = xp.any(negative, axis=-1) | two | none
     if return_sensitivity:
+        infinite = "the sensitivity matrix is infinite for a single pair or an infinite weight"
         if n == 1:
-            raise ValueError("the sensitivity matrix is infinite for a single pair or an infinite weight")
-        check(subject, xp.any(primary, axis=-1), _say("the sensitivity matrix is infinite for a single pair or an infinite weight"))
+            raise ValueError(infinite)
+        check(subject, xp.any(primary, axis=-1), _say(infinite))
     za, zb = xp.all(va == 0.0, axis=-1), xp.all(vb == 0.0, axis=-1)
 
     def zero_text(index: Any) -> str:
@@ -234,7 +244,7 @@ def align_vectors(a: Any, b: Any, weights: Any = None, *, return_sensitivity: bo
         q = shortest_arc(xp, ub[..., 0, :], ua[..., 0, :])
         gap = lam = None
     else:
-        q, gap, lam, bmat = _davenport(xp, ua, ub, ww)
+        q, gap, lam, bmat = davenport(xp, ua, ub, ww)
         saa = xp.sum(ww * xp.sum(ua * ua, axis=-1), axis=-1)
         sbb = xp.sum(ww * xp.sum(ub * ub, axis=-1), axis=-1)
         if weights is not None and (is_lazy(subject) or bool(xp.any(primary))):
@@ -246,11 +256,7 @@ def align_vectors(a: Any, b: Any, weights: Any = None, *, return_sensitivity: bo
         if not is_lazy(subject):
             k = count(xp, degenerate)
             if k:
-                p = math.prod(batch)
-                warn(
-                    f"{k} of {p} alignment problems have no unique optimal rotation (the vectors are all "
-                    "parallel, or only the primary pair has weight); one optimal rotation was returned"
-                )
+                warn_not_unique(k, math.prod(batch))
     q = poison(xp, invalid, q)
     # the RMS residual, in units of the larger of the two sets' largest entries
     e = xp.where(sa > sb, sa, sb)
@@ -277,7 +283,7 @@ def align_vectors(a: Any, b: Any, weights: Any = None, *, return_sensitivity: bo
     return q, rms, poison(xp, bad[..., None], sens)
 
 
-def _davenport(xp: Any, a: Any, b: Any, w: Any) -> tuple[Any, Any, Any, Any]:
+def davenport(xp: Any, a: Any, b: Any, w: Any) -> tuple[Any, Any, Any, Any]:
     """Davenport's q-method for pairs ``a, b (..., n, 3)`` with weights ``w (..., n)``:
     the quaternion (``w >= 0``), the top eigenvalue gap, the top eigenvalue and
     ``B = sum w a b^T``; ``K = [[tr B, z^T], [z, B + B^T - tr(B) I]]`` with

@@ -11,25 +11,33 @@ rotation parts are :mod:`.rotvec`'s (see there for the half turn).
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
+import numpy as np
+
 from .._backend import (
-    asarray_like, batch_shape, check, horner, namespace, parts, poison, row_text, safe_norm, sqrt_where, stack,
-    where_text,
+    asarray_like, batch_shape, check, eps, horner, is_foreign, is_lazy, namespace, parts, poison, row_text, safe_norm,
+    sqrt_where, stack, where_text,
 )  # fmt: skip
+from .._validate import choice
+from ..functional.geometry import DEGENERATE_GAP
+from ..functional.pose import _COINCIDENT, degenerate_report
+from ..functional.sixd import _transpose
 from .._kernels.calculus import _B, _C, THETA_SERIES
 from .._kernels.pose import _DRIFT
-from .geometry import distance
-from ._ops import cat, cross
+from .geometry import davenport, distance, pair_batch, pair_weights, take
+from ._ops import amax, cat, count, cross
 from .interpolation import quat_power
 from .matrix import matrix_from_quat, quat_from_matrix
 from .quaternion import norm2, product, quat_rotate, sinc_cos
-from .rotvec import quat_from_rotvec, rotvec_from_quat
+from .rotvec import _constant, quat_from_rotvec, rotvec_from_quat
+from .statistics import grouped, grouping, mean, set_weights
 
 __all__ = [
     "pose_from_matrix", "matrix_from_pose", "pose_from_components", "pose_multiply", "pose_inverse", "pose_apply",
     "pose_from_exp_coords", "exp_coords_from_pose", "dual_quat_from_pose", "pose_from_dual_quat",
-    "normalize_dual_quat", "pose_power", "pose_distance",
+    "normalize_dual_quat", "pose_power", "pose_distance", "pose_align_points", "pose_mean",
 ]  # fmt: skip
 
 
@@ -247,3 +255,114 @@ def pose_distance(qa: Any, ta: Any, qb: Any, tb: Any, length_scale: Any = 0.0) -
     d2 = xp.sum(d * d, axis=-1)
     scaled = angle * float(length_scale)
     return angle, safe_norm(xp, d2), safe_norm(xp, d2 + scaled * scaled)
+
+
+def pose_align_points(
+    a: Any, b: Any, weights: Any = None, *, scale: bool = False, degenerate: str = "warn"
+) -> tuple[Any, Any, Any, Any]:
+    """The rigid motions (with ``scale``, similarities) best mapping points ``b`` onto
+    ``a`` ``(..., n, 3)``: see :func:`orientation.functional.pose.pose_align_points` (the
+    same arguments, results, warnings and errors).
+
+    The kernel's method (:func:`orientation._kernels.pose.align_points_rows`): centroids
+    summed relative to the first point, Davenport's q-method on the centred points
+    (:func:`.geometry.top_eigh`, whose derivative stays finite where the rotation is not
+    unique), Umeyama's scale ``lambda_max / sum w |b_c|^2``, the residual summed directly.
+    Points whose centred sums are all 0 (every point of a set the same) get the identity,
+    as the kernel's Jacobi solve gives. Under tracing nothing is reported; with
+    ``degenerate="raise"`` the degenerate problems are NaN, as invalid input is.
+    """
+    choice(degenerate, "degenerate", ("warn", "raise", "ignore"))
+    ref = next(x for x in (a, b, weights) if is_foreign(x))
+    xp = namespace(a, b, weights)
+    pa, pb = take(xp, a, ref, (3,), "points a"), take(xp, b, ref, (3,), "points b")
+    if pa.ndim < 2 or pb.ndim < 2 or pa.shape[-2] != pb.shape[-2]:
+        raise ValueError(
+            "expected point sets a and b of shapes (..., n, 3) with the same n, "
+            f"got {tuple(pa.shape)} and {tuple(pb.shape)}"
+        )
+    n = int(pa.shape[-2])
+    if n == 0:
+        raise ValueError("expected at least one pair of points, got none")
+    subject = next((x for x in (pa, pb, weights) if is_foreign(x) and is_lazy(x)), pa)
+    invalid = []
+    for name, v in (("a", pa), ("b", pb)):
+        bad = ~xp.isfinite(xp.sum(v, axis=-1))
+        check(subject, bad, lambda i, name=name: f"expected finite points, got NaN or infinity in {name} at index {i}")
+        invalid.append(xp.any(bad, axis=-1))
+    w = pair_weights(xp, weights, ref, pa, n, "point pair")
+    if weights is not None:
+        bad = ~(xp.isfinite(w) & (w >= 0.0))
+        check(subject, bad, lambda i: "expected finite nonnegative weights, got negative, infinite or NaN values")
+        invalid.append(xp.any(bad, axis=-1))
+        w = xp.where(bad, xp.zeros_like(w), w)
+    batch = pair_batch(pa, pb, () if weights is None else tuple(w.shape)[:-1])
+    pa, pb = xp.broadcast_to(pa, batch + (n, 3)), xp.broadcast_to(pb, batch + (n, 3))
+    w = xp.broadcast_to(w, batch + (n,))
+    total = xp.sum(w, axis=-1)
+    none = ~(total > 0.0)
+    check(subject, none, lambda i: "expected some positive weight in every problem, got all-zero weights")
+    invalid = [xp.broadcast_to(x, batch) for x in invalid] + [none]
+    total = xp.where(none, xp.ones_like(total), total)[..., None]
+    # centroids relative to the first point: sets far from the origin keep their spread's digits
+    a0, b0 = pa[..., :1, :], pb[..., :1, :]
+    ca = a0 + xp.sum(w[..., None] * (pa - a0), axis=-2, keepdims=True) / total[..., None]
+    cb = b0 + xp.sum(w[..., None] * (pb - b0), axis=-2, keepdims=True) / total[..., None]
+    ac, bc = pa - ca, pb - cb
+    q, gap, lam, _ = davenport(xp, ac, bc, w)
+    saa = xp.sum(w * xp.sum(ac * ac, axis=-1), axis=-1)
+    sbb = xp.sum(w * xp.sum(bc * bc, axis=-1), axis=-1)
+    flat = (saa <= 0.0) | (sbb <= 0.0)  # all points of a set coincide: K = 0, the identity
+    identity = cat(xp, [xp.ones_like(q[..., :1]), xp.zeros_like(q[..., 1:])])
+    q = xp.where(flat[..., None], identity, q)
+    if scale:
+        k = xp.where(sbb > 0.0, lam / xp.where(sbb > 0.0, sbb, xp.ones_like(sbb)), xp.ones_like(sbb))
+    else:
+        k = xp.ones_like(sbb)
+    r = k[..., None, None] * matrix_from_quat(q)
+    t = ca[..., 0, :] - (r @ cb[..., 0, :, None])[..., 0]
+    d = ac - bc @ _transpose(xp, r)
+    rms = safe_norm(xp, xp.sum(w * xp.sum(d * d, axis=-1), axis=-1) / total[..., 0])
+    spread = [saa / total[..., 0], sbb / total[..., 0], xp.sqrt(saa * sbb)]
+    if not is_lazy(subject):
+        over = ~xp.isfinite(xp.sum(t, axis=-1) + rms + spread[0] + spread[1] + spread[2])
+        check(subject, over, lambda i: "the points are too large: their weighted sums overflow")
+    if degenerate != "ignore":
+        tol = _COINCIDENT * eps(q)
+        size_a = amax(xp, xp.abs(pa), (-2, -1))
+        size_b = amax(xp, xp.abs(pb), (-2, -1))
+        same = (xp.sqrt(spread[0]) <= tol * size_a) | (xp.sqrt(spread[1]) <= tol * size_b)
+        line = ~same & (gap <= DEGENERATE_GAP * spread[2])
+        if is_lazy(subject):
+            if degenerate == "raise":
+                invalid.append(same | line)
+        else:
+            k_same, k_line = count(xp, same), count(xp, line)
+            if k_same or k_line:
+                flags = xp.where(same | line, xp.ones_like(spread[2]), xp.zeros_like(spread[2]))
+                first = np.unravel_index(int(xp.argmax(xp.reshape(flags, (-1,)))), batch) if batch else ()
+                degenerate_report(k_same, k_line, math.prod(batch), first, degenerate)
+    bad = invalid[0]
+    for x in invalid[1:]:
+        bad = bad | x
+    s, rms = poison(xp, bad, k[..., None])[..., 0], poison(xp, bad, rms[..., None])[..., 0]
+    return poison(xp, bad, q), poison(xp, bad, t), s, rms
+
+
+def pose_mean(q: Any, t: Any, weights: Any = None, *, axis: int | tuple[int, ...] | None = None) -> tuple[Any, Any]:
+    """Mean poses over the batch axes ``axis`` (all by default): the chordal mean of
+    :func:`.statistics.mean` (its checks of the weights and of a unique mean) and the
+    weighted mean of the translations, the weights of each set over their largest
+    first (:func:`orientation._kernels.pose.mean_translation_rows`)."""
+    xp = namespace(q, t, weights)
+    qm = mean(q, weights, axis=axis)
+    group = grouping(tuple(int(d) for d in q.shape[:-1]), axis)
+    ts = grouped(xp, t, group, (3,))
+    w = set_weights(xp, weights, q, group)
+    if w is None:
+        return qm, xp.mean(ts, axis=-2)
+    w = xp.where(xp.isfinite(w) & (w >= 0.0), w, xp.zeros_like(w))
+    top = _constant(xp, amax(xp, w, -1, keepdims=True))
+    w = w / xp.where(top > 0.0, top, xp.ones_like(top))
+    total = xp.sum(w, axis=-1, keepdims=True)
+    return qm, xp.sum(w[..., None] * ts, axis=-2) / xp.where(total > 0.0, total, xp.ones_like(total))

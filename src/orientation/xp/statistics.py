@@ -14,9 +14,9 @@ from typing import Any
 import numpy as np
 
 from .._backend import asarray_like, check, eps, is_foreign, is_lazy, namespace, poison, safe_norm, sign_nonneg
-from .._validate import ConvergenceWarning, as_array, choice, warn
+from .._validate import as_array, choice
 from ..functional.sixd import _transpose
-from ..functional.statistics import MeanInfo, _axes
+from ..functional.statistics import MeanInfo, _axes, no_unique_mean, warn_unconverged
 from ._ops import amax, count, permute
 from .geometry import top_eigh
 from .quaternion import quat_compose, quat_conjugate, quat_multiply
@@ -49,17 +49,11 @@ def mean(
     batch = tuple(int(d) for d in q.shape[:-1])
     if math.prod(q.shape) == 0:
         raise ValueError("the mean of an empty set of rotations is undefined")
-    axes = _axes(axis, len(batch))
-    keep = tuple(i for i in range(len(batch)) if i not in axes)
-    out_batch = tuple(batch[i] for i in keep)
-    n = math.prod(batch[i] for i in axes)
-    sets = xp.reshape(permute(xp, q, keep + axes + (len(batch),)), out_batch + (n, 4))
-    bad = w = None
-    if weights is not None:
-        w = weights if is_foreign(weights) else asarray_like(xp, as_array(weights, (), "weights"), q)
-        if not _broadcasts_to(tuple(w.shape), batch):
-            raise ValueError(f"expected weights broadcastable to the batch shape {batch}, got {tuple(w.shape)}")
-        w = xp.reshape(permute(xp, xp.broadcast_to(w, batch), keep + axes), out_batch + (n,))
+    group = grouping(batch, axis)
+    out_batch, n = group[2], group[3]
+    sets = grouped(xp, q, group, (4,))
+    bad = None
+    w = set_weights(xp, weights, q, group)
     subject = w if w is not None and is_lazy(w) else q
     lazy = is_lazy(subject)
     if w is not None:
@@ -86,10 +80,7 @@ def mean(
             where = f" (set {index})" if out_batch else ""
             k = count(xp, flat)
             g = float(gap[index] if index else gap)
-            return (
-                f"{k} of {math.prod(out_batch)} sets have no unique mean{where}: the top two eigenvalues "
-                f"of sum w q q^T coincide (gap {g:.3g})"
-            )
+            return no_unique_mean(k, math.prod(out_batch), where, g)
 
         check(subject, flat, message)
         bad = flat if bad is None else bad | flat
@@ -102,13 +93,7 @@ def mean(
         m, iterations, converged = _refine(xp, m, sets, w, method, int(max_iterations), limit, lazy)
         short = math.prod(out_batch) - count(xp, converged) if not lazy else 0
         if short and not return_info:
-            warn(
-                f"{short} of {math.prod(out_batch)} sets did not converge within max_iterations={int(max_iterations)} "
-                f"(the {method} mean's last step was above tol={limit:.3g} rad), so they are the last iterate: "
-                "raise max_iterations or tol, pass return_info=True to check MeanInfo.converged instead, or "
-                "warnings.simplefilter('ignore' or 'error', orientation.ConvergenceWarning) to silence or escalate this",
-                ConvergenceWarning,
-            )
+            warn_unconverged(short, math.prod(out_batch), int(max_iterations), method, limit)
     if bad is not None:
         m = poison(xp, bad, m)
     if not return_info:
@@ -116,11 +101,34 @@ def mean(
     return m, MeanInfo(gap, iterations, converged)
 
 
-def _broadcasts_to(shape: tuple[int, ...], batch: tuple[int, ...]) -> bool:
+def grouping(batch: tuple[int, ...], axis: Any) -> tuple[tuple[int, ...], tuple[int, ...], tuple[int, ...], int]:
+    """``(kept axes, averaged axes, the result's batch shape, the size of each set)``."""
+    axes = _axes(axis, len(batch))
+    keep = tuple(i for i in range(len(batch)) if i not in axes)
+    return keep, axes, tuple(batch[i] for i in keep), math.prod(batch[i] for i in axes)
+
+
+def grouped(xp: Any, x: Any, group: tuple[Any, ...], tail: tuple[int, ...]) -> Any:
+    """``x`` ``batch + tail`` as sets ``out_batch + (n,) + tail`` (the averaged axes last)."""
+    keep, axes, out_batch, n = group
+    rest = tuple(range(len(keep) + len(axes), len(keep) + len(axes) + len(tail)))
+    return xp.reshape(permute(xp, x, keep + axes + rest), out_batch + (n,) + tail)
+
+
+def set_weights(xp: Any, weights: Any, ref: Any, group: tuple[Any, ...]) -> Any:
+    """The weights (None, or broadcastable to the batch shape) as sets ``out_batch + (n,)``,
+    in ``ref``'s library; ValueError for a shape that does not broadcast."""
+    if weights is None:
+        return None
+    batch = tuple(int(d) for d in ref.shape[:-1])
+    w = weights if is_foreign(weights) else asarray_like(xp, as_array(weights, (), "weights"), ref)
     try:
-        return tuple(np.broadcast_shapes(shape, batch)) == batch
+        fits = tuple(np.broadcast_shapes(tuple(w.shape), batch)) == batch
     except ValueError:
-        return False
+        fits = False
+    if not fits:
+        raise ValueError(f"expected weights broadcastable to the batch shape {batch}, got {tuple(w.shape)}")
+    return grouped(xp, xp.broadcast_to(w, batch), group, ())
 
 
 def _refine(
