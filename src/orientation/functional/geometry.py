@@ -124,20 +124,26 @@ def pair_batch(a: np.ndarray, b: np.ndarray, w: np.ndarray) -> tuple[int, ...]:
         ) from None
 
 
-def _align_inputs(a: Any, b: Any, weights: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[int, ...]]:
-    va = as_array(a, (3,), "vectors a")
-    vb = as_array(b, (3,), "vectors b")
+def vector_pairs(va: Any, vb: Any) -> tuple[Any, Any, int]:
+    """Vectors ``a``, ``b`` ``(..., n, 3)`` (one vector ``(3,)`` is one pair) of any array
+    library, and ``n``; ValueError where the numbers of vectors differ or are 0."""
     if va.ndim == 1:
         va = va[None]
     if vb.ndim == 1:
         vb = vb[None]
     if va.shape[-2] != vb.shape[-2]:
         raise ValueError(
-            f"expected as many vectors in a as in b, got shapes {va.shape} and {vb.shape} (axis -2 differs)"
+            f"expected as many vectors in a as in b, got shapes {tuple(va.shape)} and {tuple(vb.shape)} "
+            "(axis -2 differs)"
         )
-    n = va.shape[-2]
+    n = int(va.shape[-2])
     if n == 0:
         raise ValueError("expected at least one pair of vectors, got none")
+    return va, vb, n
+
+
+def _align_inputs(a: Any, b: Any, weights: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[int, ...]]:
+    va, vb, n = vector_pairs(as_array(a, (3,), "vectors a"), as_array(b, (3,), "vectors b"))
     if weights is None:
         w = np.broadcast_to(np.float64(1.0), (n,))
     else:
@@ -157,6 +163,7 @@ def _align_inputs(a: Any, b: Any, weights: Any) -> tuple[np.ndarray, np.ndarray,
     return va, vb, wb, batch
 
 
+@array_api
 def align_vectors(
     a: ArrayLike, b: ArrayLike, weights: ArrayLike | None = None, *, return_sensitivity: bool = False
 ) -> tuple[NDArray[np.floating], ...]:
@@ -230,10 +237,7 @@ def align_vectors(
     degenerate = gap <= DEGENERATE_GAP * scale
     k = int(np.count_nonzero(degenerate))
     if k:
-        warn(
-            f"{k} of {p} alignment problems have no unique optimal rotation (the vectors are all "
-            "parallel, or only the primary pair has weight); one optimal rotation was returned"
-        )
+        warn_not_unique(k, p)
     dtype = np.float32 if va.dtype == np.float32 and vb.dtype == np.float32 else np.float64
     q_out = quat.reshape(batch + (4,)).astype(dtype, copy=False)
     rms_out = rms.reshape(batch).astype(dtype, copy=False)
@@ -254,6 +258,14 @@ def align_vectors(
         with np.errstate(over="ignore"):  # back from rescaled problems; inf beyond the float range
             sens = sens * sens_factor[:, None, None]
     return q_out, rms_out, sens.reshape(batch + (3, 3)).astype(dtype, copy=False)
+
+
+def warn_not_unique(k: int, p: int) -> None:
+    """The warning for ``k`` of ``p`` alignment problems without a unique solution."""
+    warn(
+        f"{k} of {p} alignment problems have no unique optimal rotation (the vectors are all "
+        "parallel, or only the primary pair has weight); one optimal rotation was returned"
+    )
 
 
 # The range of sqrt(sum w |a|^2 sum w |b|^2) in which the sums, Davenport's matrix and

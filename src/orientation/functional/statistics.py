@@ -4,7 +4,8 @@ Functions take and return plain arrays of unit quaternions ``(..., 4)``, scalar-
 ``(w, x, y, z)``. Every mean is insensitive to the sign of each quaternion (``q`` and
 ``-q`` are one rotation) and returns ``w >= 0``. Formulas: ``orientation._kernels.geometry``
 (``mean_rows``, Markley's matrix and its top eigenvector); the geodesic and median
-refinements are written here in terms of :mod:`.quaternion` and :mod:`.rotvec`.
+refinements are written here in terms of :mod:`.quaternion` and :mod:`.rotvec`. Arrays
+of other array-API libraries go to :func:`orientation.xp.statistics.mean`.
 """
 
 from __future__ import annotations
@@ -14,9 +15,9 @@ from typing import Any, Literal, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._backend import foreign
 from .._kernels import geometry as _kg
 from .._validate import ConvergenceWarning, as_array, as_shape, choice, warn
+from ._seam import array_api
 from .geometry import DEGENERATE_GAP
 from .quaternion import quat_compose, quat_conjugate, quat_multiply
 from .rotvec import quat_from_rotvec, rotvec_from_quat
@@ -76,6 +77,7 @@ def _chordal(q: np.ndarray, w: np.ndarray | None, n: int) -> tuple[np.ndarray, n
 _MATMUL_MIN = 4096
 
 
+@array_api
 def mean(
     q: np.ndarray,
     weights: ArrayLike | None = None,
@@ -119,11 +121,6 @@ def mean(
     an arbitrary answer.
     """
     choice(method, "method", ("chordal", "geodesic", "median"))
-    if foreign(q):
-        raise TypeError(
-            f"the mean of rotations takes numpy arrays only (its eigen-solve and iterations run on the "
-            f"compiled kernels), got a {type(q).__module__}.{type(q).__name__}: convert to numpy first"
-        )
     batch = q.shape[:-1]
     if q.size == 0:
         raise ValueError("the mean of an empty set of rotations is undefined")
@@ -156,10 +153,7 @@ def mean(
     bad = np.flatnonzero(gap <= DEGENERATE_GAP)
     if bad.size:
         where = f" (set {tuple(map(int, np.unravel_index(bad[0], out_batch)))})" if out_batch else ""
-        raise ValueError(
-            f"{bad.size} of {gap.size} sets have no unique mean{where}: the top two eigenvalues "
-            f"of sum w q q^T coincide (gap {float(gap[bad[0]]):.3g})"
-        )
+        raise ValueError(no_unique_mean(bad.size, gap.size, where, float(gap[bad[0]])))
     iterations = np.zeros(m.shape[0], dtype=int)
     converged = np.ones(m.shape[0], dtype=bool)
     if method != "chordal":
@@ -169,18 +163,31 @@ def mean(
         m, iterations, converged = _refine(m, sets, set_weights, method, int(max_iterations), limit)
         short = int(converged.size - np.count_nonzero(converged))
         if short and not return_info:
-            warn(
-                f"{short} of {converged.size} sets did not converge within max_iterations={int(max_iterations)} "
-                f"(the {method} mean's last step was above tol={limit:.3g} rad), so they are the last iterate: "
-                "raise max_iterations or tol, pass return_info=True to check MeanInfo.converged instead, or "
-                "warnings.simplefilter('ignore' or 'error', orientation.ConvergenceWarning) to silence or escalate this",
-                ConvergenceWarning,
-            )
+            warn_unconverged(short, converged.size, int(max_iterations), method, limit)
     dtype = np.float32 if q.dtype == np.float32 else np.float64
     out = m.reshape(out_batch + (4,)).astype(dtype, copy=False)
     if not return_info:
         return out
     return out, MeanInfo(gap.reshape(out_batch), iterations.reshape(out_batch), converged.reshape(out_batch))
+
+
+def no_unique_mean(k: int, p: int, where: str, gap: float) -> str:
+    """The error of ``k`` of ``p`` sets whose chordal mean is not unique, the first at ``where``."""
+    return (
+        f"{k} of {p} sets have no unique mean{where}: the top two eigenvalues "
+        f"of sum w q q^T coincide (gap {gap:.3g})"
+    )
+
+
+def warn_unconverged(short: int, p: int, max_iterations: int, method: str, limit: float) -> None:
+    """The warning for ``short`` of ``p`` sets whose iteration did not converge."""
+    warn(
+        f"{short} of {p} sets did not converge within max_iterations={max_iterations} "
+        f"(the {method} mean's last step was above tol={limit:.3g} rad), so they are the last iterate: "
+        "raise max_iterations or tol, pass return_info=True to check MeanInfo.converged instead, or "
+        "warnings.simplefilter('ignore' or 'error', orientation.ConvergenceWarning) to silence or escalate this",
+        ConvergenceWarning,
+    )
 
 
 def _refine(
