@@ -31,8 +31,11 @@ setup(
             define_macros=[("NPY_NO_DEPRECATED_API", "NPY_1_7_API_VERSION")],
             libraries=["m"],
             # IEEE arithmetic exactly as written, and sin and cos as separate libm calls:
-            # the results must be the bits of the Python path (CPython's math module)
-            extra_compile_args=["-O2", "-ffp-contract=off", "-fno-fast-math", "-fno-builtin-sin", "-fno-builtin-cos"],
+            # the results must be the bits of the Python path (CPython's math module).
+            # No errno from sqrt lets it be the instruction alone (the same bits). -O3 measured
+            # no faster (the loops do not vectorise either way), and GCC 12's vectoriser fuses
+            # a * b +- c into fmaddsub despite -ffp-contract=off.
+            extra_compile_args=["-O2", "-fno-math-errno", "-ffp-contract=off", "-fno-fast-math", "-fno-builtin-sin", "-fno-builtin-cos"],
             optional=True,
         )
     ],

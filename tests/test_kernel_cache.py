@@ -248,11 +248,13 @@ def test_a_new_key_deletes_all_but_the_most_recently_used(tmp_path):
 def test_kernels_read_only_the_files_their_cache_key_hashes():
     # the key hashes the files of _kernels/: a constant a kernel imported from elsewhere in
     # the package would be frozen into compiled code that an edit to it does not refresh.
-    # The one exception: exact.py takes libm's fma from the C extension for interpreted
-    # calls only (compiled kernels emit the instruction), so no compiled code holds it.
+    # The exceptions, both from the C extension and held by no compiled code: exact.py takes
+    # libm's fma for interpreted calls only (compiled kernels emit the instruction), and
+    # __init__.py the C row loops, which a kernel's call runs instead of the compiled code.
     for path in sorted((PACKAGE / "_kernels").rglob("*.py")):
         for node in ast.walk(ast.parse(path.read_text())):
-            if isinstance(node, ast.ImportFrom) and (path.name, node.level, node.module) == ("exact.py", 2, "_single"):
+            if isinstance(node, ast.ImportFrom) and node.level == 2 and node.module == "_single":
+                assert path.name in ("exact.py", "__init__.py"), f"{path.name} imports from the C extension"
                 continue
             if isinstance(node, ast.ImportFrom):
                 assert node.level <= 1 and (node.level == 1 or node.module.split(".")[0] != "orientation"), (

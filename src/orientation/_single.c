@@ -789,8 +789,200 @@ static PyObject *module_fma(PyObject *unused, PyObject *const *args, Py_ssize_t 
     return PyFloat_FromDouble(fma(v[0], v[1], v[2]));
 }
 
+/* -- row loops over the twins: batches of the loop kernels -------------------------------
+ *
+ * `rows(index, a, out, *params)` runs the twin of the loop kernel LOOPS names by `index`
+ * (orientation/_kernels, the same name and arguments) over every row of the C-contiguous
+ * float64 arrays `a` (n, width in) and `out` (n, width out), without the GIL, and returns
+ * the indices of the rows it leaves to the Python path (a non-finite component, or where
+ * the twin above returns 0), usually none; None when the arguments are not the ones it
+ * serves (another dtype or layout, other parameters), which the kernel itself then takes.
+ * orientation._kernels.kernel calls it and runs each row it leaves through the kernel's
+ * own Python: so every row gets the kernel's bits, and the result (the first bad row, the
+ * number at gimbal lock) is the kernel's own. */
+
+enum loop {
+    LOOP_MATRIX_FROM_QUAT, LOOP_ROTVEC_FROM_QUAT, LOOP_QUAT_FROM_ROTVEC, LOOP_EULER_FROM_QUAT, LOOP_QUAT_FROM_EULER,
+    LOOP_NORMALIZE_FAST, LOOP_NORMALIZE_FAST_XYZW, LOOP_NORMALIZE, N_LOOPS
+};
+
+/* each loop: the kernel's name, its rows' widths in and out, its parameters after the two
+ * arrays, what the kernel returns ("none"; "first": the first bad row or -1; "count": how
+ * many rows it flags; "all": whether it flags none), and whether it serves every batch
+ * (as fast as the compiled kernel) or only a process's first batches, in place of the
+ * interpreted kernel: the compiled loops vectorise and these do not (measured in
+ * benchmarks/row_loops_bench.py) */
+static const struct {
+    const char *name;
+    int width_in, width_out, n_params;
+    const char *result;
+    int always;
+} loops[N_LOOPS] = {
+    {"matrix_from_quat_rows", 4, 9, 0, "none", 0},
+    {"rotvec_from_quat_rows", 4, 3, 0, "none", 0},
+    {"quat_from_rotvec_rows", 3, 4, 0, "first", 0},
+    {"euler_from_quat_rows", 4, 3, 6, "count", 0},
+    {"quat_from_euler_rows", 3, 4, 5, "first", 1},
+    {"normalize_fast_rows", 4, 4, 0, "all", 0},
+    {"normalize_fast_xyzw_rows", 4, 4, 0, "all", 0},
+    {"normalize_rows", 4, 4, 0, "first", 0},
+};
+
+static inline int finite_row(const double *v, int k) {
+    int ok = 1;
+    for (int i = 0; i < k; i++) ok &= isfinite(v[i]) != 0;
+    return ok;
+}
+
+/* _kernels.quaternion.unit_fast: q / |q| assuming a safe |q|^2; whether it was safe */
+static inline int unit_fast(double w, double x, double y, double z, double *o) {
+    double n2 = w * w + x * x + y * y + z * z;
+    double r = n2 > 0.0 ? 1.0 / sqrt(n2) : INFINITY;
+    o[0] = w * r;
+    o[1] = x * r;
+    o[2] = y * r;
+    o[3] = z * r;
+    return N2_MIN <= n2 && n2 <= N2_MAX;
+}
+
+typedef struct {
+    long axes[3];
+    int intrinsic, degrees;
+    double scale, lock_tol;
+} loop_params;
+
+/* The twins inlined into each loop (GCC's inliner leaves the larger ones as calls). */
+#if defined(__GNUC__) && !defined(__clang__)
+#define LOOP_ATTRIBUTES __attribute__((flatten))
+#else
+#define LOOP_ATTRIBUTES
+#endif
+
+/* Each loop computes every row and sets left[r] where the Python path must answer row r
+ * (what it wrote there is then overwritten); it returns how many such rows there are. */
+#define ROW_LOOP(name, width_in, body)                                                                              \
+    LOOP_ATTRIBUTES                                                                                                 \
+    static Py_ssize_t name(const double *restrict a, double *restrict out, unsigned char *restrict left,             \
+                           Py_ssize_t n, const loop_params *p) {                                                    \
+        Py_ssize_t count = 0;                                                                                       \
+        for (Py_ssize_t r = 0; r < n; r++) {                                                                        \
+            const double *q = a + width_in * r;                                                                     \
+            int ok = body;                                                                                          \
+            left[r] = !ok;                                                                                          \
+            count += !ok;                                                                                           \
+        }                                                                                                           \
+        return count;                                                                                               \
+    }
+
+ROW_LOOP(loop_matrix_from_quat, 4, finite_row(q, 4) & matrix_from_quat(q, out + 9 * r))
+ROW_LOOP(loop_rotvec_from_quat, 4, finite_row(q, 4) && rotvec_from_quat(q, out + 3 * r))
+ROW_LOOP(loop_quat_from_rotvec, 3, finite_row(q, 3) && quat_from_rotvec(q, out + 4 * r))
+ROW_LOOP(loop_euler_from_quat, 4,
+         finite_row(q, 4) & euler_from_quat(q, p->axes[0], p->axes[1], p->axes[2], p->intrinsic, p->scale,
+                                            p->lock_tol, out + 3 * r))
+ROW_LOOP(loop_quat_from_euler, 3, finite_row(q, 3) && quat_from_euler(q, p->axes, p->intrinsic, p->degrees, out + 4 * r))
+/* normalize_fast_rows and its (x, y, z, w) reader: left, the unsafe rows (written all the same) */
+ROW_LOOP(loop_normalize_fast, 4, unit_fast(q[0], q[1], q[2], q[3], out + 4 * r))
+ROW_LOOP(loop_normalize_fast_xyzw, 4, unit_fast(q[3], q[0], q[1], q[2], out + 4 * r))
+/* normalize_rows: _kernels.quaternion.normalize where |q|^2 is safe (so q finite) is unit_fast */
+ROW_LOOP(loop_normalize, 4, unit_fast(q[0], q[1], q[2], q[3], out + 4 * r))
+
+typedef Py_ssize_t (*loop_fn)(const double *restrict, double *restrict, unsigned char *restrict, Py_ssize_t,
+                              const loop_params *);
+
+static const loop_fn loop_fns[N_LOOPS] = {
+    loop_matrix_from_quat, loop_rotvec_from_quat, loop_quat_from_rotvec,    loop_euler_from_quat,
+    loop_quat_from_euler,  loop_normalize_fast,   loop_normalize_fast_xyzw, loop_normalize,
+};
+
+/* a C-contiguous, aligned, native float64 array of shape (n, width), writeable if asked */
+static int plain_rows(PyObject *obj, npy_intp n, int width, int writeable) {
+    if (!PyArray_Check(obj)) return 0;
+    PyArrayObject *x = (PyArrayObject *)obj;
+    if (PyArray_TYPE(x) != NPY_DOUBLE || PyArray_NDIM(x) != 2 || PyArray_DIM(x, 1) != width) return 0;
+    if (n >= 0 && PyArray_DIM(x, 0) != n) return 0;
+    return writeable ? PyArray_ISCARRAY(x) : PyArray_ISCARRAY_RO(x);
+}
+
+static PyObject *module_rows(PyObject *unused, PyObject *const *args, Py_ssize_t nargs) {
+    if (nargs < 3 || !PyLong_CheckExact(args[0])) {
+        PyErr_SetString(PyExc_TypeError, "rows(index, a, out, *params) expects an int, then two arrays");
+        return NULL;
+    }
+    long kind = PyLong_AsLong(args[0]);
+    if (kind == -1 && PyErr_Occurred()) return NULL;
+    if (kind < 0 || kind >= N_LOOPS) {
+        PyErr_Format(PyExc_ValueError, "no row loop %ld: expected 0 to %d", kind, N_LOOPS - 1);
+        return NULL;
+    }
+    PyObject *const *params = args + 3;
+    loop_params p = {{0, 0, 0}, 0, 0, 1.0, 0.0};
+    int served = nargs - 3 == loops[kind].n_params && plain_rows(args[1], -1, loops[kind].width_in, 0);
+    npy_intp n = served ? PyArray_DIM((PyArrayObject *)args[1], 0) : 0;
+    served = served && plain_rows(args[2], n, loops[kind].width_out, 1);
+    if (served && kind == LOOP_EULER_FROM_QUAT) {
+        /* (i, j, k, intrinsic, scale, lock_tol) */
+        served = read_axes(params, p.axes) && PyBool_Check(params[3]) && PyFloat_CheckExact(params[4]) &&
+                 PyFloat_CheckExact(params[5]);
+        if (served) {
+            p.intrinsic = params[3] == Py_True;
+            p.scale = PyFloat_AS_DOUBLE(params[4]);
+            p.lock_tol = PyFloat_AS_DOUBLE(params[5]);
+        }
+    } else if (served && kind == LOOP_QUAT_FROM_EULER) {
+        /* (i, j, k, intrinsic, degrees) */
+        served = read_axes(params, p.axes) && PyBool_Check(params[3]) && PyBool_Check(params[4]);
+        p.intrinsic = params[3] == Py_True;
+        p.degrees = params[4] == Py_True;
+    }
+    if (!served) {
+        PyErr_Clear(); /* an axis beyond a C long: the kernel says what it is */
+        Py_RETURN_NONE;
+    }
+    unsigned char *left = PyMem_RawMalloc(n > 0 ? (size_t)n : 1);
+    if (left == NULL) return PyErr_NoMemory();
+    const double *a = (const double *)PyArray_DATA((PyArrayObject *)args[1]);
+    double *out = (double *)PyArray_DATA((PyArrayObject *)args[2]);
+    Py_ssize_t count;
+    Py_BEGIN_ALLOW_THREADS
+    count = loop_fns[kind](a, out, left, (Py_ssize_t)n, &p);
+    Py_END_ALLOW_THREADS
+    npy_intp dims[1] = {count};
+    PyObject *rows = PyArray_SimpleNew(1, dims, NPY_INTP);
+    if (rows != NULL) {
+        npy_intp *at = (npy_intp *)PyArray_DATA((PyArrayObject *)rows);
+        for (Py_ssize_t r = 0, m = 0; m < count; r++) {
+            if (left[r]) at[m++] = r;
+        }
+    }
+    PyMem_RawFree(left);
+    return rows;
+}
+
+/* LOOPS: {kernel name: (index for rows(), what the kernel returns, whether for every batch)} */
+static int add_loops(PyObject *m) {
+    PyObject *table = PyDict_New();
+    if (table == NULL) return -1;
+    for (int i = 0; i < N_LOOPS; i++) {
+        PyObject *entry = Py_BuildValue("(isO)", i, loops[i].result, loops[i].always ? Py_True : Py_False);
+        if (entry == NULL || PyDict_SetItemString(table, loops[i].name, entry) < 0) {
+            Py_XDECREF(entry);
+            Py_DECREF(table);
+            return -1;
+        }
+        Py_DECREF(entry);
+    }
+    if (PyModule_AddObject(m, "LOOPS", table) < 0) {
+        Py_DECREF(table);
+        return -1;
+    }
+    return 0;
+}
+
 static PyMethodDef module_methods[] = {
     {"fma", (PyCFunction)(void (*)(void))module_fma, METH_FASTCALL, "fma(a, b, c): a * b + c rounded once."},
+    {"rows", (PyCFunction)(void (*)(void))module_rows, METH_FASTCALL,
+     "rows(index, a, out, *params): the loop kernel LOOPS names, in C; the rows it leaves, or None."},
     {NULL, NULL, 0, NULL},
 };
 
@@ -818,6 +1010,10 @@ PyMODINIT_FUNC PyInit__single(void) {
     for (int i = 0; i < N_KINDS; i++) PyTuple_SET_ITEM(names, i, PyUnicode_FromString(kind_names[i]));
     if (PyModule_AddObject(m, "NAMES", names) < 0) {
         Py_DECREF(names);
+        Py_DECREF(m);
+        return NULL;
+    }
+    if (add_loops(m) < 0) {
         Py_DECREF(m);
         return NULL;
     }

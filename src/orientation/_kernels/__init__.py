@@ -28,7 +28,14 @@ lets tests see inside the kernel bodies.
 The commonest single-rotation calls also have C twins (``src/orientation/_single.c``,
 which names the scalar functions each one writes out): a change to one of those scalar
 functions needs the same change there, and ``tests/test_single.py`` fails until the two
-agree bit for bit.
+agree bit for bit. Some loop kernels have C row loops over those twins there too (the
+table ``LOOPS`` of that module, by the kernel's name): where a C loop is as fast as the
+compiled kernel it runs every batch, so a process converting only such batches never
+imports numba; where it is slower (the compiled loops vectorise), it runs a process's
+first small batches in place of the interpreted kernel. The rows a C loop leaves (non-
+finite components, gimbal lock, ...) run through the kernel's Python one by one, drawing
+on the same allowance, so results and statuses are the kernel's own
+(``tests/test_row_loops.py``).
 """
 
 from __future__ import annotations
@@ -62,6 +69,12 @@ def _allowance() -> int:
 
 
 _state = {"jit": not _ENV_DISABLED, "interpret": _allowance()}
+
+try:
+    from .._single import LOOPS as _C_LOOPS
+    from .._single import rows as _c_rows
+except ImportError:  # built without a C compiler: the kernels alone
+    _C_LOOPS, _c_rows = {}, None
 
 _SCALAR_MARK = "_orientation_scalar"
 _INLINE = "_orientation_inline"
@@ -134,6 +147,12 @@ class kernel:
         self._compiled: Any = None
         functools.update_wrapper(self, fn)  # type: ignore[arg-type]
 
+    @functools.cached_property
+    def c_loop(self) -> tuple[int, str, bool] | None:
+        """This kernel's C row loop (``orientation._single.LOOPS``): its index, what the
+        kernel returns, and whether it serves every batch; None where there is none."""
+        return _C_LOOPS.get(self.__name__)
+
     def compiled(self) -> Any:
         """The numba dispatcher, compiling (or loading from the disk cache) on first use."""
         if self._compiled is None:
@@ -141,8 +160,18 @@ class kernel:
         return self._compiled
 
     def __call__(self, *args: Any) -> Any:
-        if _state["jit"] and (self._compiled is not None or not _interpret(args)):
-            return self.compiled()(*args)
+        if _state["jit"]:
+            c = self.c_loop
+            if c is not None and c[2]:
+                done = _run_c(self, c, args)
+                if done is not _UNSERVED:
+                    return done
+            if self._compiled is not None or not _interpret(args):
+                return self.compiled()(*args)
+            if c is not None:
+                done = _run_c(self, c, args)
+                if done is not _UNSERVED:
+                    return done
         import numpy as np
 
         # as compiled with error_model="numpy": overflow and 0/0 give inf/nan quietly
@@ -156,15 +185,61 @@ def _interpret(args: tuple[Any, ...]) -> bool:
     Its work is the size of its arrays (a loop's rows times their widths). The first
     call that does not fit ends the allowance: numba is loaded from then on.
     """
+    return _draw(sum(a.size for a in args if hasattr(a, "ndim")))
+
+
+def _draw(size: int) -> bool:
+    """Whether ``size`` numbers fit in what is left of the process's allowance (taking them if so)."""
     left = _state["interpret"]
     if left <= 0:
         return False
-    size = sum(a.size for a in args if hasattr(a, "ndim"))
     if size > left:
         _state["interpret"] = 0
         return False
     _state["interpret"] = left - size
     return True
+
+
+_UNSERVED = object()
+_FIRST_RESULT = {"none": None, "first": -1, "count": 0, "all": True}
+
+
+def _run_c(k: kernel, c: tuple[int, str, bool], args: tuple[Any, ...]) -> Any:
+    """``k(*args)`` by its C row loop ``c``, or :data:`_UNSERVED` where that takes no such arguments.
+
+    The rows the loop leaves run through the kernel's Python one at a time (a one-row
+    slice of each array: the kernel's own bits and status), within the allowance;
+    beyond it they go, gathered, to the compiled kernel.
+    """
+    index, result, _ = c
+    left = _c_rows(index, *args)
+    if left is None:
+        return _UNSERVED
+    total = _FIRST_RESULT[result]
+    if not len(left):
+        return total
+    a, out, *params = args
+    import numpy as np
+
+    if _draw(len(left) * (a.shape[1] + out.shape[1])):
+        with np.errstate(all="ignore"):
+            for r in left.tolist():
+                one = k.py(a[r : r + 1], out[r : r + 1], *params)
+                if result == "first" and one >= 0:
+                    return r
+                if result == "count":
+                    total += one
+                elif result == "all":
+                    total = total and bool(one)
+        return total
+    part = out[left]
+    one = k.compiled()(np.ascontiguousarray(a[left]), part, *params)
+    out[left] = part
+    if result == "first":
+        return int(left[one]) if one >= 0 else -1
+    if result == "count":
+        return one
+    return bool(one) if result == "all" else None
 
 
 def rows(
