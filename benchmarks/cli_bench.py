@@ -27,7 +27,8 @@ package by package, from ``python -X importtime``.
 
 Options: ``--rows N``, ``--repeats R`` (median of R runs, default 1), ``--dir PATH``
 (keep the files there; by default a temporary folder in /dev/shm where it exists),
-``--suite csv|columnar|start|all`` (default all), ``--start-runs N`` (default 15).
+``--suite csv|columnar|start|all`` (default all), ``--start-runs N`` (default 15),
+``--pairs parquet:parquet npy:npy`` (the columnar formats to time; default all four).
 """
 
 from __future__ import annotations
@@ -169,7 +170,7 @@ def check_columnar(src: str, dst: str, source: str, target: str, rows: int = 10_
         raise SystemExit(f"{source} -> {target} ({src} -> {dst}): the output differs from the library's")
 
 
-def columnar(folder: str, rows: int, repeats: int) -> bool:
+def columnar(folder: str, rows: int, repeats: int, pairs: list[tuple[str, str]] = PAIRS) -> bool:
     """The table of the columnar formats; whether every conversion is within :data:`TARGET`."""
     py = sys.executable
     t0 = time.perf_counter()
@@ -178,14 +179,14 @@ def columnar(folder: str, rows: int, repeats: int) -> bool:
           f"written in {time.perf_counter() - t0:.1f} s")  # fmt: skip
     runs, cases = {}, []
     for name, (source, target, _, k_out) in CONVERSIONS.items():
-        for fin, fout in PAIRS:
+        for fin, fout in pairs:
             src, dst = paths[source, fin], os.path.join(folder, f"out.{fout}")
             label = f"{name}, {fin} -> {fout}"
             runs[label] = [py, "-m", "orientation", "convert", "--from", source, "--to", target, "-i", src, "-o", dst, "-q"]
             runs[f"  io {label}"] = [py, "-c", _COLUMNAR, src, dst, str(k_out)]
             cases.append((label, source, target, src, dst))
     # compiled kernels loaded once (or compiled) before any timing
-    for label, *_ in cases[:: len(PAIRS)]:
+    for label, *_ in cases[:: len(pairs)]:
         subprocess.run(runs[label], check=True)
     got = measure(runs, repeats)
     print(f"\n{'':38s} {'command':>8s} {'io only':>8s} {'ratio':>7s} {'peak RSS':>9s} {'io':>8s}")
@@ -328,7 +329,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--dir", default=None)
     parser.add_argument("--suite", choices=["csv", "columnar", "start", "all"], default="all")
     parser.add_argument("--start-runs", type=int, default=15)
+    parser.add_argument("--pairs", nargs="+", default=[f"{a}:{b}" for a, b in PAIRS], metavar="IN:OUT",
+                        help="the columnar suite's formats, e.g. parquet:parquet npy:npy (default: all four)")
     args = parser.parse_args(argv)
+    pairs = [tuple(p.split(":")) for p in args.pairs]
+    if any(p not in PAIRS for p in pairs):
+        parser.error(f"expected --pairs among {' '.join(f'{a}:{b}' for a, b in PAIRS)}, got {' '.join(args.pairs)}")
     # on a RAM disk where there is one: the disk's write-back of a gigabyte or two
     # otherwise varies the wall times by 20%, more than the conversion costs
     ram = "/dev/shm" if os.path.isdir("/dev/shm") and os.access("/dev/shm", os.W_OK) else None
@@ -338,7 +344,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.suite in ("csv", "all"):
         ok &= csv_suite(folder, args.rows, args.repeats)
     if args.suite in ("columnar", "all"):
-        ok &= columnar(folder, args.rows, args.repeats)
+        ok &= columnar(folder, args.rows, args.repeats, pairs)
     if args.suite in ("start", "all"):
         start(folder, args.start_runs)
     if not args.dir:

@@ -118,3 +118,13 @@ def test_cli_bench_columnar_pieces_run(tmp_path):
     cli_bench.check_columnar(paths["matrix", "npy"], out, "matrix", "quat")
     with pytest.raises(SystemExit):
         cli_bench.check_columnar(paths["quat", "npy"], out, "quat", "quat")  # other numbers: caught
+
+
+def test_row_loops_bench_runs_and_finds_the_same_bits(capsys):
+    from benchmarks import row_loops_bench
+
+    assert row_loops_bench.main(["--sizes", "1000", "--repeats", "1"]) == 0
+    out = capsys.readouterr().out
+    for label in row_loops_bench.cases(1):
+        assert label in out
+    assert " NO " not in out
