@@ -87,3 +87,17 @@ def test_the_allowance_is_read_from_the_environment(setting, numba_loaded):
     env = dict(os.environ, ORIENTATION_INTERPRETED_ELEMENTS=setting)
     done = subprocess.run([sys.executable, "-c", _FIRST_BATCH, "10"], capture_output=True, check=True, env=env)
     assert bool(done.stdout[0]) is numba_loaded
+
+
+
+def test_the_command_reading_and_converting_threads_load_numba_together(tmp_path):
+    """The command normalises in its reading thread and converts in another; past the C
+    loops' allowance both load numba, about together: importing it in two threads at
+    once handed one of them partly initialised modules (in 2 of 6 runs, before a lock)."""
+    src = tmp_path / "q.npy"
+    np.save(src, np.random.default_rng(2).standard_normal((3_000_000, 4)))
+    cmd = [sys.executable, "-m", "orientation", "convert", "--from", "quat", "--to", "euler:ZYX", "-i", str(src),
+           "-o", str(tmp_path / "out.npy"), "-q"]  # fmt: skip
+    for _ in range(4):
+        done = subprocess.run(cmd, capture_output=True, text=True)
+        assert done.returncode == 0, done.stderr[-2000:]

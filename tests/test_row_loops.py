@@ -222,19 +222,55 @@ def test_public_functions_are_as_without_c_loops(name, case):
 _FRESH = """
 import sys
 import numpy as np
-from orientation.euler import quat_from_euler
-angles = np.random.default_rng(3).uniform(-3.0, 3.0, (300_000, 3))
-q = quat_from_euler("ZYX", angles)
-sys.stdout.buffer.write(("numba" in sys.modules).to_bytes(1, "little") + q.tobytes())
+from orientation import ops
+from orientation.euler import euler_from_quat, quat_from_euler
+rng = np.random.default_rng(3)
+angles = rng.uniform(-3.0, 3.0, (int(sys.argv[1]), 3))
+out = [quat_from_euler("ZYX", angles)]
+if sys.argv[2] == "both ways":
+    q = ops.quat_normalize(rng.standard_normal((300_000, 4)))
+    out += [euler_from_quat(q, "ZYX"), ops.matrix_from_quat(q)]
+sys.stdout.buffer.write(("numba" in sys.modules).to_bytes(1, "little") + b"".join(a.tobytes() for a in out))
 """
 
 
+def _fresh(*args: str) -> tuple[bool, bytes]:
+    done = subprocess.run([sys.executable, "-c", _FRESH, *args], capture_output=True, check=True)
+    return bool(done.stdout[0]), done.stdout[1:]
+
+
 def test_a_fresh_process_converting_euler_angles_never_imports_numba():
-    """300 000 rows: beyond the allowance, so without the C loop numba would load."""
-    assert 300_000 * 7 > _kernels.INTERPRETED_ELEMENTS
-    done = subprocess.run([sys.executable, "-c", _FRESH], capture_output=True, check=True)
-    assert done.stdout[0] == 0
-    angles = np.random.default_rng(3).uniform(-3.0, 3.0, (300_000, 3))
+    """2 x 10^6 rows: far beyond the allowance, but this loop serves every batch."""
+    numba_loaded, got = _fresh("2000000", "one way")
+    assert not numba_loaded
+    angles = np.random.default_rng(3).uniform(-3.0, 3.0, (2_000_000, 3))
     with _without_c_loops():
-        want = quat_from_euler("ZYX", angles)
-    assert done.stdout[1:] == want.tobytes()
+        assert got == quat_from_euler("ZYX", angles).tobytes()
+
+
+def test_a_first_batch_of_300_000_quaternions_to_angles_and_matrices_loads_no_numba():
+    """Beyond what the process interprets, within what its C loops may run."""
+    assert 300_000 * 7 > _kernels.INTERPRETED_ELEMENTS >= 300_000 * (8 + 7 + 13) // _kernels.C_LOOP_SHARE
+    numba_loaded, got = _fresh("1000", "both ways")
+    assert not numba_loaded
+    rng = np.random.default_rng(3)
+    angles = rng.uniform(-3.0, 3.0, (1000, 3))
+    with _without_c_loops():
+        q = ops.quat_normalize(rng.standard_normal((300_000, 4)))
+        want = [quat_from_euler("ZYX", angles), euler_from_quat(q, "ZYX"), ops.matrix_from_quat(q)]
+    assert got == b"".join(a.tobytes() for a in want)
+
+
+def test_past_that_the_compiled_kernel_takes_over():
+    """2 x 10^6 quaternions to matrices: more than a C loop may run before numba loads."""
+    k = km.matrix_from_quat_rows
+    q = ops.quat_normalize(_RNG.standard_normal((2_000_000, 4)))
+    before = _kernels._state["interpret"]
+    _kernels._state["interpret"], k._compiled = _kernels.INTERPRETED_ELEMENTS, None
+    try:
+        got = ops.matrix_from_quat(q)
+        assert _kernels._state["interpret"] == 0 and k._compiled is not None
+    finally:
+        _kernels._state["interpret"] = before
+    with _without_c_loops():
+        assert got.tobytes() == ops.matrix_from_quat(q).tobytes()

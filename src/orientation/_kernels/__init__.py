@@ -32,9 +32,10 @@ agree bit for bit. Some loop kernels have C row loops over those twins there too
 table ``LOOPS`` of that module, by the kernel's name): where a C loop is as fast as the
 compiled kernel it runs every batch, so a process converting only such batches never
 imports numba; where it is slower (the compiled loops vectorise), it runs a process's
-first small batches in place of the interpreted kernel. The rows a C loop leaves (non-
-finite components, gimbal lock, ...) run through the kernel's Python one by one, drawing
-on the same allowance, so results and statuses are the kernel's own
+first batches in place of the interpreted kernel, drawing on the allowance for
+1/:data:`C_LOOP_SHARE` of their numbers. The rows a C loop leaves (non-finite
+components, gimbal lock, ...) run through the kernel's Python one by one, drawing on the
+allowance in full, so results and statuses are the kernel's own
 (``tests/test_row_loops.py``).
 """
 
@@ -44,6 +45,7 @@ import contextlib
 import functools
 import os
 import sys
+import threading
 import types
 from collections.abc import Callable, Iterator
 from typing import Any
@@ -52,12 +54,18 @@ from .status import OK
 
 __all__ = [
     "scalar", "kernel", "rows", "jit_disabled", "jit_enabled", "compiled_only", "always_compile", "INTERPRETED_ELEMENTS",
+    "C_LOOP_SHARE",
 ]
 
 _ENV_DISABLED = os.environ.get("NUMBA_DISABLE_JIT", "0").strip() not in ("", "0")
 INTERPRETED_ELEMENTS = 100_000
 """Numbers a process's kernels interpret before they compile (loading numba and a cached
 kernel takes about as long as interpreting 2-5 x 10^5 of them)."""
+C_LOOP_SHARE = 100
+"""A C row loop that is slower than its compiled kernel draws on that allowance for a
+hundredth of its numbers: it runs them 120-420 times faster than the interpreted kernel
+(20 000 random rows, one process, a shared machine), so 10^7 numbers (1.4 x 10^6
+quaternions to Euler angles, 0.2 s) cost about what loading numba does."""
 
 
 def _allowance() -> int:
@@ -75,6 +83,8 @@ try:
     from .._single import rows as _c_rows
 except ImportError:  # built without a C compiler: the kernels alone
     _C_LOOPS, _c_rows = {}, None
+
+_COMPILING = threading.RLock()
 
 _SCALAR_MARK = "_orientation_scalar"
 _INLINE = "_orientation_inline"
@@ -156,22 +166,23 @@ class kernel:
     def compiled(self) -> Any:
         """The numba dispatcher, compiling (or loading from the disk cache) on first use."""
         if self._compiled is None:
-            self._compiled = _njit(_rebind(self.py), nogil=True)
+            # one thread at a time: two importing numba at once (the command's reading and
+            # converting threads reaching their first compiled batch together) may each be
+            # handed the other's partly initialised modules
+            with _COMPILING:
+                if self._compiled is None:
+                    self._compiled = _njit(_rebind(self.py), nogil=True)
         return self._compiled
 
     def __call__(self, *args: Any) -> Any:
         if _state["jit"]:
             c = self.c_loop
-            if c is not None and c[2]:
+            if c is not None and (c[2] or (self._compiled is None and _draw(_size(args) // C_LOOP_SHARE))):
                 done = _run_c(self, c, args)
                 if done is not _UNSERVED:
                     return done
             if self._compiled is not None or not _interpret(args):
                 return self.compiled()(*args)
-            if c is not None:
-                done = _run_c(self, c, args)
-                if done is not _UNSERVED:
-                    return done
         import numpy as np
 
         # as compiled with error_model="numpy": overflow and 0/0 give inf/nan quietly
@@ -185,7 +196,11 @@ def _interpret(args: tuple[Any, ...]) -> bool:
     Its work is the size of its arrays (a loop's rows times their widths). The first
     call that does not fit ends the allowance: numba is loaded from then on.
     """
-    return _draw(sum(a.size for a in args if hasattr(a, "ndim")))
+    return _draw(_size(args))
+
+
+def _size(args: tuple[Any, ...]) -> int:
+    return sum(a.size for a in args if hasattr(a, "ndim"))
 
 
 def _draw(size: int) -> bool:
