@@ -436,6 +436,7 @@ def distance(p: np.ndarray, q: np.ndarray, metric: Metric = "geodesic") -> NDArr
     return cq if metric == "chordal_quaternion" else cm
 
 
+@array_api
 def group_reduce(
     q: np.ndarray, left: np.ndarray | None = None, right: np.ndarray | None = None
 ) -> tuple[NDArray[np.floating], NDArray[np.intp], NDArray[np.intp]]:

@@ -23,7 +23,7 @@ from .matrix import matrix_from_quat
 from .quaternion import product
 from .rotvec import _constant
 
-__all__ = ["distance", "align_vectors"]
+__all__ = ["distance", "align_vectors", "group_reduce"]
 
 
 def distance(p: Any, q: Any, metric: str = "geodesic") -> Any:
@@ -53,6 +53,29 @@ def distance(p: Any, q: Any, metric: str = "geodesic") -> Any:
 
 
 # -- the top eigenpair of a symmetric 4x4 matrix, with a derivative that stays finite -------
+
+
+def group_reduce(q: Any, left: Any = None, right: Any = None) -> tuple[Any, Any, Any]:
+    """``l q r`` with ``l`` from ``left`` ``(m, 4)`` and ``r`` from ``right`` ``(k, 4)``
+    (the identity alone where None) of the smallest angle, and the chosen indices ``(n,)``
+    over ``q`` flattened: see :func:`orientation.functional.geometry.group_reduce` (ties
+    to the first ``l``, then the first ``r``: ``argmax`` takes the first of equal values).
+    The product is picked by a one-hot sum, so it differentiates in ``q``, ``left`` and
+    ``right``."""
+    ref = next(x for x in (q, left, right) if is_foreign(x))
+    xp = namespace(q, left, right)
+    identity = asarray_like(xp, np.array([[1.0, 0.0, 0.0, 0.0]]), ref)
+    ql = identity if left is None else asarray_like(xp, left, ref)
+    qr = identity if right is None else asarray_like(xp, right, ref)
+    p = xp.reshape(asarray_like(xp, q, ref), (-1, 4))
+    n, m, k = p.shape[0], ql.shape[0], qr.shape[0]
+    # |w| of l p r for every p, l, r; the largest is the smallest angle
+    lpr = product(xp, product(xp, ql[None, :, None, :], p[:, None, None, :]), qr[None, None, :, :])
+    lpr = xp.reshape(lpr, (n, m * k, 4))
+    best = xp.argmax(xp.abs(lpr[..., 0]), axis=1)
+    pick = xp.reshape(xp.arange(m * k), (1, m * k)) == best[:, None]
+    out = xp.sum(xp.where(pick[..., None], lpr, xp.zeros_like(lpr)), axis=1)
+    return xp.reshape(out, tuple(q.shape)), best // k, best % k
 
 
 def top_eigh(xp: Any, m: Any) -> tuple[Any, Any, Any]:

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from .._backend import asarray_like, batch_shape, check, is_lazy, is_torch, namespace, parts
+from .._backend import asarray_like, batch_shape, check, eps, is_lazy, is_torch, namespace, parts
 from .._kernels.interpolation import SHORT
 from ..functional.interpolation import _SPLINE_MAX_ITER, _SPLINE_TOL, _time_exponent
 from ._ops import cat, cross, stack
@@ -147,11 +147,14 @@ def _inner_rates(xp: Any, rv: Any, d: Any) -> tuple[Any, Any]:
     zero = xp.zeros_like(lo_rv)
     b0 = 6.0 * (lo_rv / lo_d**2 + hi_rv / hi_d**2) - xp.where(k == 0, start, zero) - xp.where(k == p - 1, end, zero)
     unit = xp.max(xp.abs(rv / d))
+    # the numpy path's tolerance is for float64: float32 iterates move by a few of their
+    # eps at the fixed point (torch's float32 ones cycle there), so the bound is 8 eps at least
+    tol = max(_SPLINE_TOL, 8.0 * eps(rv))
 
     def step(x: Any, done: Any) -> tuple[Any, Any]:  # once converged, x stays (as the numpy path stops)
         y = b0 - _quadratic(xp, lo_rv, _jr(xp, lo_rv, x, inverse=True))
         new = xp.reshape(xp.matmul(xp.reshape(y, (1, 3 * p)), inv_t), (p, 3))
-        moved = xp.all(xp.abs(new - x) <= _SPLINE_TOL * (unit + xp.abs(new)))
+        moved = xp.all(xp.abs(new - x) <= tol * (unit + xp.abs(new)))
         return xp.where(done, x, new), done | moved
 
     x, done = hi_rv / hi_d, xp.zeros_like(unit) > 0.0
