@@ -41,6 +41,8 @@ M[:3, :3] = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
 M[:3, 3] = [1.0, -2.0, 0.5]
 TIMES = np.array([0.0, 1.0, 2.5, 3.0])
 AT = np.array([0.25, 1.75, 3.0])
+W = np.array([0.5, 2.0, 1.0, 3.0])
+W_INF = np.array([1.0, np.inf, 2.0, 0.5])  # the second pair is the primary one
 
 BACKENDS = ("torch32", "torch64", "jax32", "jax64", "strict32", "strict64")
 
@@ -70,13 +72,23 @@ CASES: dict[str, Any] = {
     "getitem": lambda s, x: s.R.from_quat(x(Q))[1:3],
     "approx_equal": lambda s, x: s.R.from_quat(x(Q)).approx_equal(s.R.from_quat(x(Q))),
     "mean": lambda s, x: s.R.from_quat(x(Q)).mean(),
+    "mean weights": lambda s, x: s.R.from_quat(x(Q)).mean(x(W)),
+    "mean numpy weights": lambda s, x: s.R.from_quat(x(Q)).mean(W),
     "reduce": lambda s, x: s.R.from_quat(x(Q)).reduce(s.R.from_quat(x(Q[:2]))),
+    "reduce indices": lambda s, x: s.R.from_quat(x(Q)).reduce(s.R.from_quat(x(Q[:2])), s.R.from_quat(x(Q[1:])),
+                                                                return_indices=True),
     "from_davenport": lambda s, x: s.R.from_davenport(x(np.eye(3)), "e", x(A3)),
     "as_davenport": lambda s, x: s.R.from_quat(x(Q)).as_davenport(x(np.eye(3)[::-1].copy()), "i"),
     "align_vectors": lambda s, x: s.R.align_vectors(x(V), x(V[::-1].copy())),
+    "align_vectors weights sensitivity": lambda s, x: s.R.align_vectors(x(V), x(V[::-1].copy()), x(W),
+                                                                        return_sensitivity=True),
+    "align_vectors primary": lambda s, x: s.R.align_vectors(x(V), x(V[::-1].copy()), x(W_INF)),
+    "align_vectors one pair": lambda s, x: s.R.align_vectors(x(V[0]), x(V[1])),
     "Slerp": lambda s, x: s.Slerp(x(TIMES), s.R.from_quat(x(Q)))(x(AT)),
     "Slerp numpy times": lambda s, x: s.Slerp(TIMES, s.R.from_quat(x(Q)))(AT),
     "RotationSpline": lambda s, x: s.RS(x(TIMES), s.R.from_quat(x(Q)))(x(AT)),
+    "RotationSpline rates": lambda s, x: s.RS(x(TIMES), s.R.from_quat(x(Q)))(x(AT), 1),
+    "RotationSpline accelerations": lambda s, x: s.RS(x(TIMES), s.R.from_quat(x(Q)))(x(AT), 2),
     "rt.from_matrix": lambda s, x: s.RT.from_matrix(x(M)),
     "rt.as_matrix": lambda s, x: s.RT.from_components(x(V), s.R.from_quat(x(Q))).as_matrix(),
     "rt.apply": lambda s, x: s.RT.from_matrix(x(M)).apply(x(V)),
@@ -88,9 +100,11 @@ CASES: dict[str, Any] = {
     "rt.as_dual_quat": lambda s, x: s.RT.from_components(x(V), s.R.from_quat(x(Q))).as_dual_quat(),
     "rt.rotation": lambda s, x: s.RT.from_components(x(V), s.R.from_quat(x(Q))).rotation.as_quat(),
     "rt.mean": lambda s, x: s.RT.from_components(x(V), s.R.from_quat(x(Q))).mean(),
+    "rt.mean weights": lambda s, x: s.RT.from_components(x(V), s.R.from_quat(x(Q))).mean(x(W)),
 }
 
-_UNSUPPORTED = ("mean", "reduce", "from_davenport", "as_davenport", "align_vectors", "rt.mean")
+_UNSUPPORTED = ("from_davenport", "as_davenport")
+_SPLINES = ("RotationSpline", "RotationSpline rates", "RotationSpline accelerations")
 _ALL = BACKENDS
 _FLOAT64 = ("torch64", "jax64", "strict64")
 
@@ -99,8 +113,12 @@ _FLOAT64 = ("torch64", "jax64", "strict64")
 DIFFERENCES: dict[tuple[str, str], dict[str, tuple[str, str]]] = {
     **{(case, "on"): {b: ("NotImplementedError", "ok") for b in _ALL} for case in _UNSUPPORTED},
     # scipy 1.17's RotationSpline fails inside on every array-API input (AttributeError,
-    # TypeError); the drop-in says it is not supported
-    ("RotationSpline", "on"): {b: ("NotImplementedError", "error") for b in _ALL},
+    # TypeError); the drop-in's follows scipy's default-mode curve (test_array_api_spline_...)
+    **{(case, "on"): {b: ("ok", "error") for b in _ALL} for case in _SPLINES},
+    # scipy 1.17's array-API reduce with one side only takes quaternions of ones (not the
+    # identity) for the other and hands out what are not rotations; the drop-in's are
+    # those of scipy's default mode (test_array_api_mode_as_scipys_default_mode)
+    ("reduce", "on"): {b: ("ok", "ok") for b in _ALL},
     # mixing libraries: the drop-in refuses, scipy converts or refuses depending on the library
     ("compose with numpy", "on"): {"jax32": ("TypeError", "ok"), "jax64": ("TypeError", "ok")},
 }
@@ -109,7 +127,7 @@ DIFFERENCES: dict[tuple[str, str], dict[str, tuple[str, str]]] = {
 # memoryviews ("buffer source array is read-only"); the drop-in converts both to numpy
 for _case in CASES:
     _row = DIFFERENCES.setdefault((_case, "off"), {})
-    if _case != "numpy rotations apply":
+    if _case not in ("numpy rotations apply", "align_vectors one pair"):  # these pass no 2-D strict array
         _row.update({b: ("ok", "error") for b in ("strict32", "strict64")})
 for _case in ("from_rotvec", "from_mrp", "as_davenport", "apply", "apply inverse", "numpy rotations apply"):
     DIFFERENCES[(_case, "off")]["jax64"] = ("ok", "error")
@@ -123,7 +141,12 @@ DIFFERENCES[("approx_equal", "on")] = {"torch32": ("ok", "ok"), "jax32": ("ok", 
 # off unit norm, and the two means normalise it at different points: 11 eps measured)
 # and RotationSpline, whose rates scipy solves for to 1e-9 only (docs/scipy.md): its
 # rotations differ by up to 1.7e8 eps (4e-8) from the drop-in's
-BUDGET = {"mean": 16, "RotationSpline": 2**28}
+BUDGET = {"mean": 16, "RotationSpline": 2**28, "RotationSpline rates": 2**30, "RotationSpline accelerations": 2**30,
+          "rt.mean": 24, "align_vectors": 16, "align_vectors weights sensitivity": 32}
+# where scipy's array-API mode fails (RotationSpline) or errs (reduce), the drop-in's
+# results there against scipy's default-mode ones, in eps of the backend's dtype
+AS_DEFAULT_MODE = (*_SPLINES, "reduce")
+DEFAULT_MODE_BUDGET = {case: {"float32": 16, "float64": BUDGET.get(case, 8)} for case in AS_DEFAULT_MODE}
 
 
 def _matrices() -> np.ndarray:
@@ -241,20 +264,23 @@ def _eps(dtype: str) -> float:
     return float(np.finfo(np.float32 if dtype == "float32" else np.float64).eps)
 
 
-def _mismatch(ours: Any, theirs: Any, budget: float = 8) -> str | None:
-    """Why the drop-in's outcome is not scipy's (values beyond ``budget`` eps), or None."""
+def _mismatch(ours: Any, theirs: Any, budget: float = 8, dtype: str | None = None) -> str | None:
+    """Why the drop-in's outcome is not scipy's (values beyond ``budget`` eps of ``dtype``,
+    by default the result's), or None. The arrays of a tuple are held to the eps of its
+    first item, the rotation in the input's dtype: scipy hands out float64 residuals
+    computed in float32 from float32 input."""
     if theirs[0] == "error" or ours[0] == "error":
         return None if ours[0] == theirs[0] else f"scipy {theirs[:2]}, drop-in {ours[:3]}"
     if isinstance(theirs[0], list):
-        found = [_mismatch(a, b, budget) for a, b in zip(ours, theirs)]
+        found = [_mismatch(a, b, budget, dtype or theirs[0][2]) for a, b in zip(ours, theirs)]
         return next((f for f in found if f), None if len(ours) == len(theirs) else "tuple lengths differ")
     if ours[:3] != theirs[:3]:
         return f"scipy {theirs[:3]}, drop-in {ours[:3]}"
     a, b = np.asarray(ours[3]), np.asarray(theirs[3])
-    tol = budget * _eps(theirs[2]) * np.maximum(1.0, np.abs(b))
+    tol = budget * _eps(dtype or theirs[2]) * np.maximum(1.0, np.abs(b))
     if a.shape != b.shape or not np.all(np.abs(a - b) <= tol):
         worst = float(np.max(np.abs(a - b) / tol * budget)) if a.shape == b.shape else "-"
-        return f"values differ by up to {worst} eps ({theirs[2]})"
+        return f"values differ by up to {worst} eps ({dtype or theirs[2]})"
     return None
 
 
@@ -286,12 +312,13 @@ def test_as_scipy(tables, mode, case):
 
 def test_off_mode_returns_numpy_float64(tables):
     """Without the variable every array handed out is a numpy float64 array (bool for
-    ``approx_equal``), as scipy's."""
+    ``approx_equal``, int64 for the indices of ``reduce``), as scipy's."""
     for case, row in tables["off"]["orientation"].items():
         for b, o in row.items():
-            for leaf in (o if o and isinstance(o[0], list) else [o]):
+            for i, leaf in enumerate(o if o and isinstance(o[0], list) else [o]):
+                want = "bool" if case == "approx_equal" else "int64" if case == "reduce indices" and i else "float64"
                 if leaf[0] != "error":
-                    assert leaf[1:3] == ["numpy", "bool" if case == "approx_equal" else "float64"], (case, b, leaf[:3])
+                    assert leaf[1:3] == ["numpy", want], (case, b, leaf[:3])
 
 
 @pytest.mark.parametrize("case", [c for c in CASES if c != "numpy rotations apply"])  # that one converts, as scipy's
@@ -301,6 +328,27 @@ def test_array_api_mode_makes_no_host_copy(tables, case):
     ours, plain = tables["on"]["no_host"][case], tables["on"]["orientation"][case]["torch64"]
     assert ours[:2] == plain[:2], (ours, plain)
     assert _mismatch(ours, plain) is None
+
+
+@pytest.mark.parametrize("case", AS_DEFAULT_MODE)
+def test_array_api_mode_as_scipys_default_mode(tables, case):
+    """Where scipy's array-API mode fails or errs (pinned in ``DIFFERENCES``), the drop-in
+    keeps each backend's library and dtype and gives the values scipy gives in its default
+    mode for the same numbers (float32 input converted to float64 there)."""
+    wrong = []
+    for b in BACKENDS:
+        ours = tables["on"]["orientation"][case][b]
+        theirs = tables["off"]["scipy"][case]["torch32" if b.endswith("32") else "torch64"]
+        library, dtype = {"torch": "torch", "jax": "jax", "strict": "array_api_strict"}[b[:-2]], f"float{b[-2:]}"
+        leaves = [ours] if ours[0] != "error" and not isinstance(ours[0], list) else ours
+        kept = all(leaf[1:3] == [library, dtype] or leaf[2] == "int64" for leaf in leaves)
+        as_numpy = [[leaf[0], "numpy", "float64" if leaf[2] != "int64" else "int64", leaf[3]] for leaf in leaves]
+        why = "error" if ours[0] == "error" else None if kept else f"kind {ours[:3]}"
+        why = why or _mismatch(as_numpy if isinstance(ours[0], list) else as_numpy[0], theirs,
+                               DEFAULT_MODE_BUDGET[case][dtype], dtype)  # fmt: skip
+        if why:
+            wrong.append(f"{b}: {why} ({str(ours)[:200]})")
+    assert not wrong, "\n".join(wrong)
 
 
 @pytest.mark.parametrize("name", ["torch", "jax", "array_api_strict"])

@@ -28,7 +28,7 @@ from .pose import _wrap as _pose
 from .rotation import Rotation as _Rotation
 from .rotation import _wrap as _rotation
 from ._scipy_rotation import (
-    Rotation, _f64, _identity_like, _new, _one_library, _scipy_error, _scipy_shape, _scipy_sign, _unsupported,
+    Rotation, _f64, _first_false, _identity_like, _join, _new, _one_library, _scipy_error, _scipy_shape, _scipy_sign,
 )  # fmt: skip
 
 __all__ = ["RigidTransform"]
@@ -160,9 +160,8 @@ class RigidTransform:
         """The chordal mean rotation and the (weighted) mean translation over ``axis``
         (all batch axes by default)."""
         p = self._p
-        _unsupported("RigidTransform.mean", p._q, weights)
         if p.ndim == 0:
-            p = _pose(p._q[None], p._t[None])
+            p = _pose(p._q[None, ...], p._t[None, ...])
         batch = p.shape
         if batch[0] == 0:
             raise ValueError("Mean of an empty transform set is undefined.")
@@ -173,21 +172,23 @@ class RigidTransform:
             raise ValueError(f"axis {axes} is out of bounds for transform with shape {batch}.")
         w = None
         if weights is not None:
-            w = _f64(weights, "weights", 0)
+            w = _join(p._q, _f64(weights, "weights", 0))
             if len(batch) == 1:
                 if w.ndim != 1:
-                    raise ValueError(f"Expected `weights` to be 1 dimensional, got {w.shape}.")
+                    raise ValueError(f"Expected `weights` to be 1 dimensional, got {tuple(w.shape)}.")
                 if w.shape[0] != batch[0]:
                     raise ValueError(
                         "Expected `weights` to have number of values equal to number of transforms, got "
                         f"{w.shape[0]} values and {batch[0]} transforms."
                     )
-            elif w.shape != batch:
-                raise ValueError(f"Expected `weights` to match transform shape, got shape {w.shape} for {batch} transformations.")
-            if np.any(w < 0):
+            elif tuple(w.shape) != batch:
+                raise ValueError(
+                    f"Expected `weights` to match transform shape, got shape {tuple(w.shape)} for {batch} transformations."
+                )
+            if _first_false(~(w < 0)):  # NaN is not negative, as in scipy
                 raise ValueError("`weights` must be non-negative.")
-        if batch == (1,) and axis != () and (w is None or w[0] > 0):
-            return _make(_pose(p._q[0].copy(), p._t[0].copy()))  # one transform: its own mean, exactly
+        if batch == (1,) and axis != () and (w is None or bool(w[0] > 0)):
+            return _make(_pose(A.copy(p._q[0]), A.copy(p._t[0])))  # one transform: its own mean, exactly
         return _make(p.mean(w, axis=axis))
 
     # -- export ---------------------------------------------------------------------------

@@ -598,8 +598,7 @@ class Rotation:
 
     def mean(self, weights: ArrayLike | None = None, axis: None | int | tuple[int, ...] = None) -> Rotation:
         """The chordal mean (Markley et al. 2007) over ``axis`` (all batch axes by default)."""
-        _unsupported("Rotation.mean", self._r._q, weights)
-        q = self._r._q.reshape(1, 4) if self._r._q.ndim == 1 else self._r._q
+        q = A.reshape(self._r._q, (1, 4)) if self._r._q.ndim == 1 else self._r._q
         if q.shape[0] == 0:
             raise ValueError("Mean of an empty rotation set is undefined.")
         if axis is not None and not isinstance(axis, int | tuple):
@@ -608,15 +607,15 @@ class Rotation:
         if axes and (min(axes) < -(q.ndim - 1) or max(axes) > q.ndim - 2):
             raise ValueError(f"axis {axes} is out of bounds for rotation with shape {q.shape[:-1]}.")
         if weights is not None:
-            w = _f64(weights, "weights", 0)
+            w = _join(q, _f64(weights, "weights", 0))
             if q.ndim == 2 and w.ndim != 1:
-                raise ValueError(f"Expected `weights` to be 1 dimensional, got {w.shape}.")
+                raise ValueError(f"Expected `weights` to be 1 dimensional, got {tuple(w.shape)}.")
             if q.ndim == 2 and w.shape[0] != q.shape[0]:
                 raise ValueError(
                     "Expected `weights` to have number of values equal to number of rotations, got "
                     f"{w.shape[0]} values and {q.shape[0]} rotations."
                 )
-            if np.any(w < 0):
+            if _first_false(~(w < 0)):  # NaN is not negative, as in scipy
                 raise ValueError("`weights` must be non-negative.")
             weights = w
         return _new(_statistics.mean(q, weights, axis=axis))
@@ -626,18 +625,18 @@ class Rotation:
     ) -> Rotation | tuple[Rotation, NDArray[np.intp] | None, NDArray[np.intp] | None]:
         """``l * self * r`` with ``l`` from ``left`` and ``r`` from ``right`` chosen to give the
         smallest angle, for each rotation; with ``return_indices``, also the chosen indices."""
-        _unsupported("Rotation.reduce", *(r._r._q for r in (self, left, right) if isinstance(r, Rotation)))
         if left is None and right is None:
-            rot = _new(self._r._q.copy())
+            rot = _new(A.copy(self._r._q))
             return (rot, None, None) if return_indices else rot
-        ql = None if left is None else left._r._q.reshape(-1, 4)
-        qr = None if right is None else right._r._q.reshape(-1, 4)
+        _one_library("a reduction", *(r._r._q for r in (self, left, right) if r is not None))
+        ql = None if left is None else A.reshape(left._r._q, (-1, 4))
+        qr = None if right is None else A.reshape(right._r._q, (-1, 4))
         q, li, ri = _F.group_reduce(self._r._q, ql, qr)
         rot = _new(q)
         if not return_indices:
             return rot
-        batch = self._r._q.shape[:-1] or (1,)
-        return rot, (None if left is None else li.reshape(batch)), (None if right is None else ri.reshape(batch))
+        batch = tuple(self._r._q.shape[:-1]) or (1,)
+        return rot, (None if left is None else A.reshape(li, batch)), (None if right is None else A.reshape(ri, batch))
 
     @staticmethod
     def align_vectors(
@@ -646,42 +645,56 @@ class Rotation:
         """The rotation ``R`` minimising ``sum w |a - R b|^2`` over pairs ``(N, 3)``, and
         ``rssd = sqrt(sum w |a - R b|^2)`` (pairs with infinite weight left out of the sum),
         then the sensitivity matrix ``(3, 3)`` with ``return_sensitivity``."""
-        _unsupported("Rotation.align_vectors", a, b, weights)
         va, vb = _f64(a, "a", 3), _f64(b, "b", 3)
-        va, vb = (va[None] if va.ndim == 1 else va), (vb[None] if vb.ndim == 1 else vb)
+        w = None if weights is None else _f64(weights, "weights", 0)
+        ref = next((x for x in (va, vb, w) if type(x) is not np.ndarray and foreign(x)), None)
+        if ref is not None:  # numpy arguments join the other library's, as scipy's
+            va, vb, w = (x if x is None else _join(ref, x) for x in (va, vb, w))
+        va, vb = (va[None, ...] if va.ndim == 1 else va), (vb[None, ...] if vb.ndim == 1 else vb)
         if va.shape != vb.shape or va.ndim > 2:
             raise ValueError(
-                f"Expected inputs `a` and `b` to have same shapes, got {va.shape} and {vb.shape} respectively "
-                "(both (3,) or (N, 3))."
+                f"Expected inputs `a` and `b` to have same shapes, got {tuple(va.shape)} and {tuple(vb.shape)} "
+                "respectively (both (3,) or (N, 3))."
             )
         n = va.shape[0]
-        w = np.ones(n) if weights is None else _f64(weights, "weights", 0)
+        w = A.like(np.ones(n), va) if w is None else w
         if w.ndim != 1:
-            raise ValueError(f"Expected `weights` to be 1 dimensional, got shape {w.shape}.")
+            raise ValueError(f"Expected `weights` to be 1 dimensional, got shape {tuple(w.shape)}.")
         if n > 1 and w.shape[0] != n:
             raise ValueError(
                 "Expected `weights` to have number of values equal to number of input vectors, got "
                 f"{w.shape[0]} values and {n} vectors."
             )
-        if np.any(w < 0):
+        if _first_false(~(w < 0)):  # NaN is not negative, as in scipy
             raise ValueError("`weights` may not contain negative values")
-        n_inf = 1 if n == 1 else int(np.count_nonzero(np.isinf(w)))
+        xp = namespace(w)
+        infinite = xp.isinf(w)
+        n_inf = 1 if n == 1 else A.count_and_max(infinite, w)[0]
         if n_inf > 1:
             raise ValueError("Only one infinite weight is allowed")
         if n_inf and return_sensitivity:
             raise ValueError("Cannot return sensitivity matrix with an infinite weight or one vector pair")
-        w = np.broadcast_to(w, (n,))
+        w = xp.broadcast_to(w, (n,))
         try:
             q, rms, *sens = _F.align_vectors(va, vb, w, return_sensitivity=return_sensitivity)
         except ValueError as exc:
-            primary = 0 if n == 1 else int(np.argmax(np.isinf(w))) if n_inf else -1
+            primary = 0 if n == 1 else A.first_index(infinite)[0] if n_inf else -1
             if re.search(rf"zero vector in [ab] at index \({primary},\)", str(exc)):
                 raise ValueError(f"Cannot align zero length primary vectors: {exc}") from None
             raise
         if not n_inf:
             q = _scipy_sign(q)  # scipy solves through its from_matrix
-        finite = float(np.sum(w[np.isfinite(w)]))
-        rssd = np.float64(float(rms) * math.sqrt(finite) if finite > 0 else 0.0)
+        if ref is None:
+            finite = float(np.sum(w[np.isfinite(w)]))
+            rssd = np.float64(float(rms) * math.sqrt(finite) if finite > 0 else 0.0)
+            return (_new(q), rssd, *sens)
+        finite = xp.sum(xp.where(xp.isfinite(w), w, xp.zeros_like(w)))
+        rssd = rms * xp.sqrt(finite)
+        if not n_inf or _library(ref).startswith("jax"):
+            # scipy's rssd of float32 input is in the library's default float dtype (float64
+            # for JAX with 64-bit floats and for array_api_strict) on its least-squares path,
+            # and on its exact-pair path for JAX (measured, scipy 1.17.1)
+            rssd = rssd + xp.zeros_like(rssd, dtype=xp.asarray(1.0).dtype)
         return (_new(q), rssd, *sens)
 
     # -- batch behaviour ------------------------------------------------------------------
@@ -904,10 +917,8 @@ class RotationSpline:
     """
 
     def __init__(self, times: ArrayLike, rotations: Rotation):
-        if isinstance(rotations, Rotation):
-            _unsupported("RotationSpline", times, rotations._r._q)
         self.times, self.rotations = _keys(times, rotations)
-        self._spline = _interp.RotationSpline(self.times, _wrap(rotations._r._q.copy()))
+        self._spline = _interp.RotationSpline(self.times, _wrap(A.copy(rotations._r._q)))
 
     def __call__(self, times: ArrayLike, order: int = 0) -> Rotation | NDArray[np.float64]:
         """Rotations (``order=0``), angular rates (1) or angular accelerations (2) at ``times``.
@@ -917,9 +928,8 @@ class RotationSpline:
         """
         if order not in (0, 1, 2):
             raise ValueError("`order` must be 0, 1 or 2.")
-        _unsupported("RotationSpline", times)
-        t = _query(times)
-        if not np.isfinite(t).all():
+        t = _join(self.times, _query(times))
+        if _first_false(namespace(t).isfinite(t)):
             raise ValueError("expected finite times, got NaN or infinity")
         out = self._spline._at(t, order)
         return _new(out._q) if order == 0 else out
