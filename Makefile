@@ -23,7 +23,12 @@ demo: $(VENV)/.installed-runtime
 	@echo
 	$(BIN)/orientation convert --from euler:ZYX --degrees 30 20 10 --to quat,matrix
 
+# the loops compiled ahead of time are named after the kernels' sources: after a change to
+# those, they are built again (tests/test_aot.py checks they are there)
 test: $(VENV)/.installed-test
+	@$(BIN)/python -c "import sys, orientation._kernels as k; sys.exit(not k.aot_loops())" 2>/dev/null \
+		|| $(BIN)/python -m orientation._kernels.aot src/orientation >/dev/null \
+		|| echo "warning: the ahead-of-time loop kernels could not be built; numba compiles them" >&2
 	$(BIN)/python -m pytest -q
 
 # the library against scipy, the scipy drop-in against scipy, rigid transforms against scipy's,

@@ -5,12 +5,18 @@ installs without them and single items take the plain-Python path (the same resu
 about a microsecond slower a call).
 """
 
+import os
+import subprocess
+import sys
+
 from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
 
 
 class BuildExt(build_ext):
-    """Finds numpy's headers when building, so that reading this file needs no numpy."""
+    """Finds numpy's headers when building, so that reading this file needs no numpy; then
+    compiles the loop kernels of ``orientation._kernels.aot`` ahead of time beside the C
+    twins (optional too: without them the kernels are compiled by numba at run time)."""
 
     def finalize_options(self) -> None:
         super().finalize_options()
@@ -20,6 +26,18 @@ class BuildExt(build_ext):
             return  # the compile fails for want of numpy's headers, and is optional
         for extension in self.extensions:
             extension.include_dirs.append(numpy.get_include())
+
+    def run(self) -> None:
+        super().run()
+        target = os.path.dirname(os.path.abspath(self.get_ext_fullpath("orientation._single")))
+        source = os.path.join(os.path.dirname(os.path.abspath(__file__)), "src")
+        # the sources first on the path from within (a build environment's sitecustomize may
+        # drop PYTHONPATH entries that an editable install's .pth also names)
+        code = f"import sys; sys.path.insert(0, {source!r}); from orientation._kernels.aot import build; print(build({target!r}))"
+        done = subprocess.run([sys.executable, "-c", code], check=False)
+        if done.returncode != 0:
+            print("warning: the ahead-of-time loop kernels were not built; numba compiles them at run time",
+                  file=sys.stderr)
 
 
 setup(

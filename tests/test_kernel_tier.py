@@ -42,8 +42,9 @@ n = int(sys.argv[1])
 rng = np.random.default_rng(7)
 q = rng.standard_normal((n, 4))
 r = Rotation.from_quat(q)
+# composition: a kernel with no loop compiled ahead of time (the others may have one)
 out = [r.as_matrix(), r.as_euler("ZYX"), Rotation.from_rotvec(r.as_rotvec()).as_quat(),
-       Rotation.from_matrix(r.as_matrix()).as_quat()]
+       Rotation.from_matrix(r.as_matrix()).as_quat(), (r * r).as_quat()]
 sys.stdout.buffer.write(("numba" in sys.modules).to_bytes(1, "little") + b"".join(a.tobytes() for a in out))
 """
 
@@ -63,7 +64,7 @@ def test_a_first_batch_of_a_thousand_loads_no_numba_and_gives_the_compiled_bits(
     with compiled_only():
         r = Rotation.from_quat(q)
         want = [r.as_matrix(), r.as_euler("ZYX"), Rotation.from_rotvec(r.as_rotvec()).as_quat(),
-                Rotation.from_matrix(r.as_matrix()).as_quat()]  # fmt: skip
+                Rotation.from_matrix(r.as_matrix()).as_quat(), (r * r).as_quat()]  # fmt: skip
     assert got == b"".join(a.tobytes() for a in want)
 
 

@@ -262,14 +262,15 @@ def test_a_first_batch_of_300_000_quaternions_to_angles_and_matrices_loads_no_nu
 
 
 def test_past_that_the_compiled_kernel_takes_over():
-    """2 x 10^6 quaternions to matrices: more than a C loop may run before numba loads."""
+    """2 x 10^6 quaternions to matrices: more than a C loop may run before the compiled kernel."""
     k = km.matrix_from_quat_rows
     q = ops.quat_normalize(_RNG.standard_normal((2_000_000, 4)))
     before = _kernels._state["interpret"]
     _kernels._state["interpret"], k._compiled = _kernels.INTERPRETED_ELEMENTS, None
     try:
         got = ops.matrix_from_quat(q)
-        assert _kernels._state["interpret"] == 0 and k._compiled is not None
+        # compiled: by numba, or ahead of time where that loop was built (_kernels.aot)
+        assert _kernels._state["interpret"] == 0 and (k._compiled is not None or k.aot is not None)
     finally:
         _kernels._state["interpret"] = before
     with _without_c_loops():

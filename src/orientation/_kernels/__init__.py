@@ -43,6 +43,9 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import hashlib
+import importlib
+import importlib.util
 import os
 import sys
 import threading
@@ -148,6 +151,66 @@ def _rebind(fn: Callable[..., Any]) -> Callable[..., Any]:
     return clone
 
 
+# -- loops compiled ahead of time (_kernels/aot.py builds them at install) ----------------
+
+#: the loops compiled ahead of time, by kernel name: (module of orientation._kernels, numba
+#: signature, number of input arrays before the outputs). Arrays are C-contiguous, aligned,
+#: native float64 (the compiled wrapper does not check the layout: :func:`_aot_takes` does);
+#: any other argument takes the jit-compiled kernel.
+AOT_SIGNATURES = {
+    "matrix_from_quat_rows": ("matrix", "void(f8[:,::1], f8[:,::1])", 1),
+    "quat_from_matrix_rows": ("matrix", "i8(f8[:,::1], f8[:,::1], f8[::1])", 1),
+    "euler_from_quat_rows": ("euler", "i8(f8[:,::1], f8[:,::1], i8, i8, i8, b1, f8, f8)", 1),
+    "normalize_fast_rows": ("quaternion", "b1(f8[:,::1], f8[:,::1])", 1),
+    "normalize_fast_xyzw_rows": ("quaternion", "b1(f8[:,::1], f8[:,::1])", 1),
+    "normalize_rows": ("quaternion", "i8(f8[:,::1], f8[:,::1])", 1),
+    "xyzw_from_quat_rows": ("quaternion", "void(f8[:,::1], f8[:,::1])", 1),
+    "rotvec_from_quat_rows": ("rotvec", "void(f8[:,::1], f8[:,::1])", 1),
+    "quat_from_rotvec_rows": ("rotvec", "i8(f8[:,::1], f8[:,::1])", 1),
+}
+AOT_PREFIX = "_aot_"
+#: the CPU the ahead-of-time loops are compiled for, and the /proc/cpuinfo flags it implies
+AOT_TARGET = "x86-64-v3"
+_AOT_FLAGS = ("avx", "avx2", "fma", "bmi1", "bmi2", "f16c", "movbe", "abm")
+_KERNEL_SOURCES = os.path.dirname(os.path.abspath(__file__))
+
+
+def aot_module_name() -> str:
+    """``_aot_`` and a hash of every source file of ``orientation._kernels`` and of
+    Python's ``-O`` (which strips asserts): the ahead-of-time module of these sources."""
+    h = hashlib.sha256(str(sys.flags.optimize).encode())
+    for name in sorted(os.listdir(_KERNEL_SOURCES)):
+        if name.endswith(".py"):
+            with open(os.path.join(_KERNEL_SOURCES, name), "rb") as f:
+                h.update(name.encode() + b"\0" + f.read())
+    return AOT_PREFIX + h.hexdigest()[:16]
+
+
+def _cpu_has_aot_target() -> bool:
+    """Whether this CPU has the instructions of :data:`AOT_TARGET` (read on Linux; elsewhere
+    the ahead-of-time loops are not used)."""
+    try:
+        with open("/proc/cpuinfo", encoding="ascii", errors="replace") as f:
+            for line in f:
+                if line.startswith("flags"):
+                    flags = set(line.split(":", 1)[1].split())
+                    return all(flag in flags for flag in _AOT_FLAGS)
+    except OSError:
+        pass
+    return False
+
+
+@functools.cache
+def aot_loops() -> dict[str, Any]:
+    """The ahead-of-time compiled loops of the current kernel sources, by kernel name;
+    empty where none were built for these sources or this CPU lacks their instructions."""
+    name = f"{__package__.rpartition('.')[0]}.{aot_module_name()}"
+    if not _cpu_has_aot_target() or importlib.util.find_spec(name) is None:
+        return {}
+    module = importlib.import_module(name)
+    return {k: v for k, v in vars(module).items() if k.endswith("_rows")}
+
+
 class kernel:
     """A loop kernel: compiled by numba on first call, run as Python when jit is off."""
 
@@ -162,6 +225,20 @@ class kernel:
         """This kernel's C row loop (``orientation._single.LOOPS``): its index, what the
         kernel returns, and whether it serves every batch; None where there is none."""
         return _C_LOOPS.get(self.__name__)
+
+    @functools.cached_property
+    def aot(self) -> Any:
+        """This kernel's loop compiled ahead of time (:func:`aot_loops`), or None."""
+        return aot_loops().get(self.__name__)
+
+    @functools.cached_property
+    def _aot_arrays(self) -> tuple[tuple[int, bool], ...]:
+        """Per argument of the ahead-of-time loop: its number of axes (0: a number) and
+        whether it is written (an output)."""
+        _, signature, inputs = AOT_SIGNATURES[self.__name__]
+        specs = signature[signature.index("(") + 1 : -1].split(", ")
+        arrays = [spec.count(",") + 1 if "[" in spec else 0 for spec in specs]  # f8[:,::1]: 2 axes
+        return tuple((ndim, ndim > 0 and k >= inputs) for k, ndim in enumerate(arrays))
 
     def compiled(self) -> Any:
         """The numba dispatcher, compiling (or loading from the disk cache) on first use."""
@@ -181,6 +258,8 @@ class kernel:
                 done = _run_c(self, c, args)
                 if done is not _UNSERVED:
                     return done
+            if self.aot is not None and _aot_takes(self._aot_arrays, args):
+                return self.aot(*args)
             if self._compiled is not None or not _interpret(args):
                 return self.compiled()(*args)
         import numpy as np
@@ -188,6 +267,20 @@ class kernel:
         # as compiled with error_model="numpy": overflow and 0/0 give inf/nan quietly
         with np.errstate(all="ignore"):
             return self.py(*args)
+
+
+def _aot_takes(arrays: tuple[tuple[int, bool], ...], args: tuple[Any, ...]) -> bool:
+    """Whether ``args`` are what an ahead-of-time loop's signature says: its compiled
+    wrapper converts numbers, but reads any array's memory as C-contiguous float64."""
+    if len(args) != len(arrays):
+        return False
+    for a, (ndim, written) in zip(args, arrays):
+        if ndim:
+            flags = getattr(a, "flags", None)
+            if (flags is None or a.ndim != ndim or a.dtype.char != "d" or not a.dtype.isnative
+                    or not flags.c_contiguous or not flags.aligned or (written and not flags.writeable)):  # fmt: skip
+                return False
+    return True
 
 
 def _interpret(args: tuple[Any, ...]) -> bool:
