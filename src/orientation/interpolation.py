@@ -176,25 +176,29 @@ def key_times(times: ArrayLike, n: int, what: str) -> NDArray[np.float64]:
     array-API library stay in it (their checks read single booleans only)."""
     if A.foreign(times):
         t = finite(times, "key times")
-        if t.ndim != 1 or t.shape[0] < 2 or t.shape[0] != n:
-            raise ValueError(f"expected {n} key times (n >= 2) of shape (n,), got {tuple(t.shape)}")
+        _key_count(tuple(t.shape), n, what)
         bad = t[1:] <= t[:-1]
         check(t, bad, lambda i: f"expected strictly increasing key times, got times[{i[0] + 1}] = {float(t[i[0] + 1])} "
                                 f"after times[{i[0]}] = {float(t[i[0]])}")  # fmt: skip
         return _nan_where(namespace(t).any(bad), t)
     t = np.asarray(finite(times, "key times"), dtype=np.float64)
-    if t.ndim != 1:
-        raise ValueError(f"expected key times of shape (n,), got {t.shape}")
-    if len(t) < 2:
-        raise ValueError(f"expected at least two keys, got {len(t)}")
-    if len(t) != n:
-        raise ValueError(f"expected as many key times as {what}, got {len(t)} times and {n} {what}")
+    _key_count(t.shape, n, what)
     with np.errstate(over="ignore"):  # an interval beyond the float range is positive all the same
         dt = np.diff(t)
     if np.any(dt <= 0):
         i = int(np.argmax(dt <= 0))
         raise ValueError(f"expected strictly increasing key times, got times[{i + 1}] = {t[i + 1]} after times[{i}] = {t[i]}")
     return t
+
+
+def _key_count(shape: tuple[int, ...], n: int, what: str) -> None:
+    """ValueError unless key times of ``shape`` are ``(n,)`` with ``n >= 2``."""
+    if len(shape) != 1:
+        raise ValueError(f"expected key times of shape (n,), got {shape}")
+    if shape[0] < 2:
+        raise ValueError(f"expected at least two keys, got {shape[0]}")
+    if shape[0] != n:
+        raise ValueError(f"expected as many key times as {what}, got {shape[0]} times and {n} {what}")
 
 
 class _Keys:

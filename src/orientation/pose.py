@@ -539,6 +539,9 @@ class PoseSpline:
     extrapolate : bool
         Query times outside ``[times[0], times[-1]]`` are a ValueError unless True, when
         the end segments' cubics continue beyond their keys. Never clamped.
+
+    Poses held in another array-API library (torch, JAX, ...) give poses and rates in
+    that library and dtype, differentiable in the keys and the query times.
     """
 
     def __init__(self, times: ArrayLike, poses: RigidTransform, *, extrapolate: bool = False) -> None:
@@ -562,6 +565,6 @@ class PoseSpline:
         if order not in (0, 1, 2):
             raise ValueError(f"expected order 0 (poses), 1 (twists) or 2 (their rates of change), got {order!r}")
         choice(frame, "frame", ("body", "spatial", "world"))
-        x = _queries(np.asarray(finite(times, "times"), dtype=np.float64), self.times, None, self.extrapolate, "PoseSpline")
+        x = _queries(times, self.times, self._spline[0], self.extrapolate, "PoseSpline")
         out = F.pose_spline_keys(self._spline, x, order, frame)
         return _wrap(*out) if order == 0 else out

@@ -21,10 +21,12 @@ from typing import Any, Literal
 
 import numpy as np
 
+from .._backend import foreign
 from .._kernels import pose as _kp
 from .._validate import as_array, choice, warn
 from .._kernels.status import NONFINITE
 from ._plumbing import F32, F64, OK, as_rows, fail, map_rows, out_dtype, shaped
+from .._xp_slot import xp
 from ._seam import array_api
 from .matrix import matrix_from_quat
 from .quaternion import quat_conjugate, quat_rotate
@@ -407,6 +409,7 @@ def degenerate_report(k_same: int, k_line: int, p: int, first: tuple[int, ...], 
 SplineFrame = Literal["body", "spatial", "world"]
 
 
+@array_api
 def pose_spline_coefficients(q: np.ndarray, t: np.ndarray, times: np.ndarray) -> tuple[Any, ...]:
     """The pose spline through key poses ``q (n, 4)``, ``t (n, 3)`` at strictly increasing
     float64 ``times (n,)``, as :func:`pose_spline_keys` takes it.
@@ -460,7 +463,12 @@ def pose_spline_keys(
     the same six numbers: body ``(alpha_b, R^T t'' - omega_b x R^T t')``, spatial
     ``(alpha_s, t'' - alpha_s x t - omega_s x t')`` with ``alpha_s = R alpha_b``, world
     ``(alpha_s, t'')``.
+
+    A spline of keys held in another array-API library (or queries ``x`` of one) is
+    evaluated there, by :func:`orientation.xp.pose_spline_keys`.
     """
+    if foreign(spline[0]) or foreign(x):  # (the seam looks at positional arrays, not into the tuple)
+        return xp().pose_spline_keys(spline, x, order, frame)
     choice(frame, "frame", ("body", "spatial", "world"))
     keys, scaled, exponent, rotation = spline[:4]
     q = spline_keys(keys, rotation, scaled, x, 0, exponent)

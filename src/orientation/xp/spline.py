@@ -1,6 +1,8 @@
 """The C2 rotation spline on arrays of any array-API library: the construction of
 :mod:`orientation._kernels.interpolation` (scipy's ``RotationSpline``), branch-free, on
-the right Jacobians of :mod:`.pose` (``J_r(phi) = J_l(-phi)``).
+the right Jacobians of :mod:`.pose` (``J_r(phi) = J_l(-phi)``); and the pose spline of
+:mod:`orientation.functional.pose` (this rotation spline, and the C2 cubic through the key
+translations).
 
 The angular rates at the inner keys solve ``A w = b - Q(w)``: ``A`` block tridiagonal
 (blocks ``2 J_j / dt_j``, ``4 (1/dt_j + 1/dt_j+1) I``, ``2 J^-1_j+1 / dt_j+1``), ``Q`` the
@@ -15,6 +17,12 @@ converged by then give NaN coefficients; eager ones raise numpy's ValueError.
 Gradients flow through the iterations: at convergence they are those of the solution
 (the derivatives converge at the same rate). The Jacobians' coefficients and ``Q``'s are
 series in ``|phi|^2`` near 0 (the kernels' thresholds), selected by the double ``where``.
+
+The pose spline's translation rates solve the same system with ``J = I`` (scalar
+tridiagonal, symmetric and strictly diagonally dominant): the kernel's Thomas sweep is
+here one ``linalg.solve`` of the dense ``(p, p)`` matrix, whose partial pivoting never
+swaps rows for such a matrix (the same elimination, summed in another order); no
+iteration, so no tolerance enters.
 """
 
 from __future__ import annotations
@@ -24,19 +32,21 @@ from typing import Any
 
 import numpy as np
 
-from .._backend import asarray_like, batch_shape, check, eps, is_lazy, is_torch, namespace, parts
+from .._backend import asarray_like, batch_shape, check, eps, is_foreign, is_lazy, is_torch, namespace, parts
+from .._validate import choice
 from .._kernels.interpolation import SHORT
 from ..functional.interpolation import _SPLINE_MAX_ITER, _SPLINE_TOL, _time_exponent
 from ._ops import cat, cross, stack
-from .interpolation import _log_arc, locate, take
+from .interpolation import _log_arc, key_quats, locate, take
 from .calculus import jacobian_coefficients, rate_coefficients
 from .pose import _jacobian_apply
-from .quaternion import product
+from .quaternion import product, quat_conjugate, quat_rotate
 from .rotvec import quat_from_rotvec
 
-__all__ = ["spline_time_exponent", "spline_times", "spline_coefficients", "spline_keys"]
-
-
+__all__ = [
+    "spline_time_exponent", "spline_times", "spline_coefficients", "spline_keys", "pose_spline_coefficients",
+    "pose_spline_keys",
+]  # fmt: skip
 
 
 def _jr(xp: Any, phi: Any, v: Any, inverse: bool = False) -> Any:
@@ -200,3 +210,110 @@ def spline_keys(keys: Any, coefficients: Any, times: Any, t: Any, order: int = 0
             out = _jr(xp, r, 6.0 * c0 * tau + 2.0 * c1) + _quadratic(xp, r, v)
         out = _ldexp(xp, out, exponent * order)
     return xp.reshape(out, tuple(t.shape) + (out.shape[-1],))
+
+
+# -- the pose spline -------------------------------------------------------------------------
+
+
+def pose_spline_coefficients(q: Any, t: Any, times: Any) -> tuple[Any, ...]:
+    """The pose spline through key poses ``q (n, 4)``, ``t (n, 3)`` at strictly increasing
+    ``times (n,)``, as :func:`pose_spline_keys` takes it: the rotation spline of
+    :func:`spline_coefficients` and the C2 cubic through the translations whose rates at
+    the end keys are the end segments' mean rates, both in the time unit
+    :func:`spline_time_exponent` chooses (``functional.pose``'s construction). Eager keys
+    the numpy path rejects raise its ValueErrors; traced ones give NaN coefficients."""
+    xp = namespace(q, t, times)
+    ref = next((a for a in (q, t, times) if is_foreign(a)), q)  # the library, dtype and device of the result
+    q, t, times = (asarray_like(xp, a, ref) for a in (q, t, times))
+    keys = key_quats(q)
+    exponent = spline_time_exponent(times)
+    scaled = spline_times(times, exponent)
+    rotation = spline_coefficients(keys, scaled)
+    with np.errstate(all="ignore"):  # (numpy-backed arrays) overflow is reported below
+        rates = _cubic_rates(xp, t, scaled[1:] - scaled[:-1])
+    bad = ~xp.all(xp.isfinite(rates))
+    check(bad, bad, lambda _: "expected key translations a cubic spline can represent: its rates overflow the float range")
+    if is_lazy(rates) or is_lazy(bad):
+        rates = xp.where(bad, xp.full_like(rates, math.nan), rates)
+    return keys, scaled, exponent, rotation, t, rates
+
+
+def _cubic_rates(xp: Any, y: Any, h: Any) -> Any:
+    """The rates ``(m + 1, 3)`` at the keys ``y (m + 1, 3)`` (intervals ``h (m,)``) of the
+    C2 cubic spline whose end rates are the end segments' mean rates: the kernel's
+    ``cubic_rates`` system, row ``j`` ``2 v_j-1 / h_j-1 + 4 (1/h_j-1 + 1/h_j) v_j + 2 v_j+1
+    / h_j = 6 (d_j-1 / h_j-1^2 + d_j / h_j^2)``, solved densely."""
+    d, hc = y[1:, :] - y[:-1, :], h[:, None]
+    first, last = d[:1, :] / hc[:1, :], d[-1:, :] / hc[-1:, :]
+    p = h.shape[0] - 1
+    if p == 0:
+        return cat(xp, [first, last], axis=0)
+    lo, up = 2.0 / h[:-1], 2.0 / h[1:]
+    diag = 4.0 * (1.0 / h[:-1] + 1.0 / h[1:])
+    r, c = xp.reshape(xp.arange(p), (p, 1)), xp.reshape(xp.arange(p), (1, p))
+    none = xp.zeros((p, p), dtype=h.dtype, **({"device": h.device} if is_torch(xp) else {}))
+    a = xp.where(r == c, diag[:, None], xp.where(c == r - 1, lo[:, None], xp.where(c == r + 1, up[:, None], none)))
+    k, zero = r, xp.zeros_like(d[1:, :])
+    b = (6.0 * (d[:-1, :] / hc[:-1, :] ** 2 + d[1:, :] / hc[1:, :] ** 2)
+         - xp.where(k == 0, lo[:1, None] * first, zero) - xp.where(k == p - 1, up[-1:, None] * last, zero))  # fmt: skip
+    return cat(xp, [first, xp.linalg.solve(a, b), last], axis=0)
+
+
+def _cubic(xp: Any, spline: tuple[Any, ...], x: Any, order: int) -> Any:
+    """The translation spline's value, rate or acceleration ``x.shape + (3,)`` at ``x`` (in
+    the caller's time unit: rates converted back from the spline's); the kernel's
+    ``cubic_keys_rows``, the end segments' cubics continuing beyond the keys."""
+    _, times, exponent, _, y, rates = spline
+    flat = xp.reshape(_ldexp(xp, x, exponent), (-1,))
+    seg = locate(xp, times, flat)
+    nxt = seg + 1
+    t0 = take(xp, times, seg)
+    h, tau = (take(xp, times, nxt) - t0)[:, None], (flat - t0)[:, None]
+    v0, v1 = take(xp, rates, seg), take(xp, rates, nxt)
+    y0 = take(xp, y, seg)
+    slope = (take(xp, y, nxt) - y0) / h
+    c1 = (3.0 * slope - 2.0 * v0 - v1) / h
+    c0 = (v0 + v1 - 2.0 * slope) / (h * h)
+    if order == 0:
+        out = y0 + ((c0 * tau + c1) * tau + v0) * tau
+    elif order == 1:
+        out = (3.0 * c0 * tau + 2.0 * c1) * tau + v0
+    else:
+        out = 6.0 * c0 * tau + 2.0 * c1
+    return xp.reshape(_ldexp(xp, out, exponent * order), tuple(x.shape) + (3,))
+
+
+def pose_spline_keys(spline: tuple[Any, ...], x: Any, order: int = 0, frame: str = "body") -> Any:
+    """The pose spline of :func:`pose_spline_coefficients` at times ``x (...)``: poses
+    ``(q, t)`` (``order=0``), or twists ``x.shape + (6,)`` (1) or their time derivatives
+    (2), rotation part first, in ``frame`` ``"body"``, ``"spatial"`` or ``"world"`` (the
+    six numbers of :func:`orientation.functional.pose.pose_spline_keys`). Differentiable in
+    the keys and in ``x``."""
+    choice(frame, "frame", ("body", "spatial", "world"))
+    xp = namespace(spline[0], x)
+    if not is_foreign(spline[0]):  # numpy's spline (float64) at queries of another library joins their library
+        x = x.to(xp.float64) if is_torch(xp) else xp.astype(x, xp.float64)
+        spline = tuple(asarray_like(xp, a, x) if isinstance(a, np.ndarray) else a for a in spline)
+    keys, times, exponent, rotation = spline[:4]
+    x = asarray_like(xp, x, keys)
+    q = spline_keys(keys, rotation, times, x, 0, exponent)
+    if order == 0:
+        return q, _cubic(xp, spline, x, 0)
+    omega = spline_keys(keys, rotation, times, x, 1, exponent)
+    v = _cubic(xp, spline, x, 1)
+    if order == 1:
+        if frame == "body":
+            return cat(xp, [omega, quat_rotate(quat_conjugate(q), v)])
+        omega_s = quat_rotate(q, omega)
+        linear = v if frame == "world" else v - cross(xp, omega_s, _cubic(xp, spline, x, 0))
+        return cat(xp, [omega_s, linear])
+    alpha = spline_keys(keys, rotation, times, x, 2, exponent)
+    acc = _cubic(xp, spline, x, 2)
+    if frame == "body":
+        qc = quat_conjugate(q)
+        return cat(xp, [alpha, quat_rotate(qc, acc) - cross(xp, omega, quat_rotate(qc, v))])
+    alpha_s = quat_rotate(q, alpha)
+    if frame == "world":
+        return cat(xp, [alpha_s, acc])
+    omega_s = quat_rotate(q, omega)
+    return cat(xp, [alpha_s, acc - cross(xp, alpha_s, _cubic(xp, spline, x, 0)) - cross(xp, omega_s, v)])
