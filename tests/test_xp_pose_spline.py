@@ -25,26 +25,33 @@ ROTATION_BUDGET = 16.0
 """The rotation's error against the numpy path, in eps of angle: the rotation spline's
 (tests/test_xp_interpolation.py), its rates iterated to a relative tolerance of 1e-14
 on both paths, stopping at the same step; 6.2 eps worst over 30 random key sets of 2 to
-40 keys (torch)."""
+40 keys (torch, JAX and array_api_strict alike)."""
 
 TRANSLATION_BUDGET = 16.0
 """The translation's error, in eps of the largest key translation: no iteration, the
 kernel's Thomas sweep against a dense LU solve of the same symmetric, diagonally dominant
 system (no row swaps: the same elimination summed in another order), the rates' rounding
-carried by the cubic across its segment; 8.5 eps worst over the same key sets."""
+carried by the cubic across its segment; 11 eps worst over the same key sets (JAX; 8.5
+torch and array_api_strict)."""
 
 RATE_BUDGET = 24.0
 """Twists and their rates, in eps of the larger of 1 and the reference's largest entry
-(the acceleration of two keys is zero but for rounding): 15.9 eps worst over the same
-key sets (the spatial twist's rate)."""
+(the acceleration of two keys is zero but for rounding): 19.7 eps worst over the same
+key sets (JAX; 15.9 torch)."""
 
 EXTRAPOLATED = 4.0
 """The factor on each budget for queries up to one end interval beyond the keys. The
 rotation rates at the inner keys agree only to the iteration's tolerance, 1e-14 relative
 (45 eps): within the keys the curve is pinned to the keys at both ends of each segment,
 beyond them the rates' difference grows with the distance. Worst at one end interval
-beyond: 46 eps (the rotation, array_api_strict), 25 (translation), 30 (rates; torch,
-over the 30 key sets)."""
+beyond, over the 30 key sets: 18 eps (rotation), 25 (translation), 77 (rates, JAX; 31
+torch and array_api_strict); 46 eps in angle for this file's keys (array_api_strict)."""
+
+FLOAT32 = 8.0
+"""The factor on each budget, in float32's eps, for float32 keys, times and queries
+(rounded from the float64 ones the reference is computed from; the rotation rates
+iterated to 8 eps32): 32 (rotation), 43 (translation), 108 (rates) eps32 worst over the
+30 key sets (torch)."""
 
 
 def _keys(kind: str = "random") -> tuple[np.ndarray, np.ndarray]:
@@ -66,6 +73,18 @@ def be(request):
 
 def _poses(be, q: np.ndarray, t: np.ndarray) -> RigidTransform:
     return RigidTransform.from_components(be.put(t), Rotation.from_quat(be.put(q)))
+
+
+def _torch():
+    if not available("torch"):
+        pytest.skip("torch (and array_api_compat) not installed: pip install -e '.[torch]'")
+    import torch
+
+    return torch
+
+
+def _numpy_spline(q: np.ndarray, t: np.ndarray) -> PoseSpline:
+    return PoseSpline(TIMES, RigidTransform.from_components(t, Rotation.from_quat(q)))
 
 
 def _native(be, out, ref: np.ndarray) -> np.ndarray:
@@ -122,36 +141,31 @@ def test_matches_numpy(be, kind, e):
 
 
 def test_float32_stays_float32():
-    """float32 keys give float32 poses and rates, within the budgets in float32's eps."""
-    if not available("torch"):
-        pytest.skip("torch (and array_api_compat) not installed: pip install -e '.[torch]'")
-    import torch
-
+    """float32 keys give float32 poses and rates, within ``FLOAT32`` times the budgets in
+    float32's eps."""
+    torch = _torch()
     q, t = _keys()
-    spline = PoseSpline(TIMES, RigidTransform.from_components(t, Rotation.from_quat(q)))
+    spline = _numpy_spline(q, t)
     poses = RigidTransform.from_components(torch.tensor(t, dtype=torch.float32),
                                            Rotation.from_quat(torch.tensor(q, dtype=torch.float32)))  # fmt: skip
     ours = PoseSpline(torch.tensor(TIMES, dtype=torch.float32), poses)
     x = np.concatenate([BETWEEN, ON_KEYS])
     got = ours(torch.tensor(x, dtype=torch.float32))
     assert got.translation.dtype == torch.float32 and got.rotation.as_quat().dtype == torch.float32
-    assert _angle_eps(got.rotation.as_quat().numpy(), spline(x).rotation.as_quat(), EPS32) <= ROTATION_BUDGET
-    assert _eps(got.translation.numpy(), spline(x).translation, np.abs(t).max(), EPS32) <= TRANSLATION_BUDGET
+    assert _angle_eps(got.rotation.as_quat().numpy(), spline(x).rotation.as_quat(), EPS32) <= FLOAT32 * ROTATION_BUDGET
+    assert _eps(got.translation.numpy(), spline(x).translation, np.abs(t).max(), EPS32) <= FLOAT32 * TRANSLATION_BUDGET
     for order in (1, 2):
         r = spline(x, order)
         rates = ours(torch.tensor(x, dtype=torch.float32), order)
-        assert rates.dtype == torch.float32 and _eps(rates.numpy(), r, _scale(r), EPS32) <= RATE_BUDGET
+        assert rates.dtype == torch.float32 and _eps(rates.numpy(), r, _scale(r), EPS32) <= FLOAT32 * RATE_BUDGET
 
 
 def test_numpy_keys_at_tensor_queries():
     """A spline of numpy keys evaluated at tensor queries: float64 results in the
     queries' library (differentiable in them), the numpy path's values."""
-    if not available("torch"):
-        pytest.skip("torch (and array_api_compat) not installed: pip install -e '.[torch]'")
-    import torch
-
+    torch = _torch()
     q, t = _keys()
-    spline = PoseSpline(TIMES, RigidTransform.from_components(t, Rotation.from_quat(q)))
+    spline = _numpy_spline(q, t)
     got = spline(torch.tensor(BETWEEN))
     assert isinstance(got.translation, torch.Tensor) and got.translation.dtype == torch.float64
     assert _eps(got.translation.numpy(), spline(BETWEEN).translation, np.abs(t).max()) <= TRANSLATION_BUDGET
@@ -162,10 +176,7 @@ def test_numpy_keys_at_tensor_queries():
 def test_no_host_copy():
     """Built and evaluated on a tensor type that refuses conversion to numpy and to lists:
     nothing leaves the device but single numbers."""
-    if not available("torch"):
-        pytest.skip("torch (and array_api_compat) not installed: pip install -e '.[torch]'")
-    import torch
-
+    torch = _torch()
     q, t = _keys()
     poses = RigidTransform.from_components(no_host(t), Rotation.from_quat(no_host(q)))
     spline = PoseSpline(no_host(TIMES), poses)
@@ -222,7 +233,7 @@ def test_under_jax_jit():
 
     get("jax")  # 64-bit floats
     q, t = _keys()
-    spline = PoseSpline(TIMES, RigidTransform.from_components(t, Rotation.from_quat(q)))
+    spline = _numpy_spline(q, t)
 
     @jax.jit
     def curve(q, t, times, x):
@@ -248,14 +259,6 @@ def test_under_jax_jit():
 
 
 # -- gradients ------------------------------------------------------------------------------
-
-
-def _torch():
-    if not available("torch"):
-        pytest.skip("torch (and array_api_compat) not installed: pip install -e '.[torch]'")
-    import torch
-
-    return torch
 
 
 def _curve(q, t, x, order, frame="body"):
