@@ -36,6 +36,10 @@ Q = _RNG.normal(size=(4, 4))
 Q /= np.linalg.norm(Q, axis=1, keepdims=True)
 V = _RNG.normal(size=(4, 3))
 A3 = 0.8 * _RNG.uniform(-1.0, 1.0, size=(4, 3))  # Euler angles away from gimbal lock
+# Davenport axes: the third 60 degrees from the first (and orthogonal to the second), and
+# that set beside a basis sequence
+DAV = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.5, 0.75**0.5, 0.0]])
+DAV2 = np.stack([DAV, np.eye(3)[[2, 0, 2]]])
 M = np.eye(4)
 M[:3, :3] = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
 M[:3, 3] = [1.0, -2.0, 0.5]
@@ -79,6 +83,15 @@ CASES: dict[str, Any] = {
                                                                 return_indices=True),
     "from_davenport": lambda s, x: s.R.from_davenport(x(np.eye(3)), "e", x(A3)),
     "as_davenport": lambda s, x: s.R.from_quat(x(Q)).as_davenport(x(np.eye(3)[::-1].copy()), "i"),
+    "from_davenport oblique": lambda s, x: s.R.from_davenport(x(DAV), "i", x(A3), degrees=True),
+    "as_davenport oblique": lambda s, x: s.R.from_quat(x(Q)).as_davenport(x(DAV), "e", degrees=True),
+    "from_davenport batched axes": lambda s, x: s.R.from_davenport(x(DAV2), "e", x(A3[:2])),
+    "as_davenport batched axes": lambda s, x: s.R.from_quat(x(Q[:2])).as_davenport(x(DAV2), "i"),
+    "from_davenport two axes": lambda s, x: s.R.from_davenport(x(DAV[:2]), "e", x(A3[:, :2])),
+    "from_davenport one axis": lambda s, x: s.R.from_davenport(x(DAV[1:2]), "i", x(A3[:, :1])),
+    "from_davenport numpy axes": lambda s, x: s.R.from_davenport(DAV, "e", x(A3)),
+    "as_davenport numpy axes": lambda s, x: s.R.from_quat(x(Q)).as_davenport(DAV, "e"),
+    "from_davenport not orthogonal": lambda s, x: s.R.from_davenport(x(DAV[[0, 2, 1]]), "e", x(A3)),
     "align_vectors": lambda s, x: s.R.align_vectors(x(V), x(V[::-1].copy())),
     "align_vectors weights sensitivity": lambda s, x: s.R.align_vectors(x(V), x(V[::-1].copy()), x(W),
                                                                         return_sensitivity=True),
@@ -103,7 +116,6 @@ CASES: dict[str, Any] = {
     "rt.mean weights": lambda s, x: s.RT.from_components(x(V), s.R.from_quat(x(Q))).mean(x(W)),
 }
 
-_UNSUPPORTED = ("from_davenport", "as_davenport")
 _SPLINES = ("RotationSpline", "RotationSpline rates", "RotationSpline accelerations")
 _ALL = BACKENDS
 _FLOAT64 = ("torch64", "jax64", "strict64")
@@ -111,7 +123,6 @@ _FLOAT64 = ("torch64", "jax64", "strict64")
 # (case, mode) -> {backend: the drop-in's outcome} where it departs from scipy on purpose
 # (docs/scipy.md, "Arrays of other libraries"); scipy's own outcome is pinned beside it
 DIFFERENCES: dict[tuple[str, str], dict[str, tuple[str, str]]] = {
-    **{(case, "on"): {b: ("NotImplementedError", "ok") for b in _ALL} for case in _UNSUPPORTED},
     # scipy 1.17's RotationSpline fails inside on every array-API input (AttributeError,
     # TypeError); the drop-in's follows scipy's default-mode curve (test_array_api_spline_...)
     **{(case, "on"): {b: ("ok", "error") for b in _ALL} for case in _SPLINES},
@@ -129,8 +140,19 @@ for _case in CASES:
     _row = DIFFERENCES.setdefault((_case, "off"), {})
     if _case not in ("numpy rotations apply", "align_vectors one pair"):  # these pass no 2-D strict array
         _row.update({b: ("ok", "error") for b in ("strict32", "strict64")})
-for _case in ("from_rotvec", "from_mrp", "as_davenport", "apply", "apply inverse", "numpy rotations apply"):
+for _case in ("from_rotvec", "from_mrp", "as_davenport", "as_davenport oblique", "as_davenport batched axes", "apply",
+              "apply inverse", "numpy rotations apply"):
     DIFFERENCES[(_case, "off")]["jax64"] = ("ok", "error")
+_STRICT = ("strict32", "strict64")
+# scipy's default mode refuses batched axes beside one batch axis of rotations ("Buffer has
+# wrong number of dimensions"); the drop-in broadcasts them (docs/scipy.md)
+DIFFERENCES[("as_davenport batched axes", "off")].update({b: ("ok", "error") for b in ("torch32", "torch64",
+                                                                                       "jax32")})
+# both refuse the axes; scipy's array-API mode does not check them on JAX arrays at all
+DIFFERENCES[("from_davenport not orthogonal", "off")].update({b: ("ValueError", "error") for b in _STRICT})
+DIFFERENCES[("from_davenport not orthogonal", "on")] = {b: ("ValueError", "ok") for b in ("jax32", "jax64")}
+# numpy axes make the angles numpy, and scipy's conversion of a 2-D strict array fails
+DIFFERENCES[("from_davenport numpy axes", "on")] = {b: ("ok", "error") for b in _STRICT}
 DIFFERENCES[("numpy rotations apply", "on")] = {"jax64": ("ok", "error")}
 # identical float32 rotations: scipy composes one with the other's inverse and measures
 # the angle of the product, whose float32 rounding (up to 3e-8 rad here) exceeds the
@@ -321,7 +343,10 @@ def test_off_mode_returns_numpy_float64(tables):
                     assert leaf[1:3] == ["numpy", want], (case, b, leaf[:3])
 
 
-@pytest.mark.parametrize("case", [c for c in CASES if c != "numpy rotations apply"])  # that one converts, as scipy's
+_CONVERTED = ("numpy rotations apply", "from_davenport numpy axes")  # numpy beside a tensor: converted, as scipy's
+
+
+@pytest.mark.parametrize("case", [c for c in CASES if c not in _CONVERTED])
 def test_array_api_mode_makes_no_host_copy(tables, case):
     """On a tensor that refuses conversion to numpy, each case gives what it gives on a
     plain float64 tensor, and each refused one refuses the same way."""

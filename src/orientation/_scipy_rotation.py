@@ -82,17 +82,6 @@ def _one_library(what: str, *arrays: Any) -> None:
         raise TypeError(f"expected the arrays of {what} from one array library, got {' and '.join(sorted(libs))}")
 
 
-def _unsupported(what: str, *arrays: Any) -> None:
-    """NotImplementedError when one of ``arrays`` is another library's array: operations
-    orientation's array-API path does not have yet refuse them rather than copy to numpy."""
-    for a in arrays:
-        if ARRAY_API and foreign(a):
-            raise NotImplementedError(
-                f"{what} takes numpy arrays only: orientation's array-API path has no {what} for a "
-                f"{_library(a)} yet (convert with numpy.asarray, or run without SCIPY_ARRAY_API)"
-            )
-
-
 def _f64(x: Any, name: str, tail: int) -> np.ndarray:
     """``x`` as float64 with ``tail`` as its last axis length (0: any shape); ValueError
     otherwise. Another library's array stays in its library with SCIPY_ARRAY_API set, and
@@ -276,16 +265,22 @@ def _per_axes_set(axes: np.ndarray, width: int, fn: Any) -> np.ndarray:
     return out
 
 
-def _davenport_quat(unit: np.ndarray, kind: str, a: np.ndarray, degrees: bool) -> np.ndarray:
-    """Quaternions ``(..., 4)`` of angles ``a`` ``(..., n)`` about ``n`` (1 to 3) unit axes ``(n, 3)``."""
-    n = unit.shape[0]
+def _davenport_quat(unit: Any, kind: str, a: Any, degrees: bool) -> Any:
+    """Quaternions ``(..., 4)`` of angles ``a`` ``(..., n)`` about ``n`` (1 to 3) unit axes
+    ``(n, 3)`` (or, of another library than numpy, ``(..., n, 3)`` broadcasting with ``a``)."""
+    n = unit.shape[-2]
     if n == 1:
-        return _F.quat_from_axis_angle(unit[0], a[..., 0] * RAD_PER_DEG if degrees else a[..., 0])
+        return _F.quat_from_axis_angle(unit[..., 0, :], a[..., 0] * RAD_PER_DEG if degrees else a[..., 0])
     if n == 2:
         # a third rotation about the first axis by 0 makes it a three-axis sequence
-        unit = np.vstack([unit, unit[:1]])
-        a = np.concatenate([a, np.zeros(a.shape[:-1] + (1,))], axis=-1)
+        unit = A.concat([unit, unit[..., :1, :]], -2)
+        a = A.concat([a, A.zeros(a, tuple(a.shape[:-1]) + (1,))], -1)
     return _F.quat_from_davenport(unit, kind, a, degrees=degrees)
+
+
+def _broadcast(a: Any, shape: tuple[int, ...]) -> Any:
+    """``a`` broadcast to ``shape`` (a view), in its library."""
+    return namespace(a).broadcast_to(a, shape)
 
 
 def _legacy_random_state(seed: Any) -> Any:
@@ -381,26 +376,32 @@ class Rotation:
         orthogonal to the next; ``order`` is "e"/"extrinsic" or "i"/"intrinsic". The batch
         shapes of ``axes`` and ``angles`` broadcast, as in scipy 1.17."""
         kind = _davenport_kind(order)
-        _unsupported("Rotation.from_davenport", axes, angles)
         ax = _f64(axes, "axes", 0)
         if ax.ndim == 0 or ax.shape[-1] != 3:
-            raise ValueError(f"Axes must be vectors of length 3, got axes of shape {ax.shape}.")
+            raise ValueError(f"Axes must be vectors of length 3, got axes of shape {tuple(ax.shape)}.")
         ax = ax[None] if ax.ndim == 1 else ax
         n = ax.shape[-2]
         if not 1 <= n <= 3:
             raise ValueError(f"Expected up to 3 axes, got {n}")
-        unit = ax / np.linalg.norm(ax, axis=-1, keepdims=True)
-        if np.any(np.abs(np.sum(unit[..., :-1, :] * unit[..., 1:, :], axis=-1)) > 1e-7):
+        unit = ax / A.norm_last(ax)[..., None]
+        xp = namespace(unit)
+        if bool(xp.any(xp.abs(xp.sum(unit[..., :-1, :] * unit[..., 1:, :], axis=-1)) > 1e-7)):
             raise ValueError("Consecutive axes must be orthogonal.")
-        a = _scipy_angles(angles)
+        # the angles join the axes' library, as scipy's: numpy axes make tensor angles numpy
+        a = _join(unit, _scipy_angles(angles))
         try:
-            batch = np.broadcast_shapes(ax.shape[:-2], a.shape[:-1]) if a.shape[-1] == n else None
+            batch = np.broadcast_shapes(tuple(ax.shape[:-2]), tuple(a.shape[:-1])) if a.shape[-1] == n else None
         except ValueError:
             batch = None
         if batch is None:
-            raise ValueError(f"Expected `angles` to match number of axes, got {a.shape} angles and {ax.shape} axes.")
+            raise ValueError(
+                f"Expected `angles` to match number of axes, got {tuple(a.shape)} angles and {tuple(ax.shape)} axes."
+            )
         if ax.ndim == 2:
             return _new(_orthogonal_axes(lambda: _davenport_quat(unit, kind, a, degrees)))
+        if foreign(unit):  # the array-API path takes batched axes as they are
+            return _new(_orthogonal_axes(lambda: _davenport_quat(
+                _broadcast(unit, batch + (n, 3)), kind, _broadcast(a, batch + (n,)), degrees)))
         rows = np.broadcast_to(a, batch + (n,)).reshape(-1, n)
         axes_b = np.broadcast_to(unit, batch + (n, 3)).reshape(-1, n, 3)
         q = _orthogonal_axes(lambda: _per_axes_set(axes_b, 4, lambda u, i: _davenport_quat(u, kind, rows[i], degrees)))
@@ -495,22 +496,26 @@ class Rotation:
         """Davenport angles ``(..., 3)`` about three axes ``(..., 3, 3)``, each orthogonal to
         the next; batched axes broadcast with the rotations, as in scipy 1.17."""
         kind = _davenport_kind(order)
-        _unsupported("Rotation.as_davenport", self._r._q, axes)
-        ax = _f64(axes, "axes", 0)
+        q = self._r._q
+        # the axes join the rotations' library, as scipy's
+        ax = _join(q, _f64(axes, "axes", 0))
         if ax.ndim < 2 or ax.shape[-2] != 3:
-            raise ValueError(f"Expected 3 axes, got {ax.shape[-2] if ax.ndim >= 2 else ax.shape}.")
+            raise ValueError(f"Expected 3 axes, got {ax.shape[-2] if ax.ndim >= 2 else tuple(ax.shape)}.")
         if ax.shape[-1] != 3:
-            raise ValueError(f"Axes must be vectors of length 3, got axes of shape {ax.shape}.")
+            raise ValueError(f"Axes must be vectors of length 3, got axes of shape {tuple(ax.shape)}.")
         gimbal = "ignore" if suppress_warnings else "warn"
         if ax.ndim == 2:
             return _orthogonal_axes(lambda: self._r.as_davenport(ax, kind, degrees=degrees, gimbal=gimbal))
-        q = self._r._q
         try:
-            batch = np.broadcast_shapes(ax.shape[:-2], q.shape[:-1])
+            batch = np.broadcast_shapes(tuple(ax.shape[:-2]), tuple(q.shape[:-1]))
         except ValueError:
             raise ValueError(
-                f"Expected `axes` to match number of rotations, got {ax.shape} axes and {q.shape[:-1]} rotations."
+                f"Expected `axes` to match number of rotations, got {tuple(ax.shape)} axes and {tuple(q.shape[:-1])} "
+                "rotations."
             ) from None
+        if foreign(q):  # the array-API path takes batched axes as they are
+            return _orthogonal_axes(lambda: _F.davenport_from_quat(
+                _broadcast(q, batch + (4,)), _broadcast(ax, batch + (3, 3)), kind, degrees=degrees, gimbal=gimbal))
         rows = np.broadcast_to(q, batch + (4,)).reshape(-1, 4)
         axes_b = np.broadcast_to(ax, batch + (3, 3)).reshape(-1, 3, 3)
         angles = _orthogonal_axes(

@@ -353,16 +353,18 @@ class Rotation:
     @classmethod
     def from_davenport(cls, axes: ArrayLike, kind: str, angles: ArrayLike, *, degrees: bool = False) -> Rotation:
         """Rotations by ``angles`` ``(..., 3)`` about three axes ``(3, 3)`` (one per row, the
-        middle one orthogonal to the other two); ``kind`` is "intrinsic" or "extrinsic"."""
+        middle one orthogonal to the other two); ``kind`` is "intrinsic" or "extrinsic".
+        Tensors (angles or axes) stay in their library."""
         a = as_array(angles, (3,), "Davenport angles")
-        return _wrap(F.quat_from_davenport(np.asarray(axes), kind, a, degrees=degrees))
+        return _wrap(F.quat_from_davenport(axes if A.foreign(axes) else np.asarray(axes), kind, a, degrees=degrees))
 
     def as_davenport(
         self, axes: ArrayLike, kind: str, *, degrees: bool = False, gimbal: str = "warn"
     ) -> NDArray[np.floating]:
         """Davenport angles ``(..., 3)`` about ``axes``; the middle one in
         ``[-|lam|, pi - |lam|]``, ``lam`` the angle from the first axis to the third."""
-        return F.davenport_from_quat(self._q, np.asarray(axes), kind, degrees=degrees, gimbal=gimbal)
+        return F.davenport_from_quat(self._q, axes if A.foreign(axes) else np.asarray(axes), kind, degrees=degrees,
+                                     gimbal=gimbal)
 
     # -- group operations --------------------------------------------------------------
 

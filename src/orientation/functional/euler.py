@@ -350,11 +350,18 @@ def _davenport_axes(axes: np.ndarray) -> np.ndarray:
     return a
 
 
+def _davenport_name(n: np.ndarray, kind: str) -> str:
+    """Unit axes ``n`` ``(3, 3)`` as the gimbal-lock warning names them."""
+    return f"the Davenport axes {n.tolist()} ({kind})"
+
+
+@array_api
 def quat_from_davenport(axes: np.ndarray, kind: str, angles: np.ndarray, *, degrees: bool = False) -> np.ndarray:
     """Unit quaternions ``(..., 4)`` of rotations by ``angles`` ``(..., 3)`` about three axes.
 
     ``axes`` is ``(3, 3)``, one axis per row (normalised here), each successive pair
-    orthogonal; ``kind`` is "intrinsic" or "extrinsic".
+    orthogonal; ``kind`` is "intrinsic" or "extrinsic". Arrays of another library go to
+    :func:`orientation.xp.quat_from_davenport` (axes of that library may be batched).
     """
     n = _davenport_axes(axes)
     intrinsic, deg = choice(kind, "kind", _KINDS) == "intrinsic", bool(degrees)
@@ -368,6 +375,7 @@ def quat_from_davenport(axes: np.ndarray, kind: str, angles: np.ndarray, *, degr
     )[0]  # fmt: skip
 
 
+@array_api
 def davenport_from_quat(
     q: np.ndarray, axes: np.ndarray, kind: str, *, degrees: bool = False, gimbal: str = "warn",
     lock_tol: float | None = None,
@@ -399,7 +407,7 @@ def davenport_from_quat(
         box[0] = _ke.davenport_from_quat_rows(rows, out, n1, n2, lam, flip, intrinsic, scale, tol)
 
     angles = map_rows(one, loop, [(q, 1)], [(3,)])[0]
-    _report(box[0], q.size // 4, f"the Davenport axes {n.tolist()} ({kind})", gimbal)
+    _report(box[0], q.size // 4, _davenport_name(n, kind), gimbal)
     return angles
 
 
