@@ -49,6 +49,7 @@ EXCLUDED: dict[str, str] = {
     "functional.integrate_series": _SERIES,
     "functional.unwrap_euler": _SERIES,
     "functional.squad_controls": _KEY_SET,
+    "functional.spline_times": _KEY_SET,
 }
 """Public operations with no entry in the registry, each with the reason it has none."""
 

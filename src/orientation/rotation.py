@@ -243,10 +243,8 @@ class Rotation:
         by the first nonzero of x, y, z).
         """
         if scalar_first and not canonical:
-            try:
-                return self._q.copy()  # numpy, JAX and CuPy arrays
-            except AttributeError:  # torch tensors and array_api_strict arrays have no copy()
-                return A.copy(self._q)
+            q = self._q
+            return q.copy() if type(q) is np.ndarray else A.copy(q)  # (torch tensors have no copy())
         q = F.quat_canonical(self._q) if canonical else self._q
         return q if scalar_first else F.xyzw_from_quat(q)
 
