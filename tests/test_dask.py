@@ -114,13 +114,15 @@ def test_unsorted_tracks_refused(client):
         odask.resample(dd.from_pandas(pdf, npartitions=3, sort=False), 0.1).compute()
 
 
+# MRP: a conversion with no loop compiled ahead of time (_kernels.AOT_SIGNATURES), so the
+# workers' numba compiles or loads its kernel
 def test_workers_compile_each_kernel_once(client):
     x = da.from_array(Q, chunks=(50, 4))
-    odask.convert_array(x, "quat", "euler:ZYX").compute()
+    odask.convert_array(x, "quat", "mrp").compute()
     before = client.run(odask.kernel_counts)
     with distributed.get_task_stream(client) as stream:
         for _ in range(3):
-            odask.convert_array(x, "quat", "euler:ZYX").compute()
+            odask.convert_array(x, "quat", "mrp").compute()
     tasks = {}
     for t in stream.data:
         tasks[t["worker"]] = tasks.get(t["worker"], 0) + 1
@@ -128,7 +130,7 @@ def test_workers_compile_each_kernel_once(client):
     assert len(after) == 2 and all(n >= 10 for n in tasks.values()), tasks  # both workers ran many tasks
     assert after == before  # ... and compiled or loaded nothing more
     for c in after.values():
-        assert c["kernels"]["euler.euler_from_quat_rows"] == 1
+        assert c["kernels"]["rotvec.mrp_from_quat_rows"] == 1
         assert c["compiled"] + c["from_cache"] == sum(c["kernels"].values())
 
 
@@ -148,9 +150,9 @@ def test_workers_without_a_writable_cache_compile_once_in_memory(tmp_path):
     script.write_text(PRELOAD)
     with _cluster(n_workers=1, preload=[str(script)], env={"NUMBA_CACHE_DIR": "/proc/x"}) as cluster, distributed.Client(cluster) as c:
         x = da.from_array(Q, chunks=(100, 4))
-        np.testing.assert_array_equal(odask.convert_array(x, "quat", "rotvec").compute(), Rotation.from_quat(Q).as_rotvec())
-        odask.convert_array(x, "quat", "rotvec").compute()
+        np.testing.assert_array_equal(odask.convert_array(x, "quat", "mrp").compute(), Rotation.from_quat(Q).as_mrp())
+        odask.convert_array(x, "quat", "mrp").compute()
         (counts,) = c.run(odask.kernel_counts).values()
     assert counts["cache"] is None and counts["from_cache"] == 0
     assert counts["compiled"] == sum(counts["kernels"].values()) >= 1
-    assert counts["kernels"]["rotvec.rotvec_from_quat_rows"] == 1
+    assert counts["kernels"]["rotvec.mrp_from_quat_rows"] == 1
