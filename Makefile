@@ -6,6 +6,10 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 SOURCES := pyproject.toml setup.py src/orientation/_single.c
+# the package's bytecode, as pip writes it when it installs a wheel: an editable install has
+# none, and a process that cannot write it (PYTHONDONTWRITEBYTECODE) would compile every
+# module it imports, each time (0.15 s of the command's start); up-to-date files are skipped
+BYTECODE = $(BIN)/python -m compileall -q -j 0 src/orientation >/dev/null
 
 .PHONY: demo test bench docs clean
 
@@ -15,10 +19,12 @@ $(BIN)/python:
 # .venv/.installed-runtime, -test, -bench, -docs: the package, with the extras of that name (runtime: none)
 $(VENV)/.installed-%: $(SOURCES) | $(BIN)/python
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check -e '.$(if $(filter runtime,$*),,[$*])'
+	$(BYTECODE)
 	touch $@
 
 # one orientation in every representation, then the command line as installed in .venv/bin
 demo: $(VENV)/.installed-runtime
+	@$(BYTECODE)
 	$(BIN)/python -m orientation
 	@echo
 	$(BIN)/orientation convert --from euler:ZYX --degrees 30 20 10 --to quat,matrix
@@ -26,6 +32,7 @@ demo: $(VENV)/.installed-runtime
 # the loops compiled ahead of time are named after the kernels' sources: after a change to
 # those, they are built again (tests/test_aot.py checks they are there)
 test: $(VENV)/.installed-test
+	@$(BYTECODE)
 	@$(BIN)/python -c "import sys, orientation._kernels as k; sys.exit(not k.aot_loops())" 2>/dev/null \
 		|| $(BIN)/python -m orientation._kernels.aot src/orientation >/dev/null \
 		|| echo "warning: the ahead-of-time loop kernels could not be built; numba compiles them" >&2
@@ -36,6 +43,7 @@ test: $(VENV)/.installed-test
 # dataset (local, Dask), Polars' to_euler; with torch installed, tensors against roma, kornia,
 # scipy's array-API path and jaxlie (their extra installs the peers next to that torch)
 bench: $(VENV)/.installed-bench
+	@$(BYTECODE)
 	$(BIN)/python -m benchmarks
 	$(BIN)/python -m benchmarks.dropin_bench
 	$(BIN)/python -m benchmarks.pose_bench

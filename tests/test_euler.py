@@ -269,3 +269,25 @@ def test_davenport_matches_scipy(jit, kind, rng):
         assert np.abs(back - sci).max() <= 64 * EPS64
     with pytest.raises(ValueError, match="orthogonal"):
         Rotation.from_davenport(np.eye(3)[[0, 0, 1]] + [[0, 0.1, 0], [0, 0, 0], [0, 0, 0]], kind, [0, 0, 0])
+
+
+@pytest.mark.parametrize("kind", ["intrinsic", "extrinsic"])
+def test_davenport_middle_angle_range_follows_the_sign_of_lam(kind, rng):
+    """[-lam, pi - lam] for lam >= 0, [-pi - lam, -lam] for lam < 0 (the docstring's rule),
+    lam signed from the first axis to the third in the extrinsic order; scipy's ranges too."""
+    n2 = np.array([0.0, 1.0, 0.0])
+    q = rng.standard_normal((20_000, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    for theta in (0.6, -0.6, 1.3, -1.3):
+        first, third = np.array([1.0, 0.0, 0.0]), np.array([math.cos(theta), 0.0, -math.sin(theta)])
+        axes = np.stack([first, n2, third])
+        n1, n3 = (third, first) if kind == "intrinsic" else (first, third)
+        lam = math.atan2(np.cross(n1, n2) @ n3, n1 @ n3)
+        lo, hi = (-lam, math.pi - lam) if lam >= 0 else (-math.pi - lam, -lam)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            middle = Rotation.from_quat(q).as_davenport(axes, kind)[:, 1]
+            sci = SciRotation.from_quat(q, scalar_first=True).as_davenport(axes, kind)[:, 1]
+        for m in (middle, sci):
+            assert m.min() >= lo - 4 * EPS64 and m.max() <= hi + 4 * EPS64
+            assert m.min() < lo + 0.05 and m.max() > hi - 0.05  # the whole range is reached

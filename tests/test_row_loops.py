@@ -269,8 +269,10 @@ def test_past_that_the_compiled_kernel_takes_over():
     _kernels._state["interpret"], k._compiled = _kernels.INTERPRETED_ELEMENTS, None
     try:
         got = ops.matrix_from_quat(q)
-        # compiled: by numba, or ahead of time where that loop was built (_kernels.aot)
-        assert _kernels._state["interpret"] == 0 and (k._compiled is not None or k.aot is not None)
+        if k.aot is not None:  # the loop compiled ahead of time (_kernels.aot) takes every batch, the first too
+            assert _kernels._state["interpret"] == _kernels.INTERPRETED_ELEMENTS and k._compiled is None
+        else:  # the C loop's share of the allowance used up, then numba's compiled loop
+            assert _kernels._state["interpret"] == 0 and k._compiled is not None
     finally:
         _kernels._state["interpret"] = before
     with _without_c_loops():

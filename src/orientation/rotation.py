@@ -360,7 +360,9 @@ class Rotation:
         self, axes: ArrayLike, kind: str, *, degrees: bool = False, gimbal: str = "warn"
     ) -> NDArray[np.floating]:
         """Davenport angles ``(..., 3)`` about ``axes``; the middle one in
-        ``[-|lam|, pi - |lam|]``, ``lam`` the angle from the first axis to the third."""
+        ``[-lam, pi - lam]`` (``lam >= 0``) or ``[-pi - lam, -lam]`` (``lam < 0``), ``lam``
+        the signed angle from the first axis to the third about the second, in the
+        extrinsic order (see :func:`orientation.functional.davenport_from_quat`)."""
         return F.davenport_from_quat(self._q, axes if A.foreign(axes) else np.asarray(axes), kind, degrees=degrees,
                                      gimbal=gimbal)
 

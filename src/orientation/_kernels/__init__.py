@@ -33,7 +33,8 @@ table ``LOOPS`` of that module, by the kernel's name): where a C loop is as fast
 compiled kernel it runs every batch, so a process converting only such batches never
 imports numba; where it is slower (the compiled loops vectorise), it runs a process's
 first batches in place of the interpreted kernel, drawing on the allowance for
-1/:data:`C_LOOP_SHARE` of their numbers. The rows a C loop leaves (non-finite
+1/:data:`C_LOOP_SHARE` of their numbers, unless the loop compiled ahead of time
+(:func:`aot_loops`) takes them. The rows a C loop leaves (non-finite
 components, gimbal lock, ...) run through the kernel's Python one by one, drawing on the
 allowance in full, so results and statuses are the kernel's own
 (``tests/test_row_loops.py``).
@@ -254,12 +255,18 @@ class kernel:
     def __call__(self, *args: Any) -> Any:
         if _state["jit"]:
             c = self.c_loop
-            if c is not None and (c[2] or (self._compiled is None and _draw(_size(args) // C_LOOP_SHARE))):
+            if c is not None and c[2]:
                 done = _run_c(self, c, args)
                 if done is not _UNSERVED:
                     return done
+            # the loop compiled ahead of time is numba's own, vectorised: it goes before a
+            # C loop that only spares a first batch numba's loading
             if self.aot is not None and _aot_takes(self._aot_arrays, args):
                 return self.aot(*args)
+            if c is not None and not c[2] and self._compiled is None and _draw(_size(args) // C_LOOP_SHARE):
+                done = _run_c(self, c, args)
+                if done is not _UNSERVED:
+                    return done
             if self._compiled is not None or not _interpret(args):
                 return self.compiled()(*args)
         import numpy as np

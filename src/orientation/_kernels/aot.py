@@ -33,12 +33,15 @@ from . import euler, matrix, quaternion, rotvec  # noqa: F401  (the kernels' mod
 
 
 class _KernelFlags(Flags):
-    """The jit-compiled kernels' error model (``_kernels._njit``): no division checks,
-    whose branches would keep the loops from vectorising."""
+    """The jit-compiled kernels' flags (``_kernels._njit``): their error model (no
+    division checks, whose branches would keep the loops from vectorising) and
+    ``nogil`` (the wrapper releases the GIL around the loop, so the command's reading,
+    converting and writing threads overlap)."""
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         self.error_model = "numpy"
+        self.release_gil = True
 
 
 def build(directory: str) -> str:

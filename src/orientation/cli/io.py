@@ -155,18 +155,30 @@ def _fstat(file: Any) -> os.stat_result | None:
         return None
 
 
+def _stdin(raw: bool) -> IO[Any]:
+    """Standard input through a file object of its own (unbuffered if ``raw``), not
+    ``sys.stdin.buffer``: the command's reading thread may be waiting on a pipe when an
+    error ends the run, and the interpreter, shutting down, takes the lock of
+    ``sys.stdin.buffer`` (a fatal error were that thread holding it)."""
+    try:
+        fd = sys.stdin.fileno()
+    except (AttributeError, OSError, ValueError, io.UnsupportedOperation):  # a stand-in without a descriptor
+        return sys.stdin.buffer
+    raw_file = io.FileIO(fd, "rb", closefd=False)
+    return raw_file if raw else io.BufferedReader(raw_file)
+
+
 class _Reader:
     """Common parts: the byte source, its size, and how far reading has got."""
 
     unit = "B"
     raw_stdin = False
-    """Read standard input unbuffered: a thread may then wait on a pipe without holding
-    the lock of ``sys.stdin.buffer``, which the interpreter takes when it shuts down."""
+    """Read standard input unbuffered (pyarrow's CSV reader buffers it itself)."""
 
     def __init__(self, path: str) -> None:
         self.path = path
         if path == "-":
-            self.file: IO[Any] = io.FileIO(sys.stdin.fileno(), "rb", closefd=False) if self.raw_stdin else sys.stdin.buffer
+            self.file: IO[Any] = _stdin(self.raw_stdin)
             self.total: int | None = None
         else:
             try:
@@ -185,7 +197,7 @@ class _Reader:
             return 0
 
     def close(self) -> None:
-        if self.file is not sys.stdin.buffer:
+        if self.path != "-":  # standard input is left open (its reading thread may still wait on it)
             self.file.close()
 
 

@@ -9,7 +9,7 @@ conventions also maps one tool's axes onto the other's.
 
 from __future__ import annotations
 
-import warnings
+import os
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from typing import Any
@@ -100,20 +100,19 @@ def _axes(q: np.ndarray, source: Representation, target: Representation) -> np.n
 def _outputs(plan: Plan, q: np.ndarray) -> tuple[list[np.ndarray], dict[str, np.ndarray]]:
     """Output arrays ``(..., k)`` per target, and the gimbal-lock mask of each Euler target.
 
-    The Euler conversion warns when some rotation is at gimbal lock; only then is the
-    mask computed (a second pass), so rotations far from lock cost nothing more.
+    An Euler conversion counts the rotations at gimbal lock; only where there are some
+    is the mask computed (a second pass), so rotations far from lock cost nothing more.
+    No warning filter is involved, so chunks convert in several threads at once.
     """
-    from .._validate import OrientationWarning
-
     outs, locks = [], {}
     for t in plan.targets:
         qt = _axes(q, plan.source, t)
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always", OrientationWarning)
+        if t.counted is not None:
+            a, n_locked = t.counted(qt, t.degrees(plan.degrees))
+            locks[t.name] = np.asarray(t.gimbal(qt)) if n_locked else np.zeros(qt.shape[:-1], dtype=bool)
+        else:
             a = t.from_quat(qt, t.degrees(plan.degrees))
         outs.append(np.round(a, plan.precision) if plan.precision is not None else a)
-        if t.gimbal is not None:
-            locks[t.name] = np.asarray(t.gimbal(qt)) if caught else np.zeros(qt.shape[:-1], dtype=bool)
     return outs, locks
 
 
@@ -204,35 +203,56 @@ def _checked(chunk: Any, reader: Any, plan: Plan, names: list[str], to_quat: Cal
     return q, good, bad
 
 
-class _Convert:
-    """The conversion of checked chunks into the writer; runs in its own thread."""
-
-    def __init__(self, plan: Plan, writer: Any, reader: Any, report: Report) -> None:
-        self.plan, self.writer, self.reader, self.report = plan, writer, reader, report
-
-    def write(self, places: Any, q: np.ndarray, good: np.ndarray, rest: Any) -> None:
-        plan, report = self.plan, self.report
-        outs, locks = _outputs(plan, q)
-        blocks = [a.reshape(len(a), -1) for a in outs]
-        any_lock = np.zeros(len(q), dtype=bool)
-        for name, mask in locks.items():
-            report.locked[name] += int(np.count_nonzero(mask))
-            any_lock |= mask
-        if plan.gimbal == "error" and any_lock.any():
-            place = places.row(int(np.flatnonzero(good)[np.flatnonzero(any_lock)[0]]))
-            raise InputError(f"{self.reader.path}: {place}: at gimbal lock (--gimbal error)")
-        if plan.gimbal_column:
-            blocks.append(any_lock.astype(np.uint8))
-        self.writer.write(rest, blocks)
+def _workers() -> int:
+    """Threads converting chunks: one per processor this process may use, at most 4
+    (beyond that the reading and writing thread bounds the rate)."""
+    try:
+        n = len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        n = os.cpu_count() or 1
+    return max(1, min(4, n))
 
 
-def run(reader: Any, writer: Any, plan: Plan, names: list[str], progress: Callable[[int], None]) -> Report:
+def _record(plan: Plan, reader: Any, report: Report, writer: Any, done: tuple[Any, ...]) -> None:
+    """A converted chunk into ``report`` and ``writer``, in file order (this thread)."""
+    chunk, q, good, bad, outs, locks = done
+    if bad or chunk.skipped:
+        report.skipped += len(bad) + len(chunk.skipped)
+        report.first_skipped = report.first_skipped or _first_problem(chunk, bad)
+    if not len(q):
+        return
+    blocks = [a.reshape(len(a), -1) for a in outs]
+    any_lock = np.zeros(len(q), dtype=bool)
+    for name, mask in locks.items():
+        report.locked[name] += int(np.count_nonzero(mask))
+        any_lock |= mask
+    if plan.gimbal == "error" and any_lock.any():
+        place = chunk.places.row(int(np.flatnonzero(good)[np.flatnonzero(any_lock)[0]]))
+        raise InputError(f"{reader.path}: {place}: at gimbal lock (--gimbal error)")
+    if plan.gimbal_column:
+        blocks.append(any_lock.astype(np.uint8))
+    writer.write(_keep(chunk.rest, good) if bad else chunk.rest, blocks)
+    report.rows += len(q)
+
+
+def run(
+    reader: Any, writer: Any, plan: Plan, names: list[str], progress: Callable[[int], None], workers: int | None = None
+) -> Report:
     """Convert every chunk of ``reader`` into ``writer``; InputError on the first bad row unless skipping.
 
-    Reading and checking run here, converting in a second thread, and ``writer`` may
-    run in a third (:class:`Background`), so the three overlap.
+    A reading thread hands each chunk, as it arrives, to ``workers`` converting threads
+    (default :func:`_workers`; the kernels and pyarrow release the GIL), which check and
+    convert a chunk each. This thread takes the results in file order, counts them and
+    writes them, so the output, the report and the first error named are those of one
+    chunk after another, and a chunk is written as soon as it and those before it are
+    converted, whether or not more input has come (a pipe). An error ends the run at
+    once, even while the reading thread waits for input that is not coming. At most
+    ``workers + 2`` chunks are in flight; ``writer`` may format and write in a thread of
+    its own (:class:`~orientation.cli.writers.Background`).
     """
-    from .writers import Background
+    import queue
+    import threading
+    from concurrent.futures import Future, ThreadPoolExecutor
 
     deg = plan.source.degrees(plan.degrees)
     report = Report(locked={t.name: 0 for t in plan.targets if t.gimbal is not None})
@@ -240,19 +260,46 @@ def run(reader: Any, writer: Any, plan: Plan, names: list[str], progress: Callab
     def to_quat(v: np.ndarray) -> np.ndarray:
         return plan.source.to_quat(v, deg)
 
-    stage = Background(_Convert(plan, writer, reader, report))
+    def convert(chunk: Any) -> tuple[Any, ...]:
+        q, good, bad = _checked(chunk, reader, plan, names, to_quat)
+        outs, locks = _outputs(plan, q) if len(q) else ([], {})
+        return chunk, q, good, bad, outs, locks
+
+    n = workers or _workers()
+    pool = ThreadPoolExecutor(n, thread_name_prefix="orientation-convert")
+    results: queue.Queue[Any] = queue.Queue(n)  # futures in file order, then None
+    stop = threading.Event()
+
+    def hand(item: Any) -> bool:
+        while not stop.is_set():
+            try:
+                results.put(item, timeout=0.1)
+                return True
+            except queue.Full:
+                pass
+        return False
+
+    def read() -> None:
+        try:
+            for chunk in reader:
+                if stop.is_set() or not hand(pool.submit(convert, chunk)):
+                    return
+        except BaseException as exc:  # the reader's own errors (a malformed file), in their place
+            failed: Future[Any] = Future()
+            failed.set_exception(exc)
+            hand(failed)
+            return
+        hand(None)
+
+    # a daemon: where the input is a pipe that stays open, an error ends the run without it
+    reading = threading.Thread(target=read, name="orientation-read", daemon=True)
+    reading.start()
     try:
-        for chunk in reader:
-            q, good, bad = _checked(chunk, reader, plan, names, to_quat)
-            if bad or chunk.skipped:
-                report.skipped += len(bad) + len(chunk.skipped)
-                report.first_skipped = report.first_skipped or _first_problem(chunk, bad)
-            if len(q):
-                stage.write(chunk.places, q, good, _keep(chunk.rest, good) if bad else chunk.rest)
-            report.rows += len(q)
+        while (future := results.get()) is not None:
+            _record(plan, reader, report, writer, future.result())
             progress(reader.done())
-        stage.finish()
-    except BaseException:
-        stage.stop(cancel=True)
-        raise
+        reading.join()
+    finally:
+        stop.set()
+        pool.shutdown(wait=True, cancel_futures=True)  # a chunk being converted ends; none is left running
     return report

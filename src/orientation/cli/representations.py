@@ -59,6 +59,10 @@ class Representation:
         between two conventions maps one tool's axes onto the other's.
     gimbal : callable ``(quat (..., 4)) -> bool (...)``, optional
         Which rotations are at gimbal lock for the Euler angles this writes.
+    counted : callable ``(quat (..., 4), degrees) -> ((..., k), int)``, optional
+        With ``gimbal``: ``from_quat`` without its warning, and how many rotations are
+        at gimbal lock (safe to call from several threads at once, as a warning filter
+        is not).
     """
 
     name: str
@@ -72,6 +76,7 @@ class Representation:
     shape: tuple[int, ...] = ()
     convention: Any = None
     gimbal: Callable[[np.ndarray], np.ndarray] | None = None
+    counted: Callable[[np.ndarray, bool], tuple[np.ndarray, int]] | None = None
 
     @property
     def width(self) -> int:
@@ -223,10 +228,15 @@ def euler(seq: str) -> Representation:
     def from_quat(q: np.ndarray, degrees: bool) -> np.ndarray:
         return _euler.euler_from_quat(q, name, degrees=degrees, gimbal="warn")
 
+    def counted(q: np.ndarray, degrees: bool) -> tuple[np.ndarray, int]:
+        from ..functional.euler import euler_from_quat_counted
+
+        return euler_from_quat_counted(q, name, degrees=degrees)
+
     return Representation(
         f"euler:{name}", tuple(f"{name}_{k}" for k in (1, 2, 3)), to_quat, from_quat,
         f"Euler angles, {s}", angles=True, aliases=("e1", "e2", "e3"), shape=(3,),
-        gimbal=lambda q: _euler.gimbal_lock(q, name)[0],
+        gimbal=lambda q: _euler.gimbal_lock(q, name)[0], counted=counted,
     )  # fmt: skip
 
 
@@ -256,21 +266,24 @@ def _convention(key: str) -> Representation | None:
             v = v * unit if degrees else v / unit
         return c.to_rotation(v).as_quat()
 
-    def from_quat(q: np.ndarray, degrees: bool) -> np.ndarray:
-        out = c.from_rotation(_rotation(q))
+    def from_quat(q: np.ndarray, degrees: bool, gimbal: str = "warn") -> np.ndarray:
+        out = c.from_rotation(_rotation(q), gimbal=gimbal)
         if degrees != c.degrees:
             out = out / unit if degrees else out * unit
         return out
 
-    def gimbal(q: np.ndarray) -> np.ndarray:
+    def locked(q: np.ndarray) -> np.ndarray:
         from .. import euler as _euler
 
         return _euler.gimbal_lock(q, c.sequence)[0]
 
+    def counted(q: np.ndarray, degrees: bool) -> tuple[np.ndarray, int]:
+        return from_quat(q, degrees, "ignore"), int(np.count_nonzero(locked(q)))  # the tool's angles: one pass more
+
     return Representation(
         name, tuple(f"{name}_{a}" for a in c.angle_names), to_quat, from_quat,
         f"{c.title}: Euler angles", angles=True, default_degrees=c.degrees, aliases=c.angle_names,
-        shape=(3,), convention=c, gimbal=gimbal,
+        shape=(3,), convention=c, gimbal=locked, counted=counted,
     )  # fmt: skip
 
 

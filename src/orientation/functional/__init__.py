@@ -50,6 +50,16 @@ The commonest single-item paths (``matrix_from_quat``, ``rotvec_from_quat``,
 ``quat_angle``, ``quat_from_rotvec``, ``quat_rotate`` and the Euler conversions of one
 item) are served by C twins in ``orientation._single``, which write out the same scalar
 kernels in the same order.
+
+Writing into an array of one's own: the batch conversions ``quat_normalize``,
+``matrix_from_quat``, ``quat_from_euler``, ``euler_from_quat``, ``quat_from_rotvec`` and
+``rotvec_from_quat`` take ``out=``, a numpy array of the result's shape and dtype, write
+the result there and return it. A caller converting a stream chunk by chunk thus reuses
+one buffer instead of new memory for every chunk, whose pages the system must map and
+zero on first touch (at 10^6 rotations, ``matrix_from_quat`` into a reused array takes
+about half the time of one into a new array: the README's table). ``out`` may not
+overlap an input; a float32 result, or a strided ``out``, is computed apart and copied
+in; tensors take no ``out`` (TypeError), as JAX's arrays cannot be written in place.
 """
 
 from . import calculus, euler, geometry, interpolation, matrix, pose, quaternion, rotvec, statistics

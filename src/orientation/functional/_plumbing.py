@@ -56,6 +56,34 @@ def shaped(out: np.ndarray, batch: tuple[int, ...], tail: tuple[int, ...], dtype
     return out if dtype == F64 else out.astype(dtype)
 
 
+def out_rows(out: Any, batch: tuple[int, ...], tail: tuple[int, ...], dtype: np.dtype, *inputs: Any) -> np.ndarray | None:
+    """``out`` checked to take a result of shape ``batch + tail`` and ``dtype``: its
+    float64 rows ``(n, k)`` for a loop to write into, or None where the result is
+    computed apart and copied in (:func:`put`: a float32 result, or a strided ``out``)."""
+    if not isinstance(out, np.ndarray):
+        raise TypeError(f"out must be a numpy array, got {type(out).__module__}.{type(out).__name__}")
+    shape = batch + tail
+    if out.shape != shape or out.dtype != dtype:
+        raise ValueError(
+            f"out must have the result's shape {shape} and dtype {dtype}, got shape {out.shape} and dtype {out.dtype}"
+        )
+    if not out.flags.writeable:
+        raise ValueError("out is read-only")
+    for a in inputs:
+        if np.may_share_memory(out, a):
+            raise ValueError("out overlaps an input: give an array of its own")
+    if dtype != F64 or not out.flags.c_contiguous or (batch and not out.size):
+        return None
+    rows = np.asarray(out)  # a memmap's memory, as a plain array
+    return rows.reshape(-1, math.prod(tail)) if tail else rows.reshape(-1)
+
+
+def put(out: np.ndarray, result: Any) -> np.ndarray:
+    """``result`` copied into ``out`` (checked by :func:`out_rows`); ``out``."""
+    out[...] = result
+    return out
+
+
 def c_twin(f: Callable[..., Any]) -> Any:
     """``f``, served for single float items by its C twin in ``orientation._single``
     (the same bits, a tenth of the time) when that module was built (and is not older
@@ -86,13 +114,27 @@ def map_rows(
     out_tails: list[tuple[int, ...]],
     what: str = "",
     status: bool = False,
+    out: np.ndarray | None = None,
 ) -> list[np.ndarray]:
     """Apply a scalar kernel (single item) or its loop kernel (batch) to broadcast inputs.
 
     ``args`` pairs each input with the number of its trailing representation axes; the
     scalar function takes their flattened components in order and returns the outputs'
-    components in order, then a status if ``status``.
+    components in order, then a status if ``status``. ``out`` (one output only) is
+    written and returned in place of a new array (:func:`out_rows`).
     """
+    if out is not None:
+        batch = batch_shape(*args)
+        dtype = F32 if all(a.dtype == F32 for a, _ in args) else F64
+        target = out_rows(out, batch, out_tails[0], dtype, *(a for a, _ in args))
+        if target is None or not batch:
+            return [put(out, map_rows(fn, loop, args, out_tails, what, status)[0])]
+        rows = [as_rows(a, t, batch) for a, t in args]
+        bad = loop(*rows, target)
+        if status and bad >= 0:
+            values = fn(*[v for r in rows for v in np.atleast_1d(r[bad]).tolist()])
+            raise fail(what, batch, bad, rows[0][bad], values[-1])
+        return [out]
     # A single item takes a microsecond or two, so its path is kept free of numpy calls
     # other than building the outputs.
     if len(args) == 1:
@@ -145,7 +187,10 @@ def map_rows(
     return [shaped(o, batch, tail, dtype) for o, tail in zip(outs, out_tails)]
 
 
-def map1(fn: Callable[..., Any], loop: Any, a: np.ndarray, t: int, out_tail: tuple[int, ...], what: str = "") -> Any:
+def map1(
+    fn: Callable[..., Any], loop: Any, a: np.ndarray, t: int, out_tail: tuple[int, ...], what: str = "",
+    out: np.ndarray | None = None,
+) -> Any:  # fmt: skip
     """:func:`map_rows` for one input and one output, the commonest case.
 
     ``fn`` returns the output's components as a tuple (then a status if ``what`` names
@@ -153,6 +198,8 @@ def map1(fn: Callable[..., Any], loop: Any, a: np.ndarray, t: int, out_tail: tup
     general bookkeeping (broadcasting, dtype conversion) saves 0.4 to 2 microseconds a
     call: most of the cost of a single item, and half that of a batch of a thousand.
     """
+    if out is not None:
+        return map_rows(fn, loop, [(a, t)], [out_tail], what, status=bool(what), out=out)[0]
     if a.ndim != t:
         if a.dtype != F64:
             return map_rows(fn, loop, [(a, t)], [out_tail], what, status=bool(what))[0]

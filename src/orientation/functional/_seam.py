@@ -35,6 +35,12 @@ def array_api(f: _F) -> _F:
     def dispatch(*args: Any, **kwargs: Any) -> Any:
         for a in args:
             if type(a) not in _NATIVE and foreign(a):
+                if kwargs.get("out") is not None:
+                    raise TypeError(
+                        f"{name}: out= takes numpy arrays (tensors are not written in place), got a "
+                        f"{type(a).__module__}.{type(a).__name__} input"
+                    )
+                kwargs.pop("out", None)
                 return getattr(xp(), name)(*args, **kwargs)
         return f(*args, **kwargs)
 

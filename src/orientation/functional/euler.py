@@ -215,7 +215,9 @@ def quat_from_euler_one(
 
 
 @array_api
-def quat_from_euler(seq: str | EulerSequence, angles: np.ndarray, *, degrees: bool = False) -> np.ndarray:
+def quat_from_euler(
+    seq: str | EulerSequence, angles: np.ndarray, *, degrees: bool = False, out: np.ndarray | None = None
+) -> np.ndarray:
     """Unit quaternions ``(..., 4)`` of Euler angles.
 
     Parameters
@@ -225,11 +227,14 @@ def quat_from_euler(seq: str | EulerSequence, angles: np.ndarray, *, degrees: bo
     angles : ndarray, shape (..., n) for n axes, or (...) for one axis
         In the sequence's order; degrees are reduced exactly (multiples of 90 degrees
         give exact quaternions). NaN or infinity is a ValueError naming the index.
+    out : ndarray, optional
+        An array of the result's shape and dtype to write it into and return (numpy only;
+        see the module docstring of :mod:`orientation.functional`).
     """
     s, i, j, k, intrinsic = _plan(seq)
     deg = bool(degrees)
     n = len(s.axes)
-    if angles.ndim == 1 and n == 3 and angles.shape[0] == 3:
+    if angles.ndim == 1 and n == 3 and angles.shape[0] == 3 and out is None:
         q = quat_from_euler_one(angles, i, j, k, intrinsic, deg)
         if q is not None:
             return q
@@ -242,7 +247,7 @@ def quat_from_euler(seq: str | EulerSequence, angles: np.ndarray, *, degrees: bo
     return map_rows(
         lambda a, b, c: _ke.quat_from_euler(a, b, c, i, j, k, intrinsic, deg),
         lambda rows, out: _ke.quat_from_euler_rows(rows, out, i, j, k, intrinsic, deg),
-        [(angles, 1)], [(4,)], "Euler angles", status=True,
+        [(angles, 1)], [(4,)], "Euler angles", status=True, out=out,
     )[0]  # fmt: skip
 
 
@@ -264,6 +269,8 @@ def euler_from_quat(
     degrees: bool = False,
     gimbal: str = "warn",
     lock_tol: float | None = None,
+    *,
+    out: np.ndarray | None = None,
 ) -> np.ndarray:
     """Euler angles ``(..., 3)`` of unit quaternions ``(..., 4)``, in the sequence's order.
 
@@ -271,7 +278,9 @@ def euler_from_quat(
     (one warning per call naming how many rotations), "raise" (ValueError) or "ignore".
     ``lock_tol`` (radians) is the distance to the singularity below which a rotation counts
     as locked; 4 eps of the dtype by default. (The options may be passed by position too:
-    ``Rotation.as_euler`` does, a keyword call costing a single item 4%.)
+    ``Rotation.as_euler`` does, a keyword call costing a single item 4%.) ``out``: an
+    array of the result's shape and dtype to write it into and return (numpy only; see
+    the module docstring of :mod:`orientation.functional`).
     """
     s, i, j, k, intrinsic = _plan(seq)
     if k < 0:
@@ -282,11 +291,35 @@ def euler_from_quat(
     dtype = q.dtype
     # lock_tolerance with its float64 case first: the call alone would cost a single as_euler 8%
     tol = (_LOCK_TOL_64 if dtype is F64 else lock_tolerance(dtype)) if lock_tol is None else float(lock_tol)
-    if q.ndim == 1:
+    if q.ndim == 1 and out is None:
         angles, locked = euler_from_quat_one(q, i, j, k, intrinsic, scale, tol)
         if locked:
             _report(1, 1, s, gimbal)
         return angles
+    angles, n_locked = _angles(q, i, j, k, intrinsic, scale, tol, out)
+    _report(n_locked, q.size // 4, s, gimbal)
+    return angles
+
+
+def euler_from_quat_counted(
+    q: np.ndarray, seq: str | EulerSequence, degrees: bool = False, lock_tol: float | None = None
+) -> tuple[np.ndarray, int]:
+    """:func:`euler_from_quat` (numpy arrays) without the gimbal-lock warning: the angles
+    and how many of the rotations are at gimbal lock.
+
+    For callers that report gimbal lock themselves from several threads at once (the
+    command's conversion of a file): a warning filter is the whole process's, so one
+    thread catching its warnings may catch another's or miss its own.
+    """
+    s, i, j, k, intrinsic = _plan(seq)
+    if k < 0:
+        s.three_axes("as_euler")
+    return _angles(q, i, j, k, intrinsic, DEG_PER_RAD if degrees else 1.0, lock_tolerance(q.dtype, lock_tol))
+
+
+def _angles(
+    q: np.ndarray, i: int, j: int, k: int, intrinsic: bool, scale: float, tol: float, out: np.ndarray | None = None
+) -> tuple[np.ndarray, int]:
     box = [0]
 
     def one(w: float, x: float, y: float, z: float) -> tuple[float, ...]:
@@ -297,9 +330,8 @@ def euler_from_quat(
     def loop(rows: np.ndarray, out: np.ndarray) -> None:
         box[0] = _ke.euler_from_quat_rows(rows, out, i, j, k, intrinsic, scale, tol)
 
-    angles = map_rows(one, loop, [(q, 1)], [(3,)])[0]
-    _report(box[0], q.size // 4, s, gimbal)
-    return angles
+    angles = map_rows(one, loop, [(q, 1)], [(3,)], out=out)[0]
+    return angles, box[0]
 
 
 def gimbal_lock(
@@ -382,9 +414,12 @@ def davenport_from_quat(
 ) -> np.ndarray:
     """Davenport angles ``(..., 3)`` about ``axes`` of unit quaternions ``(..., 4)``.
 
-    The first and third angles are in (-pi, pi]; the middle one in
-    ``[-|lam|, pi - |lam|]``, ``lam`` the angle from the first axis to the third (as
-    scipy's ``as_davenport``). Gimbal lock is handled as by :func:`euler_from_quat`.
+    The first and third angles are in (-pi, pi]; the middle one in ``[-lam, pi - lam]``
+    where ``lam >= 0`` and ``[-pi - lam, -lam]`` where ``lam < 0``, ``lam`` the signed
+    angle ``atan2((n1 x n2) . n3, n1 . n3)`` from the first axis ``n1`` to the third
+    ``n3`` about the second ``n2``, taken in the extrinsic order (an intrinsic
+    sequence's axes reversed), as scipy's ``as_davenport``. Gimbal lock is handled as by
+    :func:`euler_from_quat`.
     """
     n = _davenport_axes(axes)
     intrinsic = choice(kind, "kind", _KINDS) == "intrinsic"

@@ -16,9 +16,12 @@ __all__ = ["matrix_from_quat", "quat_from_matrix", "matrix_residual"]
 
 @c_twin
 @array_api
-def matrix_from_quat(q: np.ndarray) -> np.ndarray:
-    """Rotation matrices ``(..., 3, 3)`` of unit quaternions ``(..., 4)``."""
-    return map1(_km.matrix_from_quat, _km.matrix_from_quat_rows, q, 1, (3, 3))
+def matrix_from_quat(q: np.ndarray, *, out: np.ndarray | None = None) -> np.ndarray:
+    """Rotation matrices ``(..., 3, 3)`` of unit quaternions ``(..., 4)``.
+
+    ``out``: an array of the result's shape and dtype to write it into and return (numpy
+    only; see the module docstring of :mod:`orientation.functional`)."""
+    return map1(_km.matrix_from_quat, _km.matrix_from_quat_rows, q, 1, (3, 3), out=out)
 
 
 @array_api

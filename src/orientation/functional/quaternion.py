@@ -15,7 +15,7 @@ import numpy as np
 
 from .._kernels import quaternion as _kq
 from ._seam import array_api
-from ._plumbing import F32, F64, OK, as_rows, c_twin, fail, map1, map2, map_rows, out_dtype, shaped
+from ._plumbing import F32, F64, OK, as_rows, c_twin, fail, map1, map2, map_rows, out_dtype, out_rows, put, shaped
 
 __all__ = [
     "quat_normalize", "xyzw_from_quat", "quat_dot", "quat_multiply", "quat_compose", "quat_conjugate", "quat_inverse",
@@ -27,10 +27,17 @@ _XYZW = np.array([1, 2, 3, 0])
 
 
 @array_api
-def quat_normalize(q: np.ndarray, *, scalar_first: bool = True) -> np.ndarray:
+def quat_normalize(q: np.ndarray, *, scalar_first: bool = True, out: np.ndarray | None = None) -> np.ndarray:
     """Unit quaternions ``q / |q|`` ``(w, x, y, z)``; ValueError naming the first zero or
     non-finite one. ``scalar_first=False`` reads ``(x, y, z, w)`` (and still returns
-    scalar-first quaternions), in the same single pass."""
+    scalar-first quaternions), in the same single pass. ``out``: an array of the result's
+    shape and dtype to write it into and return (numpy only; see the module docstring of
+    :mod:`orientation.functional`)."""
+    target = None
+    if out is not None:
+        target = out_rows(out, q.shape[:-1], (4,), out_dtype(q), q)
+        if target is None or q.ndim == 1:
+            return put(out, quat_normalize(q, scalar_first=scalar_first))
     if q.ndim == 1:
         c = q.tolist()
         w, x, y, z, status = _kq.normalize(*c) if scalar_first else _kq.normalize(c[3], c[0], c[1], c[2])
@@ -38,14 +45,14 @@ def quat_normalize(q: np.ndarray, *, scalar_first: bool = True) -> np.ndarray:
             raise fail("quaternion", (), 0, q, status)
         return np.array((w, x, y, z), F32 if q.dtype == F32 else F64)
     rows = as_rows(q, 1)
-    out = np.empty_like(rows)
-    if not (_kq.normalize_fast_rows if scalar_first else _kq.normalize_fast_xyzw_rows)(rows, out):
+    units = np.empty_like(rows) if target is None else target
+    if not (_kq.normalize_fast_rows if scalar_first else _kq.normalize_fast_xyzw_rows)(rows, units):
         if not scalar_first:
             rows = rows[:, [3, 0, 1, 2]]
-        bad = _kq.normalize_rows(rows, out)
+        bad = _kq.normalize_rows(rows, units)
         if bad >= 0:
             raise fail("quaternion", q.shape[:-1], bad, rows[bad], _kq.normalize(*rows[bad].tolist())[-1])
-    return shaped(out, q.shape[:-1], (4,), out_dtype(q))
+    return shaped(units, q.shape[:-1], (4,), out_dtype(q)) if out is None else out
 
 
 @array_api

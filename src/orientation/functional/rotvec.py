@@ -20,17 +20,19 @@ __all__ = ["quat_from_rotvec", "rotvec_from_quat", "quat_from_axis_angle", "axis
 
 @c_twin
 @array_api
-def quat_from_rotvec(v: np.ndarray) -> np.ndarray:
+def quat_from_rotvec(v: np.ndarray, *, out: np.ndarray | None = None) -> np.ndarray:
     """Unit quaternions ``(..., 4)`` of rotation vectors ``(..., 3)`` (the exponential map);
-    ValueError for a non-finite vector or a norm beyond the float range."""
-    return map1(_kr.quat_from_rotvec, _kr.quat_from_rotvec_rows, v, 1, (4,), "rotation vector")
+    ValueError for a non-finite vector or a norm beyond the float range. ``out``: as
+    :func:`matrix_from_quat`'s."""
+    return map1(_kr.quat_from_rotvec, _kr.quat_from_rotvec_rows, v, 1, (4,), "rotation vector", out=out)
 
 
 @c_twin
 @array_api
-def rotvec_from_quat(q: np.ndarray) -> np.ndarray:
-    """Rotation vectors ``(..., 3)``, angle in [0, pi], of unit quaternions (the logarithm map)."""
-    return map1(_kr.rotvec_from_quat, _kr.rotvec_from_quat_rows, q, 1, (3,))
+def rotvec_from_quat(q: np.ndarray, *, out: np.ndarray | None = None) -> np.ndarray:
+    """Rotation vectors ``(..., 3)``, angle in [0, pi], of unit quaternions (the logarithm
+    map). ``out``: as :func:`matrix_from_quat`'s."""
+    return map1(_kr.rotvec_from_quat, _kr.rotvec_from_quat_rows, q, 1, (3,), out=out)
 
 
 @array_api
