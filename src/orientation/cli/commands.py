@@ -127,7 +127,7 @@ def _convert_file(plan: Plan, o: Any) -> None:
         bar = _progress(reader, o["quiet"])
         writer = writers.open_writer(sink, out_fmt, rest, out_names, plan.flags(), _tail(plan), o["csv_engine"])
         cols = names or _input_columns(reader, plan.source)
-        report = run(reader, writer, plan, cols, (lambda n: bar.update(n - bar.n)) if bar else (lambda n: None))
+        report = run(reader, writer, plan, cols, (lambda n: bar.update(n - bar.n)) if bar else None)
         writer.close()
         sink.commit()
     except BaseException:

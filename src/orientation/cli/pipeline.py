@@ -236,9 +236,13 @@ def _record(plan: Plan, reader: Any, report: Report, writer: Any, done: tuple[An
 
 
 def run(
-    reader: Any, writer: Any, plan: Plan, names: list[str], progress: Callable[[int], None], workers: int | None = None
+    reader: Any, writer: Any, plan: Plan, names: list[str], progress: Callable[[int], None] | None = None,
+    workers: int | None = None,
 ) -> Report:
     """Convert every chunk of ``reader`` into ``writer``; InputError on the first bad row unless skipping.
+
+    ``progress`` is called with how far reading has got (``reader.done()``) after each
+    chunk written.
 
     A reading thread hands each chunk, as it arrives, to ``workers`` converting threads
     (default :func:`_workers`; the kernels and pyarrow release the GIL), which check and
@@ -297,7 +301,8 @@ def run(
     try:
         while (future := results.get()) is not None:
             _record(plan, reader, report, writer, future.result())
-            progress(reader.done())
+            if progress is not None:
+                progress(reader.done())
         reading.join()
     finally:
         stop.set()

@@ -137,10 +137,11 @@ def _refine(
     """The geodesic (Gauss-Newton) or median (Weiszfeld) iteration of
     :func:`orientation.functional.statistics._refine` from the chordal means ``m (..., 4)``
     of the sets ``q (..., n, 4)`` with weights ``w (..., n)``: each step
-    ``m <- m exp(step)`` for the sets still moving, converged ones held by ``where``."""
-    iterations = xp.zeros_like(m[..., 0], dtype=xp.int64)
-    converged = xp.zeros_like(m[..., 0], dtype=xp.bool)
-    for _ in range(max_iterations):
+    ``m <- m exp(step)`` for the sets still moving, converged ones held by ``where``.
+    Traced by JAX, the steps are one ``lax.fori_loop`` (one body to compile, not
+    ``max_iterations``); eager input stops once every set has converged."""
+
+    def advance(m: Any, iterations: Any, converged: Any) -> tuple[Any, Any, Any]:
         v = rotvec_from_quat(quat_multiply(quat_conjugate(m)[..., None, :], q))
         if method == "geodesic":
             step = xp.sum(w[..., None] * v, axis=-2) / xp.sum(w, axis=-1)[..., None]
@@ -156,6 +157,17 @@ def _refine(
         m = xp.where(moving[..., None], quat_compose(m, quat_from_rotvec(step)), m)
         iterations = iterations + xp.where(moving, xp.ones_like(iterations), xp.zeros_like(iterations))
         converged = converged | (moving & (safe_norm(xp, xp.sum(step * step, axis=-1)) <= tol))
-        if not lazy and count(xp, ~converged) == 0:
-            break
+        return m, iterations, converged
+
+    state = (m, xp.zeros_like(m[..., 0], dtype=xp.int64), xp.zeros_like(m[..., 0], dtype=xp.bool))
+    if lazy and type(m).__module__.startswith("jax"):
+        import jax
+
+        state = jax.lax.fori_loop(0, max_iterations, lambda _, s: advance(*s), state)
+    else:
+        for _ in range(max_iterations):
+            state = advance(*state)
+            if not lazy and count(xp, ~state[2]) == 0:
+                break
+    m, iterations, converged = state
     return m * sign_nonneg(xp, m[..., :1]), iterations, converged
