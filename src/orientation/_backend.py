@@ -215,6 +215,14 @@ def checks_enabled() -> bool:
     return getattr(_state, "checkify", False)
 
 
+def torch_tracing() -> bool:
+    """Whether ``torch.compile`` is tracing now. It traces numpy arrays too (as tensors, by
+    ``torch._numpy``), and ``np.asarray`` of numbers: their values cannot be read, so
+    numpy data beside tensors is taken into torch there (torch is not imported here)."""
+    torch = sys.modules.get("torch")
+    return torch is not None and bool(torch.compiler.is_compiling())
+
+
 def is_lazy(x: Any) -> bool:
     """Whether the values of ``x`` are unknown while the code runs: JAX tracers, torch
     tensors under ``torch.compile`` or inside ``torch.func`` transforms. Bad input to

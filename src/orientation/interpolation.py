@@ -29,7 +29,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _arrays as A
 from . import functional as F
-from ._backend import asarray_like, check, is_lazy, namespace
+from ._backend import asarray_like, check, is_lazy, namespace, torch_tracing
 from ._validate import as_array, finite
 from .functional.interpolation import Path, quat_lerp, quat_nlerp, quat_power, quat_slerp
 from .rotation import Rotation, _wrap
@@ -170,10 +170,14 @@ def _nan_where(bad: Any, t: Any) -> Any:
     return xp.where(bad, xp.full_like(t, float("nan")), t)
 
 
-def key_times(times: ArrayLike, n: int, what: str) -> NDArray[np.float64]:
+def key_times(times: ArrayLike, n: int, what: str, keys: Any = None) -> NDArray[np.float64]:
     """Key times as float64 ``(n,)``, checked: finite, at least two, one per key (``n``
     keys, called ``what`` in messages), strictly increasing. Arrays of another
-    array-API library stay in it (their checks read single booleans only)."""
+    array-API library stay in it (their checks read single booleans only); so do the
+    times of tensor ``keys`` traced by ``torch.compile``, which cannot read numpy ones."""
+    if not A.foreign(times) and A.foreign(keys) and torch_tracing():
+        xp = namespace(keys)
+        times = xp.as_tensor(times, dtype=xp.float64, device=keys.device)
     if A.foreign(times):
         t = finite(times, "key times")
         _key_count(tuple(t.shape), n, what)
@@ -212,7 +216,7 @@ class _Keys:
             raise TypeError(f"expected rotations as a Rotation of shape (n,), got {type(rotations).__name__}")
         if rotations.ndim != 1:
             raise ValueError(f"expected rotations of shape (n,), got shape {rotations.shape}")
-        self.times = key_times(times, len(rotations), "rotations")
+        self.times = key_times(times, len(rotations), "rotations", rotations._q)
         self.quats = F.key_quats(rotations._q)
 
     def queries(self, times: ArrayLike) -> NDArray[np.float64]:

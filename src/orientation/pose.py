@@ -22,6 +22,7 @@ written here.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Iterator, Sequence
 from typing import Any
 
@@ -352,7 +353,7 @@ class RigidTransform:
         translations of the world frame."""
         o = _other(other)
         scale = float(length_scale)
-        if not (np.isfinite(scale) and scale >= 0.0):
+        if not (math.isfinite(scale) and scale >= 0.0):  # math: torch.compile traces numpy on numbers as tensors
             raise ValueError(f"expected a finite, nonnegative length_scale, got {length_scale!r}")
         return F.pose_distance(self._q, self._t, o._q, o._t, scale)[2]
 
@@ -501,7 +502,7 @@ class PoseSlerp:
         if p.ndim != 1:
             raise ValueError(f"expected poses of shape (n,), got shape {p.shape}")
         choice(path, "path", ("decoupled", "screw"))
-        self.times = key_times(times, len(p), "poses")
+        self.times = key_times(times, len(p), "poses", p._q)
         self.path = path
         self.extrapolate = bool(extrapolate)
         if A.foreign(p._q):  # arrays of another library stay in it
@@ -548,7 +549,7 @@ class PoseSpline:
         p = _other(poses)
         if p.ndim != 1:
             raise ValueError(f"expected poses of shape (n,), got shape {p.shape}")
-        self.times = key_times(times, len(p), "poses")
+        self.times = key_times(times, len(p), "poses", p._q)
         self.extrapolate = bool(extrapolate)
         self._spline = F.pose_spline_coefficients(p._q, p._t, self.times)
 

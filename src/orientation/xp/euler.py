@@ -5,8 +5,9 @@ Bernardes & Viollet 2022, every angle one ``atan2``), branch-free.
 Davenport angles (three unit axes, each orthogonal to the next) take the same path: the
 quaternion rotated by ``lam`` about the middle axis and projected on the axes is the
 Euler form (:func:`orientation._kernels.euler.davenport_abcd`). Their axes may be numpy
-(checked on the host as the numpy path checks them) or arrays of the data's library,
-then also batched ``(..., 3, 3)`` and checked on the device (NaN where invalid when traced).
+(checked on the host as the numpy path checks them; under ``torch.compile``, which traces
+numpy arrays as tensors, as tensor axes are) or arrays of the data's library, then also
+batched ``(..., 3, 3)`` and checked on the device (NaN where invalid when traced).
 
 Sequences are parsed as the numpy path parses them (:class:`orientation.EulerSequence`).
 Degrees are converted by one multiplication (the numpy path reduces them exactly first,
@@ -25,8 +26,8 @@ import numpy as np
 
 from ..functional.euler import _KINDS, _davenport_axes, _davenport_name, _plan, _report
 from .._backend import (
-    as_float, asarray_like, check, eps, is_foreign, is_lazy, namespace, parts, poison, row_text, safe_norm, stack,
-    where_text,
+    as_float, asarray_like, check, eps, is_foreign, is_lazy, is_torch, namespace, parts, poison, row_text, safe_norm,
+    stack, torch_tracing, where_text,
 )
 from .._validate import choice
 from .quaternion import multiply
@@ -179,8 +180,14 @@ def _unit_axes(xp: Any, axes: Any, ref: Any) -> tuple[list[list[Any]], Any]:
     Axes of another library may be batched ``(..., 3, 3)``; they are checked in their own
     dtype to 16 of its eps (ValueError in the numpy path's words when eager)."""
     if not is_foreign(axes):
-        n = asarray_like(xp, _davenport_axes(axes), ref)
-        return [parts(n[r, :], 3) for r in range(3)], None
+        if not (is_torch(xp) and torch_tracing()):
+            n = asarray_like(xp, _davenport_axes(axes), ref)
+            return [parts(n[r, :], 3) for r in range(3)], None
+        # torch.compile traces numpy arrays as tensors (torch._numpy): their values cannot be
+        # read, so they are checked as tensor axes are (the same unit axes, NaN where invalid)
+        if np.shape(axes) != (3, 3):
+            raise ValueError(f"expected three axes as an array of shape (3, 3), got {np.shape(axes)}")
+        axes = xp.as_tensor(axes, dtype=xp.float64, device=ref.device)
     a = as_float(namespace(axes), axes)
     if a.ndim < 2 or tuple(a.shape[-2:]) != (3, 3):
         raise ValueError(f"expected three axes as an array of shape (3, 3) (or (..., 3, 3)), got {tuple(a.shape)}")

@@ -62,10 +62,13 @@ def _finite_rows(xp: Any, a: Any, what: str) -> Any:
     return bad
 
 
-def _jacobian_apply(xp: Any, phi: Any, v: Any, inverse: bool) -> Any:
+def _jacobian_apply(xp: Any, phi: Any, v: Any, inverse: bool, coefficients: Any = None) -> Any:
     """``J_l(phi) v = v + a phi x v + b phi x (phi x v)``, or with ``inverse``
-    ``J_l(phi)^-1 v``: the kernels' coefficients (:func:`.calculus.jacobian_coefficients`)."""
-    a, b = jacobian_coefficients(xp, xp.sum(phi * phi, axis=-1, keepdims=True), inverse)
+    ``J_l(phi)^-1 v``: the kernels' coefficients (:func:`.calculus.jacobian_coefficients`),
+    or ``coefficients``, those ``(a, b)`` of ``phi`` computed before."""
+    if coefficients is None:
+        coefficients = jacobian_coefficients(xp, xp.sum(phi * phi, axis=-1, keepdims=True), inverse)
+    a, b = coefficients
     c1 = cross(xp, phi, v)
     return v + a * c1 + b * cross(xp, phi, c1)
 

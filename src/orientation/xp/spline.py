@@ -27,6 +27,7 @@ iteration, so no tolerance enters.
 
 from __future__ import annotations
 
+import contextlib
 import math
 from typing import Any
 
@@ -49,23 +50,38 @@ __all__ = [
 ]  # fmt: skip
 
 
-def _jr(xp: Any, phi: Any, v: Any, inverse: bool = False) -> Any:
-    """``J_r(phi) v`` (or ``J_r(phi)^-1 v``) ``= J_l(-phi) v``, broadcasting."""
+def _jr(xp: Any, phi: Any, v: Any, inverse: bool = False, coefficients: Any = None) -> Any:
+    """``J_r(phi) v`` (or ``J_r(phi)^-1 v``) ``= J_l(-phi) v``, broadcasting (``coefficients``
+    as :func:`.pose._jacobian_apply` takes them, of ``phi``'s ``|phi|^2``)."""
     if tuple(phi.shape) != tuple(v.shape):
         shape = batch_shape((phi, 1), (v, 1)) + (3,)
         phi, v = xp.broadcast_to(phi, shape), xp.broadcast_to(v, shape)
-    return _jacobian_apply(xp, -phi, v, inverse=inverse)
+    return _jacobian_apply(xp, -phi, v, inverse, coefficients)
 
 
-def _quadratic(xp: Any, r: Any, v: Any) -> Any:
-    """The part of the angular acceleration quadratic in ``v = r'``: ``(r.v) (d1 r x v +
-    d2 r x (r x v)) + b v x (r x v)`` (the kernels' ``quadratic_term``, the same series)."""
-    t2 = xp.sum(r * r, axis=-1, keepdims=True)
+def _quadratic_coefficients(xp: Any, t2: Any) -> tuple[Any, Any, Any]:
+    """``(b, d1, d2)`` of :func:`_quadratic` at ``t2 = |r|^2`` ``(..., 1)``."""
     _, b = jacobian_coefficients(xp, t2, False)
     d1, d2 = rate_coefficients(xp, t2)
+    return b, d1, d2
+
+
+def _quadratic(xp: Any, r: Any, v: Any, coefficients: Any = None) -> Any:
+    """The part of the angular acceleration quadratic in ``v = r'``: ``(r.v) (d1 r x v +
+    d2 r x (r x v)) + b v x (r x v)`` (the kernels' ``quadratic_term``, the same series;
+    ``coefficients`` those of :func:`_quadratic_coefficients` computed before)."""
+    if coefficients is None:
+        coefficients = _quadratic_coefficients(xp, xp.sum(r * r, axis=-1, keepdims=True))
+    b, d1, d2 = coefficients
     c = cross(xp, r, v)
     dp = xp.sum(r * v, axis=-1, keepdims=True)
     return dp * (d1 * c + d2 * cross(xp, r, c)) + b * cross(xp, v, c)
+
+
+def _quiet(xp: Any) -> Any:
+    """``np.errstate(all="ignore")`` for every library but torch, whose arithmetic never
+    warns and whose compiler cannot trace numpy's error state (a graph break)."""
+    return contextlib.nullcontext() if is_torch(xp) else np.errstate(all="ignore")
 
 
 def _swap01(xp: Any, a: Any) -> Any:
@@ -111,7 +127,7 @@ def spline_coefficients(keys: Any, times: Any) -> Any:
     d = dt[:, None]
     m = dt.shape[0]
     first, last = rv[:1, :] / d[:1, :], rv[-1:, :] / d[-1:, :]
-    with np.errstate(all="ignore"):  # (numpy-backed arrays) a diverged iteration is reported below
+    with _quiet(xp):  # (numpy-backed arrays) a diverged iteration is reported below
         inner, done = _inner_rates(xp, rv, d) if m > 1 else (rv[:0, :], None)
         rates = cat(xp, [first, inner, last], axis=0)
         w = rates[:-1, :]
@@ -161,8 +177,13 @@ def _inner_rates(xp: Any, rv: Any, d: Any) -> tuple[Any, Any]:
     # eps at the fixed point (torch's float32 ones cycle there), so the bound is 8 eps at least
     tol = max(_SPLINE_TOL, 8.0 * eps(rv))
 
+    # the arcs' coefficients are the same at every step: computed once, not in each step of
+    # the loop torch.compile unrolls (its graph for 8 keys: 3818 nodes, not 18967)
+    t2 = xp.sum(lo_rv * lo_rv, axis=-1, keepdims=True)
+    inverse_jr, quadratic = jacobian_coefficients(xp, t2, True), _quadratic_coefficients(xp, t2)
+
     def step(x: Any, done: Any) -> tuple[Any, Any]:  # once converged, x stays (as the numpy path stops)
-        y = b0 - _quadratic(xp, lo_rv, _jr(xp, lo_rv, x, inverse=True))
+        y = b0 - _quadratic(xp, lo_rv, _jr(xp, lo_rv, x, True, inverse_jr), quadratic)
         new = xp.reshape(xp.matmul(xp.reshape(y, (1, 3 * p)), inv_t), (p, 3))
         moved = xp.all(xp.abs(new - x) <= tol * (unit + xp.abs(new)))
         return xp.where(done, x, new), done | moved
@@ -229,7 +250,7 @@ def pose_spline_coefficients(q: Any, t: Any, times: Any) -> tuple[Any, ...]:
     exponent = spline_time_exponent(times)
     scaled = spline_times(times, exponent)
     rotation = spline_coefficients(keys, scaled)
-    with np.errstate(all="ignore"):  # (numpy-backed arrays) overflow is reported below
+    with _quiet(xp):  # (numpy-backed arrays) overflow is reported below
         rates = _cubic_rates(xp, t, scaled[1:] - scaled[:-1])
     bad = ~xp.all(xp.isfinite(rates))
     check(bad, bad, lambda _: "expected key translations a cubic spline can represent: its rates overflow the float range")

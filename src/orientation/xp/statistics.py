@@ -105,7 +105,8 @@ def grouping(batch: tuple[int, ...], axis: Any) -> tuple[tuple[int, ...], tuple[
     """``(kept axes, averaged axes, the result's batch shape, the size of each set)``."""
     axes = _axes(axis, len(batch))
     keep = tuple(i for i in range(len(batch)) if i not in axes)
-    return keep, axes, tuple(batch[i] for i in keep), math.prod(batch[i] for i in axes)
+    # a list: torch.compile cannot pass a generator to math.prod (a graph break)
+    return keep, axes, tuple(batch[i] for i in keep), math.prod([batch[i] for i in axes])
 
 
 def grouped(xp: Any, x: Any, group: tuple[Any, ...], tail: tuple[int, ...]) -> Any:
