@@ -422,3 +422,55 @@ def test_no_host_copy():
     assert isinstance(RotationSpline(times, keys)(queries, 2), torch.Tensor)
     poses = RigidTransform.from_components(no_host(_poses()[1]), keys)
     assert isinstance(PoseSlerp(times, poses, path="screw")(queries).translation, torch.Tensor)
+
+
+# -- curves built from numpy, queried at arrays of another library ------------------------------
+
+
+def _numpy_curves() -> dict[str, object]:
+    from orientation import RigidTransform, Slerp
+    from orientation.pose import PoseSlerp
+
+    keys = Rotation.from_quat(_keys("random"))
+    poses = RigidTransform.from_components(_poses()[1], keys)
+    return {
+        "Slerp": Slerp(TIMES, keys), "Squad": Squad(TIMES, keys), "RotationSpline": RotationSpline(TIMES, keys),
+        "PoseSlerp decoupled": PoseSlerp(TIMES, poses), "PoseSlerp screw": PoseSlerp(TIMES, poses, path="screw"),
+    }  # fmt: skip
+
+
+def _values(x):
+    """A curve's result as arrays: a rotation's quaternions, a pose's quaternion and translation."""
+    from orientation import RigidTransform
+
+    if isinstance(x, RigidTransform):
+        return [x.rotation.as_quat(), x.translation]
+    return [x.as_quat()] if isinstance(x, Rotation) else [x]
+
+
+@pytest.mark.parametrize("name", list(_numpy_curves()))
+def test_a_numpy_curve_at_queries_of_another_library_answers_in_that_library(be, name):
+    """As PoseSpline does: float64 results in the queries' library, the numpy curve's values
+    (the same formulas on the same key data), and, on torch, gradients in the queries."""
+    curve = _numpy_curves()[name]
+    for queries in (BETWEEN, ON_KEYS, BETWEEN.reshape(2, 3)):
+        for dtype in (np.float64, np.float32):  # float32 times are taken as the float64 numbers they are
+            want = _values(curve(queries.astype(dtype).astype(np.float64)))
+            got = _values(curve(be.put(queries.astype(dtype))))
+            for g, w in zip(got, want):
+                assert be.is_native(g) and be.get(g).dtype == np.float64 and be.get(g).shape == w.shape
+            assert _angle_eps(be.get(got[0]), want[0]) <= BUDGET
+            if len(want) > 1:
+                assert _translation_eps(be.get(got[1]), want[1]) <= BUDGET
+    if name == "RotationSpline":
+        for order in (1, 2):
+            rates = curve(be.put(BETWEEN), order)
+            assert be.is_native(rates) and np.allclose(be.get(rates), curve(BETWEEN, order), rtol=0, atol=64 * EPS64)
+    if be.name == "torch":
+        import torch
+
+        t = torch.tensor(BETWEEN, requires_grad=True)
+        _values(curve(t))[0].sum().backward()
+        step = 1e-6
+        fd = (np.sum(_values(curve(BETWEEN + step))[0], axis=-1) - np.sum(_values(curve(BETWEEN - step))[0], axis=-1))
+        assert np.allclose(t.grad.numpy(), fd / (2 * step), rtol=0, atol=1e-6)

@@ -321,3 +321,12 @@ def asarray_like(xp: Any, t: Any, ref: Any) -> Any:
         return xp.asarray(t, dtype=ref.dtype, device=device)
     except TypeError:
         return xp.asarray(t, dtype=ref.dtype)
+
+
+def join_queries(xp: Any, x: Any, *data: Any) -> tuple[Any, ...]:
+    """Queries ``x`` of another library at a curve built from numpy arrays: ``x`` as
+    float64 (the numpy curve's dtype), and ``data``'s numpy arrays as float64 arrays of
+    ``x``'s library and device (other items as they are), so the curve answers in the
+    queries' library, differentiable in them."""
+    x = x.to(xp.float64) if is_torch(xp) else xp.astype(x, xp.float64)
+    return (x, *(asarray_like(xp, a, x) if isinstance(a, np.ndarray) else a for a in data))

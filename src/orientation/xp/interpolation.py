@@ -18,7 +18,7 @@ from typing import Any
 from ..functional.interpolation import _PATHS
 from .._validate import choice
 from .._kernels.interpolation import GIVEN, LONG, SHORT
-from .._backend import asarray_like, is_torch, namespace, parts, safe_norm, stack
+from .._backend import asarray_like, is_foreign, is_torch, join_queries, namespace, parts, safe_norm, stack
 from ._ops import cat
 from .quaternion import atan2_over, multiply, sinc_cos
 from .rotvec import quat_from_rotvec
@@ -141,6 +141,9 @@ def slerp_keys(keys: Any, ends: Any, times: Any, queries: Any) -> Any:
     segment by ``searchsorted``, its ends by ``take``, then slerp along the keys as
     given. Differentiable in the keys, the key times and the queries."""
     xp = namespace(keys, ends, times, queries)
+    if not is_foreign(keys):  # a numpy curve at queries of another library (its ends: the numpy path's arcs)
+        queries, keys, times = join_queries(xp, queries, keys, times)
+        ends = keys[1:, :]
     seg, u, queries = _segments(xp, keys, times, queries)
     a, b = take(xp, keys, seg), take(xp, ends, seg)
     out = stack(xp, _slerp(xp, parts(a, 4), parts(b, 4), u, GIVEN))
@@ -169,6 +172,8 @@ def squad_keys(keys: Any, controls: Any, times: Any, queries: Any) -> Any:
     keys, the key times and the queries (at a key, the segment after it is taken: the
     derivative in time is that side's)."""
     xp = namespace(keys, controls, times, queries)
+    if not is_foreign(keys):  # a numpy curve at queries of another library
+        queries, keys, controls, times = join_queries(xp, queries, keys, controls, times)
     seg, u, queries = _segments(xp, keys, times, queries)
     nxt = seg + 1
     a = _slerp(xp, parts(take(xp, keys, seg), 4), parts(take(xp, keys, nxt), 4), u, GIVEN)

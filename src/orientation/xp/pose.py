@@ -18,8 +18,8 @@ from typing import Any
 import numpy as np
 
 from .._backend import (
-    asarray_like, batch_shape, check, eps, is_foreign, is_lazy, namespace, parts, poison, row_text, safe_norm,
-    sqrt_where, stack, where_text,
+    asarray_like, batch_shape, check, eps, is_foreign, is_lazy, join_queries, namespace, parts, poison, row_text,
+    safe_norm, sqrt_where, stack, where_text,
 )  # fmt: skip
 from .._kernels.pose import _DRIFT, DECOUPLED
 from .._validate import choice
@@ -280,6 +280,8 @@ def pose_slerp_keys(q: Any, t: Any, times: Any, x: Any, path: str = "decoupled")
     keys); differentiable in the keys, the key times and ``x``."""
     code = _PATHS[choice(path, "path", tuple(_PATHS))]
     xp = namespace(q, t, times, x)
+    if not is_foreign(q):  # a numpy curve at queries of another library
+        x, q, t, times = join_queries(xp, x, q, t, times)
     times = asarray_like(xp, times, q)
     x = asarray_like(xp, x, q)
     flat = xp.reshape(x, (-1,))

@@ -33,7 +33,9 @@ from typing import Any
 
 import numpy as np
 
-from .._backend import asarray_like, batch_shape, check, eps, is_foreign, is_lazy, is_torch, namespace, parts
+from .._backend import (
+    asarray_like, batch_shape, check, eps, is_foreign, is_lazy, is_torch, join_queries, namespace, parts,
+)  # fmt: skip
 from .._validate import choice
 from .._kernels.interpolation import SHORT
 from ..functional.interpolation import _SPLINE_MAX_ITER, _SPLINE_TOL, _time_exponent
@@ -210,6 +212,8 @@ def spline_keys(keys: Any, coefficients: Any, times: Any, t: Any, order: int = 0
     (3,)``; ``times`` and ``coefficients`` scaled by ``2^exponent``, ``t`` and the rates in
     the original unit. At a key, the segment after it (the curve is C2 there)."""
     xp = namespace(keys, coefficients, times, t)
+    if not is_foreign(keys):  # a numpy curve at queries of another library
+        t, keys, coefficients, times = join_queries(xp, t, keys, coefficients, times)
     times = asarray_like(xp, times, keys)
     t = asarray_like(xp, t, keys)
     flat = xp.reshape(_ldexp(xp, t, exponent), (-1,))
@@ -313,8 +317,8 @@ def pose_spline_keys(spline: tuple[Any, ...], x: Any, order: int = 0, frame: str
     choice(frame, "frame", ("body", "spatial", "world"))
     xp = namespace(spline[0], x)
     if not is_foreign(spline[0]):  # numpy's spline (float64) at queries of another library joins their library
-        x = x.to(xp.float64) if is_torch(xp) else xp.astype(x, xp.float64)
-        spline = tuple(asarray_like(xp, a, x) if isinstance(a, np.ndarray) else a for a in spline)
+        x, *joined = join_queries(xp, x, *spline)
+        spline = tuple(joined)
     keys, times, exponent, rotation = spline[:4]
     x = asarray_like(xp, x, keys)
     q = spline_keys(keys, rotation, times, x, 0, exponent)
