@@ -39,7 +39,7 @@ test: $(VENV)/.installed-test
 	$(BIN)/python -m pytest -q
 
 # the library against scipy, the scipy drop-in against scipy, rigid transforms against scipy's,
-# the command on a 10-million-row CSV and a 10-million-pose TUM file, on a 10^8-row Parquet
+# the command on a 10-million-row CSV and a 10-million-pose TUM file, what out= saves, on a 10^8-row Parquet
 # dataset (local, Dask), Polars' to_euler; with torch installed, tensors against roma, kornia,
 # scipy's array-API path and jaxlie (their extra installs the peers next to that torch)
 bench: $(VENV)/.installed-bench
@@ -48,6 +48,7 @@ bench: $(VENV)/.installed-bench
 	$(BIN)/python -m benchmarks.dropin_bench
 	$(BIN)/python -m benchmarks.pose_bench
 	$(BIN)/python -m benchmarks.cli_bench --rows 10000000 --repeats 5
+	$(BIN)/python -m benchmarks.out_bench
 	$(BIN)/python -m benchmarks.dataset_bench --rows 100000000 --files 100 --polars-rows 10000000
 	$(BIN)/python -m benchmarks.trajectory_bench --poses 10000000 --repeats 3
 	@if $(BIN)/python -c "import torch" 2>/dev/null; then \
