@@ -36,7 +36,7 @@ test: $(VENV)/.installed-test
 	@$(BIN)/python -c "import sys, orientation._kernels as k; sys.exit(not k.aot_loops())" 2>/dev/null \
 		|| $(BIN)/python -m orientation._kernels.aot src/orientation >/dev/null \
 		|| echo "warning: the ahead-of-time loop kernels could not be built; numba compiles them" >&2
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q --durations=25
 
 # the library against scipy, the scipy drop-in against scipy, rigid transforms against scipy's,
 # the command on a 10-million-row CSV and a 10-million-pose TUM file, what out= saves, on a 10^8-row Parquet

@@ -205,8 +205,9 @@ def test_euler_from_quat_counted_is_euler_from_quat_with_its_count_and_no_warnin
 def test_a_slow_chunk_does_not_hold_the_others(
     tmp_path: object, monkeypatch: pytest.MonkeyPatch, small_chunks: None
 ) -> None:
-    """With 2 threads, a chunk that takes 0.3 s is converted beside the next ones (not a timing
-    of speed: which chunks were checked while the slow one was still running)."""
+    """With 2 threads, a chunk that takes 0.3 s is converted beside the next ones, and no more
+    than 2 more are read meanwhile (not a timing of speed: which chunks were checked while
+    the slow one was still running)."""
     _threads(monkeypatch, 2)
     q = unit_quats(8 * CHUNK, 6)
     marker = q[0, 0]
@@ -228,5 +229,5 @@ def test_a_slow_chunk_does_not_hold_the_others(
     np.save(src, q)
     assert cli.main(["convert", "--from", "quat", "--to", "rotvec", "-i", src, "-o", dst]) == 0
     assert during  # the other thread went on meanwhile
-    assert len(during) <= 3  # at most workers + 2 chunks in flight: the slow one, 3 more read
+    assert len(during) <= 2  # at most workers + 1 chunks read and not written: the slow one, 2 more
     assert np.array_equal(np.load(dst), ops.rotvec_from_quat(ops.quat_normalize(q)))

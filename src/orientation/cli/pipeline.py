@@ -241,18 +241,18 @@ def run(
 ) -> Report:
     """Convert every chunk of ``reader`` into ``writer``; InputError on the first bad row unless skipping.
 
-    ``progress`` is called with how far reading has got (``reader.done()``) after each
-    chunk written.
-
     A reading thread hands each chunk, as it arrives, to ``workers`` converting threads
     (default :func:`_workers`; the kernels and pyarrow release the GIL), which check and
     convert a chunk each. This thread takes the results in file order, counts them and
     writes them, so the output, the report and the first error named are those of one
     chunk after another, and a chunk is written as soon as it and those before it are
     converted, whether or not more input has come (a pipe). An error ends the run at
-    once, even while the reading thread waits for input that is not coming. At most
-    ``workers + 2`` chunks are in flight; ``writer`` may format and write in a thread of
-    its own (:class:`~orientation.cli.writers.Background`).
+    once, even while the reading thread waits for input that is not coming. The reading
+    thread reads a chunk only while fewer than ``workers + 1`` are read and not yet
+    written, so memory is bounded by the chunks whatever the timing; ``writer`` may
+    format and write in a thread of its own (:class:`~orientation.cli.writers.Background`).
+    ``progress`` is called with how far reading has got (``reader.done()``) after each
+    chunk written.
     """
     import queue
     import threading
@@ -271,29 +271,29 @@ def run(
 
     n = workers or _workers()
     pool = ThreadPoolExecutor(n, thread_name_prefix="orientation-convert")
-    results: queue.Queue[Any] = queue.Queue(n)  # futures in file order, then None
+    results: queue.Queue[Any] = queue.Queue()  # futures in file order, then None
+    slots = threading.Semaphore(n + 1)  # chunks that may be read and not yet written
     stop = threading.Event()
 
-    def hand(item: Any) -> bool:
-        while not stop.is_set():
-            try:
-                results.put(item, timeout=0.1)
-                return True
-            except queue.Full:
-                pass
-        return False
-
     def read() -> None:
+        chunks = iter(reader)
         try:
-            for chunk in reader:
-                if stop.is_set() or not hand(pool.submit(convert, chunk)):
+            while True:
+                while not slots.acquire(timeout=0.1):
+                    if stop.is_set():
+                        return
+                if stop.is_set():
                     return
+                chunk = next(chunks, None)
+                if chunk is None:
+                    break
+                results.put(pool.submit(convert, chunk))
         except BaseException as exc:  # the reader's own errors (a malformed file), in their place
             failed: Future[Any] = Future()
             failed.set_exception(exc)
-            hand(failed)
+            results.put(failed)
             return
-        hand(None)
+        results.put(None)
 
     # a daemon: where the input is a pipe that stays open, an error ends the run without it
     reading = threading.Thread(target=read, name="orientation-read", daemon=True)
@@ -301,6 +301,7 @@ def run(
     try:
         while (future := results.get()) is not None:
             _record(plan, reader, report, writer, future.result())
+            slots.release()
             if progress is not None:
                 progress(reader.done())
         reading.join()
