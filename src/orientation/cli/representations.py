@@ -78,6 +78,10 @@ class Representation:
     gimbal: Callable[[np.ndarray], np.ndarray] | None = None
     counted: Callable[[np.ndarray, bool], tuple[np.ndarray, int]] | None = None
 
+    def __post_init__(self) -> None:
+        if (self.gimbal is None) != (self.counted is None):  # the pipeline counts locks by counted alone
+            raise TypeError(f"representation {self.name!r}: gimbal and counted come together")
+
     @property
     def width(self) -> int:
         return len(self.columns)

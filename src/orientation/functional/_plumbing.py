@@ -123,18 +123,12 @@ def map_rows(
     components in order, then a status if ``status``. ``out`` (one output only) is
     written and returned in place of a new array (:func:`out_rows`).
     """
+    target = None
     if out is not None:
-        batch = batch_shape(*args)
-        dtype = F32 if all(a.dtype == F32 for a, _ in args) else F64
-        target = out_rows(out, batch, out_tails[0], dtype, *(a for a, _ in args))
-        if target is None or not batch:
+        inputs = [a for a, _ in args]
+        target = out_rows(out, batch_shape(*args), out_tails[0], out_dtype(*inputs), *inputs)
+        if target is None or all(a.ndim == t for a, t in args):  # copied in: a float32 or strided out, one item
             return [put(out, map_rows(fn, loop, args, out_tails, what, status)[0])]
-        rows = [as_rows(a, t, batch) for a, t in args]
-        bad = loop(*rows, target)
-        if status and bad >= 0:
-            values = fn(*[v for r in rows for v in np.atleast_1d(r[bad]).tolist()])
-            raise fail(what, batch, bad, rows[0][bad], values[-1])
-        return [out]
     # A single item takes a microsecond or two, so its path is kept free of numpy calls
     # other than building the outputs.
     if len(args) == 1:
@@ -179,11 +173,13 @@ def map_rows(
     batch = batch_shape(*args)
     rows = [as_rows(a, t, batch) for a, t in args]
     n = rows[0].shape[0]
-    outs = [np.empty((n, math.prod(tail)) if tail else (n,)) for tail in out_tails]
+    outs = [target] if target is not None else [np.empty((n, math.prod(tail)) if tail else (n,)) for tail in out_tails]
     bad = loop(*rows, *outs)
     if status and bad >= 0:
         values = fn(*[v for r in rows for v in np.atleast_1d(r[bad]).tolist()])
         raise fail(what, batch, bad, rows[0][bad], values[-1])
+    if target is not None:
+        return [out]
     return [shaped(o, batch, tail, dtype) for o, tail in zip(outs, out_tails)]
 
 
