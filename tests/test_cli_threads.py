@@ -231,3 +231,41 @@ def test_a_slow_chunk_does_not_hold_the_others(
     assert during  # the other thread went on meanwhile
     assert len(during) <= 2  # at most workers + 1 chunks read and not written: the slow one, 2 more
     assert np.array_equal(np.load(dst), ops.rotvec_from_quat(ops.quat_normalize(q)))
+
+
+def test_a_failed_run_closes_the_readers_iterator_in_the_reading_thread(
+    tmp_path: object, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture, small_chunks: None
+) -> None:
+    """Chunk 0 fails at once while the reading thread is still reading chunk 1: the reader's
+    iterator is closed by the reading thread as it ends, not left to the garbage collector
+    (which may run in any thread, one of the reader's own among them; gc is off here)."""
+    import gc
+
+    _threads(monkeypatch, 2)
+    q = unit_quats(4 * CHUNK, 8)
+    q[3] = 0.0
+    closed_in: list[str] = []
+    ended = threading.Event()
+    chunks_of = io.NpyReader.__iter__
+
+    def slow_chunks(self: io.NpyReader):  # type: ignore[no-untyped-def]
+        try:
+            for i, chunk in enumerate(chunks_of(self)):
+                if i == 1:
+                    time.sleep(0.3)  # chunk 0 fails meanwhile and the run ends
+                yield chunk
+        finally:
+            closed_in.append(threading.current_thread().name)
+            ended.set()
+
+    monkeypatch.setattr(io.NpyReader, "__iter__", slow_chunks)
+    src, dst = f"{tmp_path}/in.npy", f"{tmp_path}/out.npy"
+    np.save(src, q)
+    gc.disable()
+    try:
+        assert cli.main(["convert", "--from", "quat", "--to", "rotvec", "-i", src, "-o", dst]) == 2
+        assert ended.wait(5.0), "the reader's iterator was left open"
+    finally:
+        gc.enable()
+    assert closed_in == ["orientation-read"]
+    assert "row 4: quat: quaternion is zero" in capsys.readouterr().err

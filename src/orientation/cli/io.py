@@ -332,16 +332,19 @@ class ArrowCsvReader(_CsvReader):
         from concurrent.futures import ThreadPoolExecutor
 
         # pyarrow parses without the GIL: blocks are cut in one thread and parsed in PARSERS at once
-        pool = ThreadPoolExecutor(PARSERS, thread_name_prefix="orientation-csv")
+        prefix = "orientation-csv"
+        pool = ThreadPoolExecutor(PARSERS, thread_name_prefix=prefix)
+        blocks = _blocks(self.file, record_end, self._done)
+        jobs = _ahead(((pool.submit(self._chunk, b), b, offset) for b, offset in blocks), depth=PARSERS)
         try:
-            blocks = _blocks(self.file, record_end, self._done)
-            jobs = _ahead(((pool.submit(self._chunk, b), b, offset) for b, offset in blocks), depth=PARSERS)
             for job, block, done in jobs:
                 chunk = self._number(job, block)
                 self._done = done
                 yield chunk
         finally:
-            pool.shutdown(wait=True, cancel_futures=True)
+            jobs.close()  # no more blocks submitted
+            # a parser is not joined from itself (this generator finalized in one of them)
+            pool.shutdown(wait=not threading.current_thread().name.startswith(prefix), cancel_futures=True)
 
 
 class PythonCsvReader(_CsvReader):

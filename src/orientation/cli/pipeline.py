@@ -235,6 +235,15 @@ def _record(plan: Plan, reader: Any, report: Report, writer: Any, done: tuple[An
     report.rows += len(q)
 
 
+def _failed(exc: BaseException) -> Any:
+    """A future that raises ``exc``."""
+    from concurrent.futures import Future
+
+    failed: Future[Any] = Future()
+    failed.set_exception(exc)
+    return failed
+
+
 def run(
     reader: Any, writer: Any, plan: Plan, names: list[str], progress: Callable[[int], None] | None = None,
     workers: int | None = None,
@@ -256,7 +265,7 @@ def run(
     """
     import queue
     import threading
-    from concurrent.futures import Future, ThreadPoolExecutor
+    from concurrent.futures import ThreadPoolExecutor
 
     deg = plan.source.degrees(plan.degrees)
     report = Report(locked={t.name: 0 for t in plan.targets if t.gimbal is not None})
@@ -282,17 +291,17 @@ def run(
                 while not slots.acquire(timeout=0.1):
                     if stop.is_set():
                         return
-                if stop.is_set():
-                    return
-                chunk = next(chunks, None)
-                if chunk is None:
+                chunk = None if stop.is_set() else next(chunks, None)
+                if chunk is None or stop.is_set():  # the end, or the run ended while reading
                     break
                 results.put(pool.submit(convert, chunk))
         except BaseException as exc:  # the reader's own errors (a malformed file), in their place
-            failed: Future[Any] = Future()
-            failed.set_exception(exc)
-            results.put(failed)
+            results.put(_failed(exc))
             return
+        finally:
+            # here, not wherever the garbage collector would finalize it: a reader's
+            # iterator may stop threads of its own, which must not be joined from themselves
+            getattr(chunks, "close", lambda: None)()
         results.put(None)
 
     # a daemon: where the input is a pipe that stays open, an error ends the run without it
