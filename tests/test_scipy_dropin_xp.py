@@ -233,9 +233,9 @@ def _run(call: Any) -> Any:
         return ["error", type(exc).__name__, str(exc)[:200]]
 
 
-def table(mode: str) -> dict[str, Any]:
-    """Every case on every backend through scipy and the drop-in (and, in array-API mode,
-    through the drop-in on a tensor that refuses the host)."""
+def table(mode: str, backends: list[str]) -> dict[str, Any]:
+    """Every case on each of ``backends`` through scipy and the drop-in (and, in array-API
+    mode with torch64 among them, through the drop-in on a tensor that refuses the host)."""
     from types import SimpleNamespace
 
     import scipy.spatial.transform as sst
@@ -249,10 +249,10 @@ def table(mode: str) -> dict[str, Any]:
     libs = {name: SimpleNamespace(R=m.Rotation, Slerp=m.Slerp, RS=m.RotationSpline, RT=m.RigidTransform)
             for name, m in (("scipy", sst), ("orientation", ost))}  # fmt: skip
     out: dict[str, Any] = {"array_api": [bool(SCIPY_ARRAY_API), ARRAY_API]}
-    conv = _converters()
+    conv = {b: x for b, x in _converters().items() if b in backends}
     for lib, ns in libs.items():
         out[lib] = {case: {b: _run(lambda: call(ns, x)) for b, x in conv.items()} for case, call in CASES.items()}
-    if mode == "on":
+    if mode == "on" and "torch64" in backends:
         out["no_host"] = {case: _run(lambda: call(libs["orientation"], no_host)) for case, call in CASES.items()}
     return out
 
@@ -260,22 +260,40 @@ def table(mode: str) -> dict[str, Any]:
 # -- the tests --------------------------------------------------------------------------
 
 
-def _child(mode: str) -> dict[str, Any]:
+# the children run at once, array-API mode in two (eager JAX compiles each operation it
+# meets for each shape and dtype: about 90 s for each JAX dtype through both libraries)
+_PARTS = (("off", BACKENDS), ("on", ("jax32", "torch32", "torch64", "strict32", "strict64")), ("on", ("jax64",)))
+
+
+def _child(mode: str, backends: tuple[str, ...]) -> subprocess.Popen[str]:
     env = dict(os.environ)
     env.pop("SCIPY_ARRAY_API", None)
     if mode == "on":
         env["SCIPY_ARRAY_API"] = "1"
     root = str(Path(__file__).resolve().parent.parent)
     env["PYTHONPATH"] = os.pathsep.join([root] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
-    run = subprocess.run([sys.executable, "-m", "tests.test_scipy_dropin_xp", mode], capture_output=True, text=True,
-                         cwd=root, env=env)  # fmt: skip
-    assert run.returncode == 0, run.stdout + run.stderr
-    return json.loads(run.stdout)
+    return subprocess.Popen([sys.executable, "-m", "tests.test_scipy_dropin_xp", mode, ",".join(backends)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=root, env=env)  # fmt: skip
 
 
 @pytest.fixture(scope="module")
 def tables() -> dict[str, dict[str, Any]]:
-    return {mode: _child(mode) for mode in ("off", "on")}
+    children = [(mode, _child(mode, backends)) for mode, backends in _PARTS]
+    out: dict[str, dict[str, Any]] = {}
+    for mode, child in children:
+        stdout, stderr = child.communicate()
+        assert child.returncode == 0, stdout + stderr
+        part = json.loads(stdout)
+        whole = out.setdefault(mode, {"array_api": part["array_api"], "orientation": {}, "scipy": {}})
+        assert whole["array_api"] == part["array_api"]
+        for lib in ("orientation", "scipy"):
+            for case, row in part[lib].items():
+                whole[lib].setdefault(case, {}).update(row)
+        whole.update({k: v for k, v in part.items() if k == "no_host"})
+    for mode in out:  # every case on every backend, once
+        for lib in ("orientation", "scipy"):
+            assert all(sorted(row) == sorted(BACKENDS) for row in out[mode][lib].values()), (mode, lib)
+    return out
 
 
 def _status(o: Any) -> str:
@@ -397,4 +415,4 @@ def test_scipy_sign_on_the_array_api_path_as_the_kernel(name):
 
 
 if __name__ == "__main__":
-    print(json.dumps(table(sys.argv[1])))
+    print(json.dumps(table(sys.argv[1], sys.argv[2].split(","))))
