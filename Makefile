@@ -30,13 +30,15 @@ demo: $(VENV)/.installed-runtime
 	$(BIN)/orientation convert --from euler:ZYX --degrees 30 20 10 --to quat,matrix
 
 # the loops compiled ahead of time are named after the kernels' sources: after a change to
-# those, they are built again (tests/test_aot.py checks they are there)
+# those, they are built again (tests/test_aot.py checks they are there); the tests run in one
+# process per core (up to 4), a file's tests in one of them, so each module's fixtures are made once
+TEST_JOBS ?= $(shell $(PYTHON) -c "import os; print(min(4, len(os.sched_getaffinity(0))))" 2>/dev/null || echo 2)
 test: $(VENV)/.installed-test
 	@$(BYTECODE)
 	@$(BIN)/python -c "import sys, orientation._kernels as k; sys.exit(not k.aot_loops())" 2>/dev/null \
 		|| $(BIN)/python -m orientation._kernels.aot src/orientation >/dev/null \
 		|| echo "warning: the ahead-of-time loop kernels could not be built; numba compiles them" >&2
-	$(BIN)/python -m pytest -q --durations=25
+	$(BIN)/python -m pytest -q -n $(TEST_JOBS) --dist loadfile --durations=25
 
 # the library against scipy, the scipy drop-in against scipy, rigid transforms against scipy's,
 # the command on a 10-million-row CSV and a 10-million-pose TUM file, what out= saves, on a 10^8-row Parquet
