@@ -280,6 +280,17 @@ def test_series_round_trip_batched(jit):
 
 
 @pytest.mark.parametrize("frame", ["body", "world"])
+def test_a_step_whose_rotation_vector_overflows_is_an_error(frame, jit):
+    """Finite velocities and steps whose product is not (1e300 rad/s for 1e10 s): a
+    ValueError naming the step and the item, not orientations left unwritten."""
+    w = np.zeros((3, 2, 3))
+    w[1, 1, 0] = 1e300
+    with pytest.raises(ValueError, match=r"step 1 \(item \(1,\)\).*overflow"):
+        calculus.integrate_series(np.array([1.0, 0.0, 0.0, 0.0]), w, 1e10, frame)
+    assert np.isfinite(calculus.integrate_series(np.array([1.0, 0.0, 0.0, 0.0]), w, 1e-300, frame)).all()
+
+
+@pytest.mark.parametrize("frame", ["body", "world"])
 def test_ten_million_steps_stay_rotations(frame):
     """integrate_series over 10^7 steps (in chunks of 10^6, each starting where the last
     ended): every orientation on the way within a few eps of unit norm, and the matrices

@@ -191,7 +191,14 @@ def integrate_series(q: np.ndarray, omega: ArrayLike, dt: ArrayLike, frame: Fram
         d = d.reshape(d.shape + (1,) * (len(batch) + 1 - d.ndim))
     dd = np.ascontiguousarray(np.broadcast_to(d, (n,) + batch), dtype=np.float64).reshape(-1)
     out = np.empty(((n + 1) * q0.shape[0], 4))
-    _kc.integrate_series_rows(q0, om, dd, frame == "world", out)
+    r = int(_kc.integrate_series_rows(q0, om, dd, frame == "world", out))
+    if r >= 0:
+        step, item = divmod(r, q0.shape[0])
+        where = f" (item {tuple(int(i) for i in np.unravel_index(item, batch))})" if batch else ""
+        raise ValueError(
+            f"step {step}{where}: omega dt overflows (the step's rotation vector is not finite): "
+            f"omega = {om[r].tolist()}, dt = {float(dd[r])!r}"
+        )
     dtype = np.float32 if q.dtype == np.float32 and w.dtype == np.float32 else np.float64
     return out.reshape((n + 1,) + batch + (4,)).astype(dtype, copy=False)
 
