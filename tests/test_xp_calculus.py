@@ -156,16 +156,187 @@ def test_jax_jit_vmap_grad_and_traced_bad_input():
     assert np.isfinite(out[0]).all() and np.isnan(out[1]).all()
 
 
-def test_numpy_only_functions_refuse_tensors_by_name(be):
-    """What the array-API path does not cover says so, instead of copying to numpy."""
+def test_angular_velocity_and_integration_take_tensors(be):
+    """Made of operations that take tensors."""
     q = be.put(np.array([[1.0, 0.0, 0.0, 0.0]]))
-    with pytest.raises(TypeError, match="integrate_series takes numpy arrays only"):
-        calculus.integrate_series(q, be.put(np.ones((2, 1, 3))), 0.1)
-    with pytest.raises(TypeError, match="angular_velocity_from_euler_rates takes numpy arrays only"):
-        calculus.euler_rates_to_angular_velocity(be.put(np.ones(3)), be.put(np.ones(3)), "ZYX")
-    with pytest.raises(TypeError, match="euler_rates_from_angular_velocity takes numpy arrays only"):
-        calculus.angular_velocity_to_euler_rates(be.put(np.ones(3)), be.put(np.ones(3)), "ZYX")
-    # angular velocity and integration are made of operations that take tensors
     w = calculus.angular_velocity(q, be.put(np.array([[0.0, 1.0, 0.0, 0.0]])), 0.5)
     assert be.is_native(w)
     np.testing.assert_allclose(be.get(w), [[2 * math.pi, 0.0, 0.0]], atol=8 * EPS64)
+
+
+# -- integrate_series and the Euler-rate conversions --------------------------------------
+
+SEQS = ["XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX", "XYX", "XZX", "YXY", "YZY", "ZXZ", "ZYZ"]
+
+
+def _series_inputs() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    g = np.random.default_rng(21)
+    q0 = np.array([[1.0, 0.0, 0.0, 0.0], [0.5, 0.5, 0.5, 0.5], [0.0, 0.0, 0.0, 1.0]])  # identity, generic, a half turn
+    w = g.standard_normal((40, 3, 3)) * 3.0
+    w[5] = 0.0  # steps of no rotation
+    w[6, 1] = [1e-9, 0.0, -1e-9]
+    return q0, w, g.uniform(0.01, 0.2, (40, 3))
+
+
+@pytest.mark.parametrize("frame", ["body", "world"])
+def test_integrate_series_matches_numpy(be, frame):
+    """40 steps from the identity, a generic rotation and a half turn, zero and tiny steps
+    among them; per-step, scalar and numpy time steps: within 16 eps of the kernel's."""
+    q0, w, dt = _series_inputs()
+    for step in (be.put(dt), 0.05, dt):
+        ref = calculus.integrate_series(q0, w, step if isinstance(step, float) else dt, frame)
+        got = calculus.integrate_series(be.put(q0), be.put(w), step, frame)
+        assert be.is_native(got) and tuple(got.shape) == (41, 3, 4)
+        err = np.abs(be.get(got) - ref).max() / EPS64
+        assert err <= 16, err
+    # numpy start and velocities beside tensor time steps: the time steps' library
+    got = calculus.integrate_series(q0, w, be.put(dt), frame)
+    assert be.is_native(got) and np.abs(be.get(got) - calculus.integrate_series(q0, w, dt, frame)).max() <= 16 * EPS64
+    # one start broadcast against a batch of series
+    got = calculus.integrate_series(be.put(q0[1]), be.put(w), 0.05, frame)
+    assert np.abs(be.get(got) - calculus.integrate_series(q0[1], w, 0.05, frame)).max() <= 16 * EPS64
+
+
+@pytest.mark.parametrize("frame", ["body", "world"])
+@pytest.mark.parametrize("seq", SEQS + [s.lower() for s in SEQS[::5]])
+def test_euler_rates_match_numpy(be, seq, frame):
+    """Both directions, every sequence (some extrinsic), against the numpy path."""
+    g = np.random.default_rng(22)
+    a = g.uniform(-1.2, 1.2, (20, 3))
+    a[:, 1] += 1.6 if seq[0] == seq[2] else 0.0  # proper sequences: away from their lock at 0
+    r = g.standard_normal((20, 3))
+    w = calculus.euler_rates_to_angular_velocity(a, r, seq, frame=frame)
+    got = calculus.euler_rates_to_angular_velocity(be.put(a), be.put(r), seq, frame=frame)
+    assert be.is_native(got)
+    assert np.abs(be.get(got) - w).max() <= 8 * EPS64 * np.abs(w).max()
+    back = calculus.angular_velocity_to_euler_rates(be.put(a), be.put(w), seq, frame=frame)
+    assert be.is_native(back)
+    ref = calculus.angular_velocity_to_euler_rates(a, w, seq, frame=frame)
+    assert np.abs(be.get(back) - ref).max() <= 64 * EPS64 * np.abs(ref).max()
+
+
+def test_euler_rates_in_degrees_and_numpy_beside_tensors(be):
+    a, r = np.array([[10.0, 20.0, 30.0]]), np.array([[1.0, -2.0, 0.5]])
+    w = calculus.euler_rates_to_angular_velocity(a, r, "ZYX", degrees=True)
+    got = calculus.euler_rates_to_angular_velocity(be.put(a), r, "ZYX", degrees=True)
+    assert be.is_native(got)
+    assert np.abs(be.get(got) - w).max() <= 4 * EPS64
+    back = calculus.angular_velocity_to_euler_rates(be.put(a), be.put(w), "ZYX", degrees=True)
+    assert np.abs(be.get(back) - r).max() <= 64 * EPS64
+
+
+def test_euler_rates_at_gimbal_lock_on_tensors(be):
+    """NaN rates at the lock, counted and reported as on numpy (warn, raise, ignore)."""
+    import warnings
+
+    a = be.put(np.array([[0.3, math.pi / 2, 0.1], [0.1, 0.2, 0.3], [0.0, -math.pi / 2, 2.0]]))
+    w = be.put(np.ones((3, 3)))
+    with pytest.warns(UserWarning, match="2 of 3 rotations are at gimbal lock for ZYX"):
+        rates = be.get(calculus.angular_velocity_to_euler_rates(a, w, "ZYX"))
+    assert np.isnan(rates[[0, 2]]).all() and np.isfinite(rates[1]).all()
+    np.testing.assert_allclose(rates[1], calculus.angular_velocity_to_euler_rates(be.get(a)[1], np.ones(3), "ZYX"),
+                               rtol=64 * EPS64)  # fmt: skip
+    with pytest.raises(ValueError, match="2 of 3 rotations are at gimbal lock"):
+        calculus.angular_velocity_to_euler_rates(a, w, "ZYX", gimbal="raise")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert np.isnan(be.get(calculus.angular_velocity_to_euler_rates(a, w, "ZYX", gimbal="ignore"))[0]).all()
+
+
+def test_series_and_rates_errors_on_tensors(be):
+    q = be.put(np.array([1.0, 0.0, 0.0, 0.0]))
+    w = np.zeros((3, 2, 3))
+    w[1, 1, 2] = np.inf
+    with pytest.raises(ValueError, match="finite angular velocities"):
+        calculus.integrate_series(q, be.put(w), 0.1)
+    with pytest.raises(ValueError, match="finite positive time steps"):
+        calculus.integrate_series(q, be.put(np.zeros((3, 2, 3))), be.put(np.array([0.1, 0.0, 0.1])))
+    with pytest.raises(ValueError, match="finite positive time steps"):
+        calculus.integrate_series(q, be.put(np.zeros((3, 2, 3))), -1.0)
+    with pytest.raises(ValueError, match=r"shape \(n, \.\.\., 3\)"):
+        calculus.integrate_series(q, be.put(np.zeros(3)), 0.1)
+    big = np.zeros((2, 3))
+    big[1, 0] = 1e300
+    with pytest.raises(ValueError, match=r"step 1: omega dt overflows .* omega = \[1e\+300, 0.0, 0.0\], dt = 1"):
+        calculus.integrate_series(q, be.put(big), 1e10)
+    two = np.zeros((2, 2, 3))
+    two[1, 1, 0] = 1e300
+    with pytest.raises(ValueError, match=r"step 1 \(item \(1,\)\): omega dt overflows"):
+        calculus.integrate_series(q, be.put(two), be.put(np.array([1.0, 1e10])))
+    with pytest.raises(ValueError, match="finite Euler angles"):
+        calculus.euler_rates_to_angular_velocity(be.put(np.array([0.0, np.nan, 0.0])), be.put(np.ones(3)), "ZYX")
+    with pytest.raises(ValueError, match="three-axis sequence"):
+        calculus.euler_rates_to_angular_velocity(be.put(np.zeros(3)), be.put(np.ones(3)), "ZY")
+
+
+def test_series_and_rates_keep_the_dtype_and_make_no_host_copy():
+    torch = pytest.importorskip("torch", reason="torch not installed")
+    q0, w, dt = _series_inputs()
+    for dtype in (np.float32, np.float64):
+        outs = [
+            calculus.integrate_series(no_host(q0.astype(dtype)), no_host(w.astype(dtype)), 0.05),
+            calculus.integrate_series(no_host(q0.astype(dtype)), no_host(w.astype(dtype)), no_host(dt.astype(dtype))),
+            calculus.euler_rates_to_angular_velocity(no_host(w[0].astype(dtype)), no_host(w[1].astype(dtype)), "ZYX"),
+            calculus.angular_velocity_to_euler_rates(no_host(w[0].astype(dtype)), no_host(w[1].astype(dtype)), "XYX",
+                                                     frame="world", gimbal="ignore"),
+        ]  # fmt: skip
+        assert {type(o).__name__ for o in outs} == {"NoHost"}
+        assert {o.dtype for o in outs} == {torch.as_tensor(np.zeros(1, dtype)).dtype}
+
+
+@pytest.mark.parametrize("frame", ["body", "world"])
+def test_series_and_rates_gradcheck(frame):
+    """torch gradcheck (float64 finite differences) through 6 steps (one of no rotation, one
+    of 1e-9 rad) in the start and the velocities, and through both Euler-rate maps."""
+    torch = pytest.importorskip("torch", reason="torch not installed")
+    q0, w, dt = _series_inputs()
+    qt = torch.tensor(q0[:2], requires_grad=True)
+    wt = torch.tensor(w[3:9, :2], requires_grad=True)
+    dtt = torch.tensor(dt[3:9, :2], requires_grad=True)
+    assert torch.autograd.gradcheck(lambda q, v, d: calculus.integrate_series(q, v, d, frame), (qt, wt, dtt))
+    a = torch.tensor([[0.3, 0.4, -1.0], [0.0, 0.0, 0.0], [2.0, -1.2, 0.5]], dtype=torch.float64, requires_grad=True)
+    r = torch.tensor(w[0], requires_grad=True)
+    assert torch.autograd.gradcheck(lambda x, y: calculus.euler_rates_to_angular_velocity(x, y, "ZYX", frame=frame), (a, r))
+    assert torch.autograd.gradcheck(lambda x, y: calculus.angular_velocity_to_euler_rates(x, y, "XZY", frame=frame),
+                                    (a, r))  # fmt: skip
+
+
+def test_series_and_rates_under_jax_jit_vmap_and_grad():
+    """One ``lax.scan``: jit and vmap agree with numpy; the gradient of the last orientation
+    in the velocities agrees with central differences; traced bad input is NaN from its
+    step on, and traced gimbal lock is NaN without a warning."""
+    pytest.importorskip("jax", reason="jax not installed")
+    pytest.importorskip("array_api_compat", reason="array_api_compat not installed")
+    import warnings
+
+    get("jax")
+    import jax
+    import jax.numpy as jnp
+
+    q0, w, dt = _series_inputs()
+    f = jax.jit(lambda q, v, d: calculus.integrate_series(q, v, d))
+    np.testing.assert_allclose(np.asarray(f(q0, w, dt)), calculus.integrate_series(q0, w, dt), atol=16 * EPS64)
+    per = jax.vmap(lambda q, v, d: calculus.integrate_series(q, v, d), in_axes=(0, 1, 1), out_axes=1)(q0, w, dt)
+    np.testing.assert_allclose(np.asarray(per), calculus.integrate_series(q0, w, dt), atol=16 * EPS64)
+
+    def last(v: jnp.ndarray) -> jnp.ndarray:
+        return jnp.sum(calculus.integrate_series(q0[1], v, 0.05)[-1] * jnp.array([0.1, -0.7, 0.3, 0.5]))
+
+    v = jnp.asarray(w[:8, 1])
+    grad = np.asarray(jax.grad(last)(v))
+    h, fd = 1e-6, np.zeros((8, 3))
+    for i in range(8):
+        for j in range(3):
+            e = np.zeros((8, 3))
+            e[i, j] = h
+            fd[i, j] = (float(last(v + e)) - float(last(v - e))) / (2 * h)
+    np.testing.assert_allclose(grad, fd, atol=1e-8)
+    bad = w[:, :1].copy()
+    bad[10, 0, 0] = np.nan
+    out = np.asarray(f(q0[:1], bad, 0.05))
+    assert np.isfinite(out[:11]).all() and np.isnan(out[11:]).all()
+    lock = jnp.asarray([[0.3, math.pi / 2, 0.1], [0.1, 0.2, 0.3]])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        rates = np.asarray(jax.jit(lambda a: calculus.angular_velocity_to_euler_rates(a, jnp.ones((2, 3)), "ZYX"))(lock))
+    assert np.isnan(rates[0]).all() and np.isfinite(rates[1]).all()

@@ -33,7 +33,7 @@ from .._backend import asarray_like, namespace
 from .._kernels import calculus as _kc
 from .._validate import as_array, choice, warn
 from ._plumbing import RAD_PER_DEG, map_rows
-from ._seam import array_api, numpy_only
+from ._seam import array_api
 from .euler import EulerSequence, lock_tolerance
 from .pose import exp_coords_from_pose, pose_from_exp_coords, pose_inverse, pose_multiply
 from .quaternion import quat_compose, quat_conjugate, quat_multiply, quat_rotate
@@ -170,7 +170,13 @@ def integrate(q: np.ndarray, omega: ArrayLike, dt: ArrayLike, frame: Frame = "bo
     return quat_compose(q, step) if frame == "body" else quat_compose(step, q)
 
 
-@numpy_only("its steps run in one compiled loop")
+def overflow_text(step: int, item: tuple[int, ...], omega: str, dt: str) -> str:
+    """What :func:`integrate_series` says of a step whose ``omega dt`` is not finite."""
+    where = f" (item {item})" if item else ""
+    return f"step {step}{where}: omega dt overflows (the step's rotation vector is not finite): omega = {omega}, dt = {dt}"
+
+
+@array_api
 def integrate_series(q: np.ndarray, omega: ArrayLike, dt: ArrayLike, frame: Frame = "body") -> NDArray[np.floating]:
     """Orientations ``(n + 1, ..., 4)`` from unit quaternions ``q`` ``(..., 4)`` through ``n`` steps.
 
@@ -194,11 +200,8 @@ def integrate_series(q: np.ndarray, omega: ArrayLike, dt: ArrayLike, frame: Fram
     r = int(_kc.integrate_series_rows(q0, om, dd, frame == "world", out))
     if r >= 0:
         step, item = divmod(r, q0.shape[0])
-        where = f" (item {tuple(int(i) for i in np.unravel_index(item, batch))})" if batch else ""
-        raise ValueError(
-            f"step {step}{where}: omega dt overflows (the step's rotation vector is not finite): "
-            f"omega = {om[r].tolist()}, dt = {float(dd[r])!r}"
-        )
+        item_index = tuple(int(i) for i in np.unravel_index(item, batch)) if batch else ()
+        raise ValueError(overflow_text(step, item_index, str(om[r].tolist()), repr(float(dd[r]))))
     dtype = np.float32 if q.dtype == np.float32 and w.dtype == np.float32 else np.float64
     return out.reshape((n + 1,) + batch + (4,)).astype(dtype, copy=False)
 
@@ -215,12 +218,11 @@ def _euler_rate_matrix(angles: np.ndarray, seq: Any, frame: str) -> tuple[np.nda
     rotation about the fixed unit axis ``e`` at rate ``a'`` has ``dR/dt = a' [e]x R``, and
     ``A [e]x A^T = [A e]x`` moves each axis into the world frame.
     """
-    s = EulerSequence.parse(seq)
-    i, j, k = s.three_axes("Euler angle kinematics")
+    intrinsic, (i, j, k) = _euler_axes(seq)
     eye = np.eye(3)
     e = [eye[i], eye[j], eye[k]]
     q = [quat_from_axis_angle(np.broadcast_to(e[n], angles.shape), angles[..., n]) for n in range(3)]
-    if s.intrinsic:
+    if intrinsic:
         r1, r12 = q[0], quat_multiply(q[0], q[1])
         cols = [np.broadcast_to(e[0], angles.shape), quat_rotate(r1, e[1]), quat_rotate(r12, e[2])]
         full = quat_multiply(r12, q[2])
@@ -234,6 +236,25 @@ def _euler_rate_matrix(angles: np.ndarray, seq: Any, frame: str) -> tuple[np.nda
     return np.stack(cols, axis=-1), full
 
 
+def _euler_axes(seq: Any) -> tuple[bool, tuple[int, int, int]]:
+    """Whether ``seq`` is intrinsic, and the indices of its three axes."""
+    s = EulerSequence.parse(seq)
+    return s.intrinsic, s.three_axes("Euler angle kinematics")
+
+
+def _report_rates_lock(n: int, size: int, seq: Any, gimbal: str) -> None:
+    """Warn or raise, as ``gimbal`` says, that ``n`` of ``size`` rotations are at gimbal lock."""
+    if not n or gimbal == "ignore":
+        return
+    message = (
+        f"{n} of {size} rotations are at gimbal lock for {seq}: the Euler angle rates are not determined "
+        "there and were set to NaN"
+    )
+    if gimbal == "raise":
+        raise ValueError(message + "; gimbal='warn' or 'ignore' returns NaN instead")
+    warn(message + "; gimbal='ignore' silences this, gimbal='raise' makes it an error")
+
+
 def _euler_args(angles: ArrayLike, rates: ArrayLike, what: str, degrees: bool) -> tuple[np.ndarray, np.ndarray]:
     a = _vec(angles, "Euler angles")
     r = _vec(rates, what)
@@ -242,7 +263,7 @@ def _euler_args(angles: ArrayLike, rates: ArrayLike, what: str, degrees: bool) -
     return a, r
 
 
-@numpy_only("the Euler-rate matrices are built in numpy")
+@array_api
 def angular_velocity_from_euler_rates(
     angles: ArrayLike, rates: ArrayLike, seq: Any, *, frame: Frame = "body", degrees: bool = False
 ) -> NDArray[np.floating]:
@@ -259,7 +280,7 @@ def angular_velocity_from_euler_rates(
     return np.einsum("...ij,...j->...i", e, r)
 
 
-@numpy_only("the Euler-rate matrices are built in numpy")
+@array_api
 def euler_rates_from_angular_velocity(
     angles: ArrayLike,
     omega: ArrayLike,
@@ -290,15 +311,7 @@ def euler_rates_from_angular_velocity(
     safe = np.where(locked[..., None, None], np.eye(3), e)
     rates = np.linalg.solve(safe, w[..., None])[..., 0]
     rates = np.where(locked[..., None], np.nan, rates)
-    n = int(np.count_nonzero(locked))
-    if n and gimbal != "ignore":
-        message = (
-            f"{n} of {locked.size} rotations are at gimbal lock for {seq}: the Euler angle rates are not "
-            "determined there and were set to NaN"
-        )
-        if gimbal == "raise":
-            raise ValueError(message + "; gimbal='warn' or 'ignore' returns NaN instead")
-        warn(message + "; gimbal='ignore' silences this, gimbal='raise' makes it an error")
+    _report_rates_lock(int(np.count_nonzero(locked)), locked.size, seq, gimbal)
     return rates / RAD_PER_DEG if degrees else rates
 
 

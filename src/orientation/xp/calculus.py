@@ -16,17 +16,27 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from .._backend import check, horner, namespace, parts, poison, row_text, sqrt_where, where_text
+import numpy as np
+
+from .._backend import (
+    _broadcast_shape, asarray_like, check, horner, is_foreign, is_lazy, namespace, parts, poison, row_text, sqrt_where,
+    where_text,
+)
 from .._kernels.calculus import _B, _C, THETA_SERIES
-from .._validate import as_array
-from ._ops import cat
+from .._validate import as_array, choice
+from ..functional._plumbing import RAD_PER_DEG
+from ..functional.calculus import _dt, _euler_axes, _report_rates_lock, overflow_text
+from ..functional.euler import lock_tolerance
+from ._ops import cat, count, recip
 from .matrix import matrix_from_quat
-from .quaternion import sinc_cos
+from .quaternion import product, quat_conjugate, quat_multiply, quat_rotate, sinc_cos
+from .rotvec import quat_from_axis_angle, quat_from_rotvec
 
 __all__ = [
     "hat", "vee", "left_jacobian", "right_jacobian", "left_jacobian_inv", "right_jacobian_inv",
     "se3_hat", "se3_vee", "se3_left_jacobian", "se3_right_jacobian", "se3_left_jacobian_inv",
-    "se3_right_jacobian_inv", "se3_adjoint",
+    "se3_right_jacobian_inv", "se3_adjoint", "integrate_series", "angular_velocity_from_euler_rates",
+    "euler_rates_from_angular_velocity",
 ]  # fmt: skip
 
 #: below this angle the SE(3) coefficients b2 and c3 are series (the kernels' ``t < 2``)
@@ -221,3 +231,151 @@ def se3_adjoint(q: Any, t: Any) -> Any:
     c = hat(t) @ r
     r = xp.broadcast_to(r, tuple(c.shape)) if tuple(r.shape) != tuple(c.shape) else r
     return _block6(xp, r, r, c)
+
+
+# -- integration and Euler angle kinematics ---------------------------------------------
+
+
+def _joined(xp: Any, a: Any, like: Any) -> Any:
+    """``a`` (checked already) in the library of ``like``, if it is not there yet."""
+    return a if is_foreign(a) else asarray_like(xp, a, like)
+
+
+def _time_steps(xp: Any, dt: Any, like: Any) -> tuple[Any, Any]:
+    """Time steps as an array of ``like``'s library, and where they are not finite and
+    positive: eager input raises (numpy's by :func:`orientation.functional.calculus._dt`),
+    traced input gives those rows to poison."""
+    if not is_foreign(dt):
+        return asarray_like(xp, _dt(dt), like), None
+    d = as_array(dt, (), "time steps")
+    bad = ~(xp.isfinite(d) & (d > 0.0))
+    check(d, bad, lambda i: f"expected finite positive time steps, got {row_text(d, i, 0)}{where_text(i)}")
+    return d, bad
+
+
+def integrate_series(q: Any, omega: Any, dt: Any, frame: str = "body") -> Any:
+    """Orientations ``(n + 1, ..., 4)`` from unit quaternions ``q`` through the ``n`` steps
+    of ``omega`` ``(n, ..., 3)`` with time steps ``dt`` (a scalar or ``(n, ...)``), as
+    :func:`orientation.functional.calculus.integrate_series`: each step the exact
+    ``q exp(omega dt)`` (body) or ``exp(omega dt) q`` (world), renormalised.
+
+    The steps' exponentials are taken at once; the products run one step after another,
+    under JAX as one ``lax.scan`` (one body to compile), elsewhere as a loop of ``n``
+    steps (which ``torch.compile`` unrolls). Invalid input raises (eager) or makes NaN
+    the orientations from its step on (traced)."""
+    choice(frame, "frame", ("body", "world"))
+    w, _ = _checked(omega, 3, "angular velocities")
+    if w.ndim < 2:
+        raise ValueError(f"expected angular velocities of shape (n, ..., 3), got {tuple(w.shape)}")
+    q = as_array(q, (4,), "quaternions")
+    xp = namespace(q, w, dt)
+    like = next(x for x in (w, q, dt) if is_foreign(x))
+    q, w = _joined(xp, q, like), _joined(xp, w, like)
+    d, bad = _time_steps(xp, dt, w)
+    if d.ndim:  # (n,) or (n, ...): its first axis along the steps
+        aligned = tuple(d.shape) + (1,) * (w.ndim - 1 - d.ndim)
+        d, bad = xp.reshape(d, aligned), None if bad is None else xp.reshape(bad, aligned)
+    v = w * d[..., None]
+    x, y, z = parts(v, 3)
+    over = ~xp.isfinite(x * x + y * y + z * z)  # omega and dt are finite: their product overflows
+
+    def message(i: Any) -> str:
+        step_dt = xp.broadcast_to(d, tuple(v.shape[:-1]))[i]
+        return overflow_text(i[0], tuple(i[1:]), row_text(w, i, 1), row_text(step_dt, (), 0))
+
+    check(v, over, message)
+    steps = quat_from_rotvec(v)
+    if bad is not None:
+        steps = poison(xp, bad, steps)
+    n = w.shape[0]
+    batch = _broadcast_shape([tuple(q.shape[:-1]), tuple(steps.shape[1:-1])])
+    q0 = xp.broadcast_to(q, batch + (4,))
+    steps = xp.broadcast_to(steps, (n,) + batch + (4,))
+    world = frame == "world"
+
+    def step(cur: Any, e: Any) -> Any:
+        p = product(xp, e, cur) if world else product(xp, cur, e)
+        return p * recip(xp, xp.sqrt(xp.sum(p * p, axis=-1, keepdims=True)))
+
+    if type(w).__module__.startswith("jax"):
+        import jax
+
+        _, rest = jax.lax.scan(lambda cur, e: (step(cur, e),) * 2, q0, steps)
+        return xp.concat([q0[None, ...], rest], axis=0)
+    out = [q0]
+    for k in range(n):
+        out.append(step(out[-1], steps[k, ...]))
+    return xp.stack(out, axis=0)
+
+
+def _euler_rate_matrix(xp: Any, a: Any, seq: Any, frame: str) -> Any:
+    """``E (..., 3, 3)`` with ``omega = E rates`` at Euler angles ``a`` (radians), as
+    :func:`orientation.functional.calculus._euler_rate_matrix`."""
+    intrinsic, (i, j, k) = _euler_axes(seq)
+    e = [xp.broadcast_to(asarray_like(xp, np.eye(3)[n], a), tuple(a.shape)) for n in (i, j, k)]
+    q = [quat_from_axis_angle(e[n], a[..., n]) for n in range(3)]
+    if intrinsic:
+        r1, r12 = q[0], quat_multiply(q[0], q[1])
+        cols = [e[0], quat_rotate(r1, e[1]), quat_rotate(r12, e[2])]
+        full = quat_multiply(r12, q[2])
+    else:
+        r3, r32 = q[2], quat_multiply(q[2], q[1])
+        cols = [quat_rotate(r32, e[0]), quat_rotate(r3, e[1]), e[2]]
+        full = quat_multiply(r32, q[0])
+    if frame == "body":
+        inv = quat_conjugate(full)
+        cols = [quat_rotate(inv, c) for c in cols]
+    return xp.stack(cols, axis=-1)
+
+
+def _euler_args(angles: Any, other: Any, what: str, degrees: bool) -> tuple[Any, Any, Any, Any]:
+    """The namespace, and the angles and rates (or velocities) checked, in one library,
+    in radians and broadcast; the rows to poison for invalid traced input."""
+    a, abad = _checked(angles, 3, "Euler angles")
+    r, rbad = _checked(other, 3, what)
+    xp = namespace(a, r)
+    # a numpy array beside a traced one has been checked eagerly: only the other's rows can be bad
+    masks = [m for x, m in ((a, abad), (r, rbad)) if is_foreign(x)]
+    bad = masks[0] if len(masks) == 1 else masks[0] | masks[1]
+    a, r = _joined(xp, a, r), _joined(xp, r, a)
+    if degrees:
+        a = a * RAD_PER_DEG
+        r = r * RAD_PER_DEG if what == "Euler angle rates" else r
+    shape = _broadcast_shape([tuple(a.shape), tuple(r.shape)])
+    return xp, xp.broadcast_to(a, shape), xp.broadcast_to(r, shape), bad
+
+
+def angular_velocity_from_euler_rates(
+    angles: Any, rates: Any, seq: Any, *, frame: str = "body", degrees: bool = False
+) -> Any:
+    """:func:`orientation.functional.calculus.angular_velocity_from_euler_rates`: ``E rates``."""
+    choice(frame, "frame", ("body", "world"))
+    xp, a, r, bad = _euler_args(angles, rates, "Euler angle rates", degrees)
+    e = _euler_rate_matrix(xp, a, seq, frame)
+    return poison(xp, bad, xp.sum(e * r[..., None, :], axis=-1))
+
+
+def euler_rates_from_angular_velocity(
+    angles: Any, omega: Any, seq: Any, *, frame: str = "body", degrees: bool = False, gimbal: str = "warn",
+    lock_tol: float | None = None,
+) -> Any:  # fmt: skip
+    """:func:`orientation.functional.calculus.euler_rates_from_angular_velocity`: ``E^-1
+    omega`` by ``linalg.solve``, NaN where ``|det E| <= lock_tol`` (4 eps of the dtype by
+    default). Eager input counts those and warns or raises as ``gimbal`` says; traced
+    input cannot count them and gives the NaN alone. The locked rows are solved with the
+    identity in place of ``E``, so the gradient elsewhere is untouched and finite there."""
+    choice(frame, "frame", ("body", "world"))
+    choice(gimbal, "gimbal", ("warn", "raise", "ignore"))
+    xp, a, w, bad = _euler_args(angles, omega, "angular velocities", degrees)
+    e = _euler_rate_matrix(xp, a, seq, frame)
+    det = xp.linalg.det(e)
+    f32 = e.dtype == (xp.float32 if hasattr(xp, "float32") else None)
+    locked = xp.abs(det) <= lock_tolerance(np.dtype(np.float32 if f32 else np.float64), lock_tol)
+    eye = xp.broadcast_to(asarray_like(xp, np.eye(3), e), tuple(e.shape))
+    safe = xp.where(locked[..., None, None], eye, e)
+    rates = xp.linalg.solve(safe, w[..., None])[..., 0]
+    rates = xp.where(locked[..., None], math.nan, rates)
+    if gimbal != "ignore" and not is_lazy(rates):
+        _report_rates_lock(count(xp, locked), math.prod(tuple(locked.shape)), seq, gimbal)
+    rates = poison(xp, bad, rates)
+    return rates / RAD_PER_DEG if degrees else rates
