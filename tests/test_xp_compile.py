@@ -90,6 +90,9 @@ def _same(f, *args, finite: bool = True):
     ref = f(*args)
     for a, b in zip(_leaves(got), _leaves(ref), strict=True):
         assert a.dtype == b.dtype and a.shape == b.shape
+        if not finite and b.is_floating_point():  # NaN where eager has NaN, the same bits elsewhere
+            assert torch.equal(a.isnan(), b.isnan()), (a, b)
+            a, b = a[~b.isnan()], b[~b.isnan()]
         assert torch.equal(a, b), (a, b)
         if finite and b.is_floating_point():
             assert bool(torch.isfinite(b).all()), b
@@ -127,6 +130,21 @@ def test_se3_hat_vee_adjoint():
     xi, q, t = _t(_twists()), _t(_quats()[:7]), _t(_twists()[:, 3:])
     _same(lambda xi, q, t: (F.se3_hat(xi), F.se3_vee(F.se3_hat(xi)), F.se3_adjoint(q, t), F.se3_adjoint(q[:1], t)),
           xi, q, t)  # fmt: skip
+
+
+@pytest.mark.parametrize("frame", ["body", "world"])
+def test_integrate_series_and_euler_rates(frame):
+    """6 steps (one of no rotation; a plain-number and a tensor time step), and both
+    Euler-rate maps (one rotation at gimbal lock: NaN there, as eager, without a count)."""
+    q, w = _t(_quats()[:2]), _t(np.concatenate([_rotvecs()[:5, None], _rotvecs()[5:6, None]]).repeat(2, axis=1))
+    dt = _t(np.linspace(0.1, 0.6, 6)[:, None])
+    _same(lambda q, w, dt: (F.integrate_series(q, w, 0.25, frame), F.integrate_series(q, w, dt, frame)), q, w, dt)
+    a = _t(np.concatenate([_rotvecs()[:5], [[0.3, math.pi / 2, 0.1]]]))
+    r = _t(_rotvecs()[1:7])
+    out = _same(lambda a, r: (F.angular_velocity_from_euler_rates(a, r, "ZYX", frame=frame),
+                              F.euler_rates_from_angular_velocity(a, r, "ZYX", frame=frame, gimbal="ignore")),
+                a, r, finite=False)  # fmt: skip
+    assert bool(out[0].isfinite().all()) and bool(out[1][5].isnan().all()) and bool(out[1][:5].isfinite().all())
 
 
 # -- interpolators -----------------------------------------------------------------------------

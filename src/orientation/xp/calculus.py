@@ -19,14 +19,13 @@ from typing import Any
 import numpy as np
 
 from .._backend import (
-    _broadcast_shape, asarray_like, check, horner, is_foreign, is_lazy, namespace, parts, poison, row_text, sqrt_where,
+    _broadcast_shape, asarray_like, check, eps, horner, is_foreign, is_lazy, namespace, parts, poison, row_text, sqrt_where,
     where_text,
 )
 from .._kernels.calculus import _B, _C, THETA_SERIES
 from .._validate import as_array, choice
 from ..functional._plumbing import RAD_PER_DEG
 from ..functional.calculus import _dt, _euler_axes, _report_rates_lock, overflow_text
-from ..functional.euler import lock_tolerance
 from ._ops import cat, count, recip
 from .matrix import matrix_from_quat
 from .quaternion import product, quat_conjugate, quat_multiply, quat_rotate, sinc_cos
@@ -245,6 +244,8 @@ def _time_steps(xp: Any, dt: Any, like: Any) -> tuple[Any, Any]:
     """Time steps as an array of ``like``'s library, and where they are not finite and
     positive: eager input raises (numpy's by :func:`orientation.functional.calculus._dt`),
     traced input gives those rows to poison."""
+    if type(dt) in (float, int) and math.isfinite(dt) and dt > 0:  # a plain number (traceable)
+        return asarray_like(xp, float(dt), like), None
     if not is_foreign(dt):
         return asarray_like(xp, _dt(dt), like), None
     d = as_array(dt, (), "time steps")
@@ -369,8 +370,7 @@ def euler_rates_from_angular_velocity(
     xp, a, w, bad = _euler_args(angles, omega, "angular velocities", degrees)
     e = _euler_rate_matrix(xp, a, seq, frame)
     det = xp.linalg.det(e)
-    f32 = e.dtype == (xp.float32 if hasattr(xp, "float32") else None)
-    locked = xp.abs(det) <= lock_tolerance(np.dtype(np.float32 if f32 else np.float64), lock_tol)
+    locked = xp.abs(det) <= (4.0 * eps(e) if lock_tol is None else float(lock_tol))  # as lock_tolerance
     eye = xp.broadcast_to(asarray_like(xp, np.eye(3), e), tuple(e.shape))
     safe = xp.where(locked[..., None, None], eye, e)
     rates = xp.linalg.solve(safe, w[..., None])[..., 0]
