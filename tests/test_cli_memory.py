@@ -25,7 +25,9 @@ import pyarrow.parquet as pq  # noqa: E402
 SHORT, LONG = 8 * CHUNK_ROWS, 24 * CHUNK_ROWS
 """Rows of the two inputs: 8 and 24 chunks (1 and 3.1 million rows). The allocators'
 pools settle within the first few chunks (a run of 2 chunks peaks up to 40 MiB lower),
-so the shorter input is already past them."""
+so the shorter input is mostly past them: Parquet -> Parquet still settles, its peak rising
+by 15-25 MiB from 1 to 3.1 million rows and by about 30 MiB at 12.6 million (measured on
+a quiet machine), bounded but close enough to the margin that one noisy run crosses it."""
 MARGIN_MIB = 32.0
 """What the longer file may add to the peak: run-to-run noise (about 15 MiB either way
 on a shared machine), half the 64 MiB more numbers it holds."""
@@ -79,21 +81,37 @@ def inputs(tmp_path_factory: pytest.TempPathFactory) -> dict[tuple[str, int], st
     return paths
 
 
+def _peaks(run: object, rounds: int = 3) -> tuple[float, float]:
+    """The lowest peaks of the short and the long run (``run(n)`` measures one), over up to
+    ``rounds`` pairs, ending early once the two are within the margin. On a loaded machine
+    one run can peak higher than the others (threads scheduled otherwise, allocator pools
+    left fuller); memory that grows with the file grows in every run, so the lowest peaks
+    still differ by it."""
+    short, long = run(SHORT), run(LONG)  # type: ignore[operator]
+    for _ in range(rounds - 1):
+        if long - short < MARGIN_MIB:
+            break
+        short, long = min(short, run(SHORT)), min(long, run(LONG))  # type: ignore[operator]
+    return short, long
+
+
 @pytest.mark.parametrize("out_fmt", FORMATS)
 @pytest.mark.parametrize("in_fmt", FORMATS)
 def test_peak_memory_does_not_grow_with_the_file(inputs, in_fmt: str, out_fmt: str, tmp_path) -> None:
     dst = str(tmp_path / f"out.{out_fmt}")
-    short = _peak_mib(["-i", inputs[in_fmt, SHORT], "-o", dst])
-    long = _peak_mib(["-i", inputs[in_fmt, LONG], "-o", dst])
+    short, long = _peaks(lambda n: _peak_mib(["-i", inputs[in_fmt, n], "-o", dst]))
     assert long - short < MARGIN_MIB, f"{in_fmt} -> {out_fmt}: {short:.0f} MiB for {SHORT} rows, {long:.0f} MiB for {LONG}"
 
 
 def test_parquet_from_standard_input_is_bounded_too(inputs, tmp_path) -> None:
     """Parquet cannot be read without seeking: standard input is spooled to a file, not to memory."""
     dst = str(tmp_path / "out.npy")
-    peaks = []
-    for n in (SHORT, LONG):
+
+    def run(n: int) -> float:
         with open(inputs["parquet", n], "rb") as f:
-            peaks.append(_peak_mib(["-i", "-", "--input-format", "parquet", "-o", dst], stdin=f))
+            peak = _peak_mib(["-i", "-", "--input-format", "parquet", "-o", dst], stdin=f)
         assert np.load(dst).shape == (n, 3)
+        return peak
+
+    peaks = _peaks(run)
     assert peaks[1] - peaks[0] < MARGIN_MIB, peaks

@@ -19,10 +19,9 @@ representation and the 9D special-Procrustes map.
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
-from .._backend import check, namespace, row_text, stack, where_text
+from .._backend import check, namespace, poison, row_text, stack, where_text
 
 __all__ = ["matrix_from_6d", "sixd_from_matrix", "special_procrustes", "LAYOUTS"]
 
@@ -68,8 +67,7 @@ def matrix_from_6d(x: Any, layout: str) -> Any:
     vectors = [stack(xp, b) for b in (b1, b2, b3)]
     # columns: b1, b2, b3 are the columns (stacked on the last axis); rows: the rows
     m = xp.stack(vectors, axis=-1 if layout == "columns" else -2)
-    nan = xp.full_like(m, math.nan)
-    return xp.where(bad[..., None, None], nan, m)
+    return poison(xp, bad[..., None], m)  # traced bad input: NaN (eager has raised)
 
 
 def sixd_from_matrix(m: Any, layout: str) -> Any:
