@@ -4,6 +4,8 @@ implementations, and gradients that stay finite (and right) at repeated singular
 
 from __future__ import annotations
 
+import importlib.util
+
 import numpy as np
 import pytest
 
@@ -51,6 +53,33 @@ def test_layout_is_required_and_checked():
         F.matrix_from_6d(np.array([[1.0, 0, 0, 0, 1, 0], [1, 0, 0, 2, 0, 0]]), "columns")
     with pytest.raises(ValueError, match=r"expected 6D vectors of shape \(\.\.\., 6\), got \(5,\)"):
         F.matrix_from_6d(np.ones(5), "rows")
+
+
+@pytest.mark.parametrize("layout", ["columns", "rows"])
+def test_traced_bad_6d_vectors_give_nan_there(layout):
+    """Under jax.jit and torch.compile a zero or parallel pair cannot raise: NaN in its
+    matrix, the other matrices as eager."""
+    x = np.array([[1.0, 0.0, 0.0, 0.0, 1.0, 0.0], [1.0, 0.0, 0.0, 2.0, 0.0, 0.0], [0.0] * 6, [0.3, 1.0, -0.2, 2.0, 0.1, 0.5]])
+    good = F.matrix_from_6d(x[[0, 3]], layout)
+    outs = []
+    if importlib.util.find_spec("jax") is not None:
+        import jax
+
+        from .backends import get
+
+        get("jax")  # 64-bit floats
+        outs.append(np.asarray(jax.jit(lambda v: F.matrix_from_6d(v, layout))(jax.numpy.asarray(x))))
+    if importlib.util.find_spec("torch") is not None:
+        import torch
+
+        F.matrix_from_6d(torch.as_tensor(x[[0]]), layout)  # torch set up eagerly first
+        compiled = torch.compile(lambda v: F.matrix_from_6d(v, layout), fullgraph=True, backend="eager")
+        outs.append(compiled(torch.as_tensor(x)).numpy())
+    if not outs:
+        pytest.skip("neither jax nor torch is installed")
+    for out in outs:
+        assert np.isnan(out[[1, 2]]).all()
+        np.testing.assert_allclose(out[[0, 3]], good, rtol=0, atol=4 * np.finfo(float).eps)
 
 
 def test_procrustes_numpy():
