@@ -324,6 +324,7 @@ def test_series_and_rates_under_jax_jit_vmap_and_grad():
 
     v = jnp.asarray(w[:8, 1])
     grad = np.asarray(jax.grad(last)(v))
+    last = jax.jit(last)  # the differences: one compiled function for 48 calls
     h, fd = 1e-6, np.zeros((8, 3))
     for i in range(8):
         for j in range(3):
