@@ -45,23 +45,3 @@ def array_api(f: _F) -> _F:
         return f(*args, **kwargs)
 
     return dispatch  # type: ignore[return-value]
-
-
-def numpy_only(why: str) -> Callable[[_F], _F]:
-    """``f`` for numpy input, and a TypeError saying so (and ``why``) for an array of
-    another library as a positional argument, rather than a silent copy to numpy."""
-
-    def mark(f: _F) -> _F:
-        @functools.wraps(f)
-        def refuse(*args: Any, **kwargs: Any) -> Any:
-            for a in args:
-                if type(a) not in _NATIVE and foreign(a):
-                    raise TypeError(
-                        f"{f.__name__} takes numpy arrays only ({why}), got a {type(a).__module__}.{type(a).__name__}: "
-                        "convert to numpy first"
-                    )
-            return f(*args, **kwargs)
-
-        return refuse  # type: ignore[return-value]
-
-    return mark
