@@ -10,7 +10,6 @@ exact rational evaluation: all correctly rounded, so every path gives the same b
 from __future__ import annotations
 
 import math
-from fractions import Fraction
 from typing import Any
 
 from . import scalar
@@ -46,6 +45,8 @@ def _fma_exact(a: float, b: float, c: float) -> float:
         return a * b + c
     if not math.isfinite(c):
         return c  # a finite product, even one beyond the float range, plus inf or nan
+    from fractions import Fraction
+
     value = Fraction(a) * Fraction(b) + Fraction(c)
     if not value:
         return (a * b) + c  # an exact zero, with IEEE's sign rule

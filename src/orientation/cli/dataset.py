@@ -21,11 +21,8 @@ all read the input and write the output directory at the same paths).
 from __future__ import annotations
 
 import glob
-import hashlib
-import json
 import os
 import sys
-import uuid
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -96,6 +93,8 @@ def parts(pattern: str, output: str) -> list[tuple[str, str]]:
 
 
 def _identity(path: str, job: Job) -> dict[str, Any]:
+    import json
+
     st = os.stat(path)
     identity = {"job": asdict(job), "input": os.path.abspath(path), "size": st.st_size, "mtime_ns": st.st_mtime_ns}
     return json.loads(json.dumps(identity))  # as a footer gives it back: tuples as lists
@@ -140,6 +139,8 @@ def _find(schema: Any, names: list[str], path: str) -> list[int]:
 
 
 def _digest() -> Any:
+    import hashlib
+
     return hashlib.blake2b(digest_size=16)
 
 
@@ -151,6 +152,8 @@ def _update(digest: Any, columns: list[np.ndarray]) -> None:
 def verified(part: str, identity: dict[str, Any], names: list[str]) -> bool:
     """Whether ``part`` is a complete result of ``identity``: its footer says so and its rows
     and checksum verify."""
+    import json
+
     import pyarrow.parquet as pq
 
     try:
@@ -172,6 +175,9 @@ def convert_part(path: str, part: str, job: Job, resume: bool = True) -> dict[st
     Returns ``{"part", "rows", "skipped", "locked"}``. InputError naming the file and row
     at the first bad row.
     """
+    import json
+    import uuid
+
     import pyarrow as pa
     import pyarrow.parquet as pq
 
