@@ -269,6 +269,40 @@ def test_series_and_rates_errors_on_tensors(be):
         calculus.euler_rates_to_angular_velocity(be.put(np.zeros(3)), be.put(np.ones(3)), "ZY")
 
 
+def test_series_dtype_is_that_of_the_start_and_velocities(be):
+    """float32 only when the start and the velocities are both float32 (numpy's rule); the
+    time steps' dtype does not count, and mixed dtypes work (one JAX scan carry)."""
+    q0, w, dt = _series_inputs()
+    f32 = {"torch": "torch.float32", "jax": "float32", "array_api_strict": "float32"}[be.name]
+    cases = [
+        ((q0, w, be.put(np.full((40, 3), 2, dtype=np.int64)) if be.name != "jax" else be.put(dt)), "float64"),
+        ((be.put(q0.astype(np.float32)), be.put(w.astype(np.float32)), be.put(dt)), f32),
+        ((be.put(q0.astype(np.float32)), be.put(w), 0.05), "float64"),
+        ((be.put(q0), be.put(w.astype(np.float32)), be.put(dt.astype(np.float32))), "float64"),
+    ]
+    for (q, v, d), want in cases:
+        got = calculus.integrate_series(q, v, d)
+        assert be.is_native(got) and str(got.dtype).endswith(want.split(".")[-1]), (got.dtype, want)
+        ref = calculus.integrate_series(np.asarray(be.get(q) if not isinstance(q, np.ndarray) else q, np.float64),
+                                        np.asarray(be.get(v) if not isinstance(v, np.ndarray) else v, np.float64),
+                                        d if isinstance(d, float) else np.asarray(be.get(d), np.float64))  # fmt: skip
+        tol = (16 if want == "float64" else 64) * float(np.finfo(np.float32 if want != "float64" else np.float64).eps)
+        assert np.abs(be.get(got) - ref).max() <= tol
+
+
+def test_series_overflow_names_the_step_where_the_time_steps_carry_the_batch(be):
+    """Velocities ``(2, 1, 3)``, time steps ``(2, 3)``: the step and the item of the
+    broadcast batch, as numpy names them; a huge but finite rotation vector is no overflow."""
+    q = be.put(np.array([1.0, 0.0, 0.0, 0.0]))
+    w = np.zeros((2, 1, 3))
+    w[1, 0, 0] = 1e150
+    d = np.array([[1.0, 1.0, 1.0], [1.0, 1.0, 1e200]])
+    with pytest.raises(ValueError, match=r"step 1 \(item \(2,\)\): omega dt overflows"):
+        calculus.integrate_series(np.array([1.0, 0.0, 0.0, 0.0]), w, d)
+    with pytest.raises(ValueError, match=r"step 1 \(item \(2,\)\): omega dt overflows"):
+        calculus.integrate_series(q, be.put(w), be.put(d))
+
+
 def test_series_and_rates_keep_the_dtype_and_make_no_host_copy():
     torch = pytest.importorskip("torch", reason="torch not installed")
     q0, w, dt = _series_inputs()

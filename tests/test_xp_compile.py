@@ -139,6 +139,9 @@ def test_integrate_series_and_euler_rates(frame):
     q, w = _t(_quats()[:2]), _t(np.concatenate([_rotvecs()[:5, None], _rotvecs()[5:6, None]]).repeat(2, axis=1))
     dt = _t(np.linspace(0.1, 0.6, 6)[:, None])
     _same(lambda q, w, dt: (F.integrate_series(q, w, 0.25, frame), F.integrate_series(q, w, dt, frame)), q, w, dt)
+    # a plain-number time step that changes: traced (as a symbolic float) from the second value on
+    for h in (0.25, 0.3, 0.35):
+        _same(lambda q, w, h: F.integrate_series(q, w, h, frame), q, w, h)
     a = _t(np.concatenate([_rotvecs()[:5], [[0.3, math.pi / 2, 0.1]]]))
     r = _t(_rotvecs()[1:7])
     out = _same(lambda a, r: (F.angular_velocity_from_euler_rates(a, r, "ZYX", frame=frame),

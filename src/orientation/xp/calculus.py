@@ -19,8 +19,8 @@ from typing import Any
 import numpy as np
 
 from .._backend import (
-    _broadcast_shape, asarray_like, check, eps, horner, is_foreign, is_lazy, namespace, parts, poison, row_text, sqrt_where,
-    where_text,
+    _broadcast_shape, _is_f32, as_float, asarray_like, check, eps, horner, is_foreign, is_lazy, is_torch, namespace, parts,
+    poison, row_text, sqrt_where, torch_tracing, where_text,
 )
 from .._kernels.calculus import _B, _C, THETA_SERIES
 from .._validate import as_array, choice
@@ -240,25 +240,39 @@ def _joined(xp: Any, a: Any, like: Any) -> Any:
     return a if is_foreign(a) else asarray_like(xp, a, like)
 
 
+def _to_dtype(xp: Any, a: Any, f32: bool) -> Any:
+    """``a`` (a floating array of ``xp``) as float32 if ``f32``, else float64."""
+    want = xp.float32 if f32 else xp.float64
+    if a.dtype == want:
+        return a
+    return a.to(want) if is_torch(xp) else xp.astype(a, want)
+
+
 def _time_steps(xp: Any, dt: Any, like: Any) -> tuple[Any, Any]:
-    """Time steps as an array of ``like``'s library, and where they are not finite and
-    positive: eager input raises (numpy's by :func:`orientation.functional.calculus._dt`),
-    traced input gives those rows to poison."""
-    if type(dt) in (float, int) and math.isfinite(dt) and dt > 0:  # a plain number (traceable)
-        return asarray_like(xp, float(dt), like), None
-    if not is_foreign(dt):
+    """Time steps as an array of ``like``'s library and dtype, and where they are not
+    finite and positive: eager input raises (numpy's by
+    :func:`orientation.functional.calculus._dt`), traced input (a tensor, or a number
+    ``torch.compile`` traces) gives those rows to poison."""
+    if type(dt) in (float, int):
+        if not torch_tracing():
+            return asarray_like(xp, _dt(dt), like), None
+        d = asarray_like(xp, dt, like)  # its value is not known while tracing
+    elif not is_foreign(dt):
         return asarray_like(xp, _dt(dt), like), None
-    d = as_array(dt, (), "time steps")
+    else:
+        d = as_array(dt, (), "time steps")
     bad = ~(xp.isfinite(d) & (d > 0.0))
     check(d, bad, lambda i: f"expected finite positive time steps, got {row_text(d, i, 0)}{where_text(i)}")
-    return d, bad
+    return asarray_like(xp, d, like), bad  # checked before rounding to the dtype of the rest
 
 
 def integrate_series(q: Any, omega: Any, dt: Any, frame: str = "body") -> Any:
     """Orientations ``(n + 1, ..., 4)`` from unit quaternions ``q`` through the ``n`` steps
     of ``omega`` ``(n, ..., 3)`` with time steps ``dt`` (a scalar or ``(n, ...)``), as
     :func:`orientation.functional.calculus.integrate_series`: each step the exact
-    ``q exp(omega dt)`` (body) or ``exp(omega dt) q`` (world), renormalised.
+    ``q exp(omega dt)`` (body) or ``exp(omega dt) q`` (world), renormalised; float32 when
+    ``q`` and ``omega`` are both float32, else float64 (the time steps' dtype does not
+    count), in the library of the first of ``omega``, ``q``, ``dt`` that is not numpy.
 
     The steps' exponentials are taken at once; the products run one step after another,
     under JAX as one ``lax.scan`` (one body to compile), elsewhere as a loop of ``n``
@@ -270,19 +284,21 @@ def integrate_series(q: Any, omega: Any, dt: Any, frame: str = "body") -> Any:
         raise ValueError(f"expected angular velocities of shape (n, ..., 3), got {tuple(w.shape)}")
     q = as_array(q, (4,), "quaternions")
     xp = namespace(q, w, dt)
-    like = next(x for x in (w, q, dt) if is_foreign(x))
-    q, w = _joined(xp, q, like), _joined(xp, w, like)
+    first = next(x for x in (w, q, dt) if is_foreign(x))
+    like = _to_dtype(xp, as_float(xp, first), _is_f32(q) and _is_f32(w))
+    q, w = asarray_like(xp, q, like), asarray_like(xp, w, like)
     d, bad = _time_steps(xp, dt, w)
     if d.ndim:  # (n,) or (n, ...): its first axis along the steps
         aligned = tuple(d.shape) + (1,) * (w.ndim - 1 - d.ndim)
         d, bad = xp.reshape(d, aligned), None if bad is None else xp.reshape(bad, aligned)
     v = w * d[..., None]
     x, y, z = parts(v, 3)
-    over = ~xp.isfinite(x * x + y * y + z * z)  # omega and dt are finite: their product overflows
+    over = ~(xp.isfinite(x) & xp.isfinite(y) & xp.isfinite(z))  # omega and dt are finite: their product overflows
 
     def message(i: Any) -> str:
-        step_dt = xp.broadcast_to(d, tuple(v.shape[:-1]))[i]
-        return overflow_text(i[0], tuple(i[1:]), row_text(w, i, 1), row_text(step_dt, (), 0))
+        shape = tuple(v.shape)
+        step_dt = xp.broadcast_to(d, shape[:-1])[i]
+        return overflow_text(i[0], tuple(i[1:]), row_text(xp.broadcast_to(w, shape), i, 1), row_text(step_dt, (), 0))
 
     check(v, over, message)
     steps = quat_from_rotvec(v)
