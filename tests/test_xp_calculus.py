@@ -5,6 +5,7 @@ generic points, the series thresholds and half turns."""
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -267,6 +268,35 @@ def test_series_and_rates_errors_on_tensors(be):
         calculus.euler_rates_to_angular_velocity(be.put(np.array([0.0, np.nan, 0.0])), be.put(np.ones(3)), "ZYX")
     with pytest.raises(ValueError, match="three-axis sequence"):
         calculus.euler_rates_to_angular_velocity(be.put(np.zeros(3)), be.put(np.ones(3)), "ZY")
+
+
+@functools.cache
+def _exact_series(n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Velocities ``(n, 3)``, a start, and the exact product (mpmath, 40 digits) of the start
+    and every step's exponential of the float64 vector ``omega dt`` (dt = 0.01)."""
+    import mpmath
+
+    mpmath.mp.dps = 40
+    w = np.random.default_rng(23).standard_normal((n, 3))
+    q0 = np.array([0.5, 0.5, 0.5, 0.5])
+    cur = [mpmath.mpf(c) for c in q0]
+    for v in (w * 0.01).tolist():
+        v = [mpmath.mpf(c) for c in v]
+        t = mpmath.sqrt(sum(c * c for c in v))
+        e = [mpmath.cos(t / 2)] + [c * mpmath.sin(t / 2) / t for c in v]
+        a = cur
+        cur = [a[0] * e[0] - a[1] * e[1] - a[2] * e[2] - a[3] * e[3], a[0] * e[1] + a[1] * e[0] + a[2] * e[3] - a[3] * e[2],
+               a[0] * e[2] - a[1] * e[3] + a[2] * e[0] + a[3] * e[1], a[0] * e[3] + a[1] * e[2] - a[2] * e[1] + a[3] * e[0]]  # fmt: skip
+    return w, q0, np.array([float(c) for c in cur])
+
+
+def test_series_of_many_steps_against_the_exact_product(be):
+    """2000 body-frame steps: the tensor path's tree of products ends within 2 eps of the
+    exact product of the steps (its rounding grows with log n)."""
+    w, q0, exact = _exact_series(2000)
+    got = be.get(calculus.integrate_series(be.put(q0), be.put(w), 0.01))[-1]
+    err = np.abs(got - exact).max() / EPS64
+    assert err <= 2, err
 
 
 def test_series_dtype_is_that_of_the_start_and_velocities(be):
