@@ -216,24 +216,27 @@ def _euler_rate_matrix(angles: np.ndarray, seq: Any, frame: str) -> tuple[np.nda
     extrinsic ``R = R3(c) R2(b) R1(a)``: ``omega_w = R3 R2 e1 a' + R3 e2 b' + e3 c'``;
     ``omega_b = R^T omega_w``. Derived by differentiating the product term by term: a
     rotation about the fixed unit axis ``e`` at rate ``a'`` has ``dR/dt = a' [e]x R``, and
-    ``A [e]x A^T = [A e]x`` moves each axis into the world frame.
+    ``A [e]x A^T = [A e]x`` moves each axis into the world frame. The angles may be of any
+    library (the quaternion functions dispatch); numpy's axes are float64.
     """
     intrinsic, (i, j, k) = _euler_axes(seq)
+    xp = namespace(angles)
+    shape = tuple(angles.shape)
     eye = np.eye(3)
-    e = [eye[i], eye[j], eye[k]]
-    q = [quat_from_axis_angle(np.broadcast_to(e[n], angles.shape), angles[..., n]) for n in range(3)]
+    e = [xp.broadcast_to(eye[n] if xp is np else asarray_like(xp, eye[n], angles), shape) for n in (i, j, k)]
+    q = [quat_from_axis_angle(e[n], angles[..., n]) for n in range(3)]
     if intrinsic:
         r1, r12 = q[0], quat_multiply(q[0], q[1])
-        cols = [np.broadcast_to(e[0], angles.shape), quat_rotate(r1, e[1]), quat_rotate(r12, e[2])]
+        cols = [e[0], quat_rotate(r1, e[1]), quat_rotate(r12, e[2])]
         full = quat_multiply(r12, q[2])
     else:
         r3, r32 = q[2], quat_multiply(q[2], q[1])
-        cols = [quat_rotate(r32, e[0]), quat_rotate(r3, e[1]), np.broadcast_to(e[2], angles.shape)]
+        cols = [quat_rotate(r32, e[0]), quat_rotate(r3, e[1]), e[2]]
         full = quat_multiply(r32, q[0])
     if frame == "body":
         inv = quat_conjugate(full)
         cols = [quat_rotate(inv, c) for c in cols]
-    return np.stack(cols, axis=-1), full
+    return xp.stack(cols, axis=-1), full
 
 
 def _euler_axes(seq: Any) -> tuple[bool, tuple[int, int, int]]:

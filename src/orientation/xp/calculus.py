@@ -25,11 +25,11 @@ from .._backend import (
 from .._kernels.calculus import _B, _C, THETA_SERIES
 from .._validate import as_array, choice
 from ..functional._plumbing import RAD_PER_DEG
-from ..functional.calculus import _dt, _euler_axes, _report_rates_lock, overflow_text
+from ..functional.calculus import _dt, _euler_rate_matrix, _report_rates_lock, overflow_text
 from ._ops import cat, count, recip
 from .matrix import matrix_from_quat
-from .quaternion import product, quat_conjugate, quat_multiply, quat_rotate, sinc_cos
-from .rotvec import quat_from_axis_angle, quat_from_rotvec
+from .quaternion import product, sinc_cos
+from .rotvec import quat_from_rotvec
 
 __all__ = [
     "hat", "vee", "left_jacobian", "right_jacobian", "left_jacobian_inv", "right_jacobian_inv",
@@ -328,26 +328,6 @@ def integrate_series(q: Any, omega: Any, dt: Any, frame: str = "body") -> Any:
     return xp.concat([q0[None, ...], step(xp.broadcast_to(q0, tuple(x.shape)), x)], axis=0)
 
 
-def _euler_rate_matrix(xp: Any, a: Any, seq: Any, frame: str) -> Any:
-    """``E (..., 3, 3)`` with ``omega = E rates`` at Euler angles ``a`` (radians), as
-    :func:`orientation.functional.calculus._euler_rate_matrix`."""
-    intrinsic, (i, j, k) = _euler_axes(seq)
-    e = [xp.broadcast_to(asarray_like(xp, np.eye(3)[n], a), tuple(a.shape)) for n in (i, j, k)]
-    q = [quat_from_axis_angle(e[n], a[..., n]) for n in range(3)]
-    if intrinsic:
-        r1, r12 = q[0], quat_multiply(q[0], q[1])
-        cols = [e[0], quat_rotate(r1, e[1]), quat_rotate(r12, e[2])]
-        full = quat_multiply(r12, q[2])
-    else:
-        r3, r32 = q[2], quat_multiply(q[2], q[1])
-        cols = [quat_rotate(r32, e[0]), quat_rotate(r3, e[1]), e[2]]
-        full = quat_multiply(r32, q[0])
-    if frame == "body":
-        inv = quat_conjugate(full)
-        cols = [quat_rotate(inv, c) for c in cols]
-    return xp.stack(cols, axis=-1)
-
-
 def _euler_args(angles: Any, other: Any, what: str, degrees: bool) -> tuple[Any, Any, Any, Any]:
     """The namespace, and the angles and rates (or velocities) checked, in one library,
     in radians and broadcast; the rows to poison for invalid traced input."""
@@ -371,7 +351,7 @@ def angular_velocity_from_euler_rates(
     """:func:`orientation.functional.calculus.angular_velocity_from_euler_rates`: ``E rates``."""
     choice(frame, "frame", ("body", "world"))
     xp, a, r, bad = _euler_args(angles, rates, "Euler angle rates", degrees)
-    e = _euler_rate_matrix(xp, a, seq, frame)
+    e, _ = _euler_rate_matrix(a, seq, frame)
     return poison(xp, bad, xp.sum(e * r[..., None, :], axis=-1))
 
 
@@ -387,7 +367,7 @@ def euler_rates_from_angular_velocity(
     choice(frame, "frame", ("body", "world"))
     choice(gimbal, "gimbal", ("warn", "raise", "ignore"))
     xp, a, w, bad = _euler_args(angles, omega, "angular velocities", degrees)
-    e = _euler_rate_matrix(xp, a, seq, frame)
+    e, _ = _euler_rate_matrix(a, seq, frame)
     det = xp.linalg.det(e)
     locked = xp.abs(det) <= (4.0 * eps(e) if lock_tol is None else float(lock_tol))  # as lock_tolerance
     eye = xp.broadcast_to(asarray_like(xp, np.eye(3), e), tuple(e.shape))
