@@ -170,6 +170,28 @@ def check_columnar(src: str, dst: str, source: str, target: str, rows: int = 10_
         raise SystemExit(f"{source} -> {target} ({src} -> {dst}): the output differs from the library's")
 
 
+def conversion_time(path: str, source: str, target: str, rows: int = 1 << 17, repeats: int = 3) -> float:
+    """Seconds one thread takes to convert the rows of the ``.npy`` file at ``path`` as
+    the command does, chunk by chunk (``rows``), without reading or writing: the best
+    of ``repeats`` passes over chunks already in memory. The command also checks its
+    input, so this is a lower bound on its own work."""
+    from orientation.cli.representations import lookup
+
+    a, b = lookup(source), lookup(target)
+    data = np.load(path, mmap_mode="r")
+    best = float("inf")
+    for _ in range(repeats):
+        total = 0.0
+        for start in range(0, len(data), rows):
+            chunk = np.array(data[start : start + rows]).reshape(-1, a.width)
+            t0 = time.perf_counter()
+            q = a.to_quat(chunk, False)
+            b.counted(q, False) if b.counted is not None else b.from_quat(q, False)
+            total += time.perf_counter() - t0
+        best = min(best, total)
+    return best
+
+
 def columnar(folder: str, rows: int, repeats: int, pairs: list[tuple[str, str]] = PAIRS) -> bool:
     """The table of the columnar formats; whether every conversion is within :data:`TARGET`."""
     py = sys.executable
@@ -189,13 +211,21 @@ def columnar(folder: str, rows: int, repeats: int, pairs: list[tuple[str, str]] 
     for label, *_ in cases[:: len(pairs)]:
         subprocess.run(runs[label], check=True)
     got = measure(runs, repeats)
-    print(f"\n{'':38s} {'command':>8s} {'io only':>8s} {'ratio':>7s} {'peak RSS':>9s} {'io':>8s}")
+    cores = len(os.sched_getaffinity(0))
+    kernel = {name: conversion_time(paths[source, "npy"], source, target) for name, (source, target, *_) in CONVERSIONS.items()}
+    print(f"\n{'':38s} {'command':>8s} {'io only':>8s} {'ratio':>7s} {'floor':>7s} {'CPU':>7s} {'io CPU':>7s} {'peak RSS':>9s} {'io':>8s}")
     ok = True
     for label, *_ in cases:
-        (t, _, mem), (t_io, _, mem_io) = got[label], got[f"  io {label}"]
+        (t, cpu, mem), (t_io, cpu_io, mem_io) = got[label], got[f"  io {label}"]
+        floor = max(t_io, (cpu_io + kernel[label.split(",")[0]]) / cores)
         ok &= t / t_io < TARGET
-        print(f"{label:38s} {t:7.2f}s {t_io:7.2f}s {t / t_io:6.2f}x {mem:5.0f} MiB {mem_io:4.0f} MiB")
+        print(f"{label:38s} {t:7.2f}s {t_io:7.2f}s {t / t_io:6.2f}x {floor / t_io:6.2f}x {cpu:6.2f}s {cpu_io:6.2f}s"
+              f" {mem:5.0f} MiB {mem_io:4.0f} MiB")  # fmt: skip
     print(f"(target < {TARGET:.2f}x: {'met' if ok else 'NOT met'}; medians of {repeats}, in turns, on a shared machine)")
+    print(f"floor: the least wall time the conversion can take on {cores} cores, over io only's: io only's CPU time"
+          f" and the conversion's own (below) spread over all cores, or io only's wall time if longer")  # fmt: skip
+    for name, t_k in kernel.items():
+        print(f"  conversion alone, {name:16s} {t_k:6.2f}s ({t_k / rows * 1e9:5.1f} ns a row, one thread, the command's chunks)")
     for label, source, target, src, dst in cases:
         subprocess.run(runs[label], check=True)
         check_columnar(src, dst, source, target)

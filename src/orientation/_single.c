@@ -505,13 +505,23 @@ static void slerp_keys_one(const double *keys, const double *arcs, const double 
     o[3] = a[3] + v[3];
 }
 
+/* sin(x) and cos(x). glibc's sincos computes both from one argument reduction with the
+ * code of its sin and cos, so it gives their bits (tests/test_single.py holds the twins
+ * to CPython's math.sin and math.cos) in about three quarters of their time. */
+static inline void sin_cos(double x, double *s, double *c) {
+#if defined(__GLIBC__)
+    sincos(x, s, c);
+#else
+    *s = sin(x);
+    *c = cos(x);
+#endif
+}
+
 /* _kernels.euler.half_sincos and reduce_degrees: (cos, sin) of half an angle; 0 for
  * degrees of 2^52 or more, which the Python path reduces in integer arithmetic. */
 static int half_sincos(double angle, int degrees, double *c, double *s) {
     if (!degrees) {
-        double h = 0.5 * angle;
-        *c = cos(h);
-        *s = sin(h);
+        sin_cos(0.5 * angle, s, c);
         return 1;
     }
     if (!(fabs(angle) < 4503599627370496.0)) return 0;
@@ -527,13 +537,11 @@ static int half_sincos(double angle, int degrees, double *c, double *s) {
         *c = sqrt(0.5);
         *s = copysign(sqrt(0.5), h);
     } else if (a > 45.0) {
-        double t = (90.0 - a) * (M_PI / 180.0);
-        *c = sin(t);
-        *s = copysign(cos(t), h);
+        double ct;
+        sin_cos((90.0 - a) * (M_PI / 180.0), c, &ct);
+        *s = copysign(ct, h);
     } else {
-        double t = h * (M_PI / 180.0);
-        *c = cos(t);
-        *s = sin(t);
+        sin_cos(h * (M_PI / 180.0), s, c);
     }
     return 1;
 }
