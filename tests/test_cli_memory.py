@@ -22,12 +22,12 @@ pa = pytest.importorskip("pyarrow", reason="the Parquet and fast CSV paths need 
 import pyarrow.csv as pcsv  # noqa: E402
 import pyarrow.parquet as pq  # noqa: E402
 
-SHORT, LONG = 8 * CHUNK_ROWS, 24 * CHUNK_ROWS
-"""Rows of the two inputs: 8 and 24 chunks (1 and 3.1 million rows). The allocators'
-pools settle within the first few chunks (a run of 2 chunks peaks up to 40 MiB lower),
-so the shorter input is mostly past them: Parquet -> Parquet still settles, its peak rising
-by 15-25 MiB from 1 to 3.1 million rows and by about 30 MiB at 12.6 million (measured on
-a quiet machine), bounded but close enough to the margin that one noisy run crosses it."""
+SHORT, LONG = 16 * CHUNK_ROWS, 48 * CHUNK_ROWS
+"""Rows of the two inputs: 16 and 48 chunks (2.1 and 6.3 million rows). The allocators'
+pools settle within the first few million rows: Parquet -> Parquet peaked at 181, 211
+and 213 MiB for 1, 3.1 and 12.6 million rows (medians of 3 on a quiet machine; glibc's
+malloc keeps freed pages in the command, ``keep_freed_pages``), so an input of a
+million rows or less is not yet past them, and one noisy run could cross the margin."""
 MARGIN_MIB = 32.0
 """What the longer file may add to the peak: run-to-run noise (about 15 MiB either way
 on a shared machine), half the 64 MiB more numbers it holds."""

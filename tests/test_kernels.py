@@ -106,6 +106,32 @@ def test_angle_rows_redo_the_rows_whose_squares_leave_the_range(jit):
     assert np.array_equal(ops.quat_angle(U), ops.quat_angle(np.concatenate([U, q[:12]]))[: len(U)])
 
 
+def test_matrix_rows_redo_the_rows_that_are_no_rotation_up_to_rounding(jit):
+    """quat_from_matrix_rows' branch-free pass and its second pass are quat_from_matrix row
+    by row, residuals included, and it names the first row whose status is not OK."""
+    rot = ops.matrix_from_quat(U).reshape(-1, 9)
+    odd = [
+        rot[:6] * (1.0 + 1e-3),  # far from orthonormal: projected first
+        rot[6:9] * (1.0 + 8e-15),  # residual just above the threshold
+        rot[9:12] * 1e200,  # residual overflows: scaled
+        rot[12:14] * 1e-200,
+        np.eye(3).reshape(1, 9) + 1e-16,  # within rounding of the identity
+        np.array([[-1.0, 0, 0, 0, -1.0, 0, 0, 0, 1.0]]),  # a half turn: rotation, w = 0
+    ]
+    m = np.ascontiguousarray(np.concatenate([rot, *odd])[G.permutation(len(rot) + 16)])
+    q, res = np.empty((len(m), 4)), np.empty(len(m))
+    assert km.quat_from_matrix_rows(m, q, res) == -1
+    want = [km.quat_from_matrix(*row) for row in m.tolist()]
+    assert np.array_equal(q, [w[:4] for w in want]) and np.array_equal(res, [w[4] for w in want])
+    assert all(w[5] == 0 for w in want) and np.count_nonzero(res > km.EXACT_RESIDUAL) >= 13
+    for bad, status in ((rot[0] * [-1.0] * 9, "reflection"), (np.zeros(9), "singular"), (np.full(9, np.nan), "nonfinite")):
+        for at in (0, 17, len(m) - 1):
+            b = m.copy()
+            b[at] = bad
+            b[at + 1 :: 5] = -b[at + 1 :: 5]  # later bad rows do not hide the first
+            assert km.quat_from_matrix_rows(b, np.empty((len(b), 4)), np.empty(len(b))) == at, status
+
+
 def test_norm3_split_compiled_and_interpreted_agree_bit_for_bit():
     """The split norm compiled in a loop and called as Python, on every range."""
     v = G.standard_normal((3000, 3)) * 10.0 ** G.uniform(-170, 170, (3000, 1))

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import math
 
-from . import rows, scalar
+import numpy as np
+
+from . import kernel, rows, scalar
 from .status import NONFINITE, OK, REFLECTION, SINGULAR
 
 
@@ -36,7 +38,7 @@ def matrix_from_quat(w, x, y, z):
     )  # fmt: skip
 
 
-@scalar
+@scalar(inline=True)
 def shepperd(m00, m01, m02, m10, m11, m12, m20, m21, m22):
     """Unit quaternion of the rotation nearest to a nearly orthonormal matrix.
 
@@ -79,12 +81,12 @@ def shepperd(m00, m01, m02, m10, m11, m12, m20, m21, m22):
     return w * r, x * r, y * r, z * r
 
 
-@scalar
+@scalar(inline=True)
 def determinant(m00, m01, m02, m10, m11, m12, m20, m21, m22):
     return m00 * (m11 * m22 - m12 * m21) - m01 * (m10 * m22 - m12 * m20) + m02 * (m10 * m21 - m11 * m20)
 
 
-@scalar
+@scalar(inline=True)
 def residual(m00, m01, m02, m10, m11, m12, m20, m21, m22):
     """Orthonormality residual ``|M^T M - I|_F``."""
     a = m00 * m00 + m10 * m10 + m20 * m20 - 1.0
@@ -178,7 +180,52 @@ def quat_from_matrix(m00, m01, m02, m10, m11, m12, m20, m21, m22):
 matrix_from_quat_rows = rows(matrix_from_quat, (4,), (9,))
 
 
-quat_from_matrix_rows = rows(quat_from_matrix, (9,), (4, 0), status=True)
+@kernel
+def quat_from_matrix_rows(m, q, res):
+    """:func:`quat_from_matrix` of each row into ``q`` and ``res`` (C-contiguous); the
+    first row whose status is not OK, or -1.
+
+    The first pass takes every row as a rotation up to rounding, the common case: its
+    residual at most :data:`EXACT_RESIDUAL` and its determinant positive, which
+    :func:`quat_from_matrix` would also send straight to :func:`shepperd` (and which
+    needs finite entries: a NaN or infinity fails the residual's test). Its body is then
+    free of branches, so it vectorises (four times the rate of the row-by-row loop).
+    The flat views give the loads and stores constant strides, which vectorising needs.
+    The second pass redoes the other rows with :func:`quat_from_matrix`, status included.
+    """
+    if m.shape[1] != 9 or q.shape[1] != 4:
+        raise ValueError("expected rows of widths (9,) in and (4, 0) out")
+    n = m.shape[0]
+    flat, out = m.ravel(), q.reshape(-1)
+    flags = np.empty(n, np.bool_)
+    other = 0
+    for r in range(n):
+        m00, m01, m02 = flat[9 * r], flat[9 * r + 1], flat[9 * r + 2]
+        m10, m11, m12 = flat[9 * r + 3], flat[9 * r + 4], flat[9 * r + 5]
+        m20, m21, m22 = flat[9 * r + 6], flat[9 * r + 7], flat[9 * r + 8]
+        e = residual(m00, m01, m02, m10, m11, m12, m20, m21, m22)
+        d = determinant(m00, m01, m02, m10, m11, m12, m20, m21, m22)
+        w, x, y, z = shepperd(m00, m01, m02, m10, m11, m12, m20, m21, m22)
+        out[4 * r] = w
+        out[4 * r + 1] = x
+        out[4 * r + 2] = y
+        out[4 * r + 3] = z
+        res[r] = e
+        flag = not ((e <= EXACT_RESIDUAL) & (d > 0.0))
+        flags[r] = flag
+        other += flag
+    if other:
+        for r in range(n):
+            if flags[r]:
+                w, x, y, z, e, st = quat_from_matrix(m[r, 0], m[r, 1], m[r, 2], m[r, 3], m[r, 4], m[r, 5], m[r, 6], m[r, 7], m[r, 8])
+                if st != OK:
+                    return r
+                q[r, 0] = w
+                q[r, 1] = x
+                q[r, 2] = y
+                q[r, 3] = z
+                res[r] = e
+    return -1
 
 
 residual_rows = rows(residual, (9,), (0,))
