@@ -443,3 +443,20 @@ def test_header_only_csv_gives_a_header(tmp_path):
         )
         assert proc.returncode == 0, proc.stderr
         assert proc.stdout.strip().split(",")[0] == "id" and len(proc.stdout.strip().splitlines()) == 1
+
+
+def _leaving(code: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-c", "from orientation.__main__ import leave\n" + code], capture_output=True, text=True, timeout=60)
+
+
+def test_leave_delivers_buffered_output_and_the_status() -> None:
+    """The command's quick exit flushes what is buffered for the pipe and keeps the status."""
+    done = _leaving("import sys\nsys.stdout.write('x' * 200000)\nsys.stderr.write('e' * 9000)\nleave(3)")
+    assert (done.returncode, len(done.stdout), len(done.stderr)) == (3, 200000, 9000)
+
+
+def test_leave_waits_for_a_thread_still_running() -> None:
+    """Where a thread is still running, the process exits the usual way, after it."""
+    code = "import threading, time\nthreading.Thread(target=lambda: (time.sleep(0.3), print('thread done'))).start()\nleave(0)"
+    done = _leaving(code)
+    assert (done.returncode, done.stdout) == (0, "thread done\n")

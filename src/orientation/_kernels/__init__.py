@@ -44,7 +44,6 @@ from __future__ import annotations
 
 import contextlib
 import functools
-import hashlib
 import importlib
 import importlib.util
 import os
@@ -176,10 +175,24 @@ _AOT_FLAGS = ("avx", "avx2", "fma", "bmi1", "bmi2", "f16c", "movbe", "abm")
 _KERNEL_SOURCES = os.path.dirname(os.path.abspath(__file__))
 
 
+def _sha256(data: bytes) -> Any:
+    """A SHA-256 hash object: CPython's own (``_sha2``, ``_sha256`` before 3.12), which
+    loads in a quarter of ``hashlib``'s import (that loads OpenSSL: 3.5 ms of every
+    start of the command); ``hashlib``'s where there is none. The digests are the same."""
+    try:
+        from _sha2 import sha256  # type: ignore[import-not-found]
+    except ImportError:
+        try:
+            from _sha256 import sha256  # type: ignore[import-not-found]
+        except ImportError:
+            from hashlib import sha256
+    return sha256(data)
+
+
 def aot_module_name() -> str:
     """``_aot_`` and a hash of every source file of ``orientation._kernels`` and of
     Python's ``-O`` (which strips asserts): the ahead-of-time module of these sources."""
-    h = hashlib.sha256(str(sys.flags.optimize).encode())
+    h = _sha256(str(sys.flags.optimize).encode())
     for name in sorted(os.listdir(_KERNEL_SOURCES)):
         if name.endswith(".py"):
             with open(os.path.join(_KERNEL_SOURCES, name), "rb") as f:

@@ -120,7 +120,8 @@ def convert(values: tuple[str, ...], **opts: Any) -> None:
     Poses and trajectory files (below): with a trajectory format on either side, VALUES
     are IN [OUT], the files to read and write (or give -i, -o).
     """
-    from . import dataset, poses
+    from . import poses
+    from .io import is_dataset
 
     if poses.is_pose(opts["source"]) or any(poses.is_pose(t) for t in opts["targets"].split(",")):
         if opts["engine"] != "local" or opts["scheduler"]:
@@ -131,7 +132,9 @@ def convert(values: tuple[str, ...], **opts: Any) -> None:
         if opts.pop(flag):
             raise InputError(f"--{flag.replace('_', '-')} applies to poses; --from and --to name rotations")
     opts.pop("apply_side")
-    if opts["engine"] != "local" or opts["scheduler"] or dataset.is_dataset(opts["input_path"]):
+    if opts["engine"] != "local" or opts["scheduler"] or is_dataset(opts["input_path"]):
+        from . import dataset
+
         return dataset.dataset_command(values, **opts)
     from .commands import convert_command
 

@@ -30,18 +30,12 @@ import numpy as np
 
 from .._arrow_numpy import numbers
 from .errors import InputError
+from .io import is_dataset
 
 __all__ = ["is_dataset", "dataset_command", "convert_part", "Job", "parts"]
 
 _META = b"orientation.part"
 _BATCH = 1 << 20  # rows read and converted at a time: peak memory bounded by this, not the part
-
-
-def is_dataset(path: str | None) -> bool:
-    """Whether ``--input`` names a dataset (a directory or a glob) rather than one file."""
-    if not path or path == "-" or os.path.isfile(path):  # a file named "poses[1].csv" is one file
-        return False
-    return os.path.isdir(path) or glob.has_magic(path)
 
 
 @dataclass(frozen=True)

@@ -29,7 +29,7 @@ from .._arrow_numpy import float_view, floats, valid
 from .errors import InputError
 from .places import BlockLines, Lines, Place, Rows, line_breaks, numbered, record_end, undecodable
 
-__all__ = ["Chunk", "have_arrow", "need_arrow", "file_format", "open_reader"]
+__all__ = ["Chunk", "have_arrow", "need_arrow", "file_format", "is_dataset", "open_reader"]
 
 CHUNK_ROWS = 1 << 17
 """Rows per chunk for the Python CSV engine, ``.npy`` and Parquet."""
@@ -576,6 +576,15 @@ class ParquetReader(_Reader):
             yield Chunk(values, batch.select(self.rest_idx), start, bad)
             start += m
             self._done = start
+
+
+def is_dataset(path: str | None) -> bool:
+    """Whether ``--input`` names a dataset (a directory or a glob) rather than one file."""
+    if not path or path == "-" or os.path.isfile(path):  # a file named "poses[1].csv" is one file
+        return False
+    import glob
+
+    return os.path.isdir(path) or glob.has_magic(path)
 
 
 def open_reader(path: str, fmt: str, rep: Any, names: list[str] | None, engine: str) -> _Reader:
