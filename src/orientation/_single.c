@@ -553,8 +553,9 @@ static int quat_from_euler(const double *angles, const long *axes, int intrinsic
         double c, s;
         if (!half_sincos(angles[n], degrees, &c, &s)) return 0;
         q[n][0] = c;
-        q[n][1] = q[n][2] = q[n][3] = 0.0;
-        q[n][1 + axes[n]] = s;
+        q[n][1] = axes[n] == 0 ? s : 0.0;
+        q[n][2] = axes[n] == 1 ? s : 0.0;
+        q[n][3] = axes[n] == 2 ? s : 0.0;
     }
     if (intrinsic) {
         multiply(q[0], q[1], m);
