@@ -48,8 +48,9 @@ setup(
             ["src/orientation/_single.c"],
             define_macros=[("NPY_NO_DEPRECATED_API", "NPY_1_7_API_VERSION")],
             libraries=["m"],
-            # IEEE arithmetic exactly as written, and sin and cos as separate libm calls:
-            # the results must be the bits of the Python path (CPython's math module).
+            # IEEE arithmetic exactly as written, and sin and cos as libm's calls (glibc's
+            # sincos where the code asks for it, which gives their bits): the results must
+            # be the bits of the Python path (CPython's math module).
             # No errno from sqrt lets it be the instruction alone (the same bits). -O3 measured
             # no faster (the loops do not vectorise either way), and GCC 12's vectoriser fuses
             # a * b +- c into fmaddsub despite -ffp-contract=off.

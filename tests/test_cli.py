@@ -460,3 +460,20 @@ def test_leave_waits_for_a_thread_still_running() -> None:
     code = "import threading, time\nthreading.Thread(target=lambda: (time.sleep(0.3), print('thread done'))).start()\nleave(0)"
     done = _leaving(code)
     assert (done.returncode, done.stdout) == (0, "thread done\n")
+
+
+def test_leave_after_an_error_lets_the_teardown_flush_what_is_left() -> None:
+    """After a failure the process exits the usual way: an abandoned text writer still has
+    its buffer flushed by the teardown, as before the quick exit."""
+    code = "import io, sys\nw = io.TextIOWrapper(sys.stdout.buffer, write_through=False)\nw.write('row\\n' * 1000)\nleave(2)"
+    done = _leaving(code)
+    assert (done.returncode, done.stdout.count("row")) == (2, 1000)
+
+
+def test_leave_with_standard_output_closed() -> None:
+    """A command run with its standard output closed (``>&-``) ends with its own status."""
+    done = subprocess.run(
+        [sys.executable, "-c", "import sys\nsys.stdout = None\nfrom orientation.__main__ import leave\nleave(0)"],
+        capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
+    assert (done.returncode, done.stderr) == (0, "")

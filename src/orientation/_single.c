@@ -7,7 +7,8 @@
  * multiply-adds and no reassociation (build with -ffp-contract=off, never -ffast-math),
  * fma() where the kernel calls exact.fma (one rounding, as the compiled loops' fma
  * instruction), the kernels' own polynomial atan2 and sincos, and libm's sqrt, sin and
- * cos where the kernels call those. So the results are bit for bit those of the compiled
+ * cos where the kernels call those (glibc's sincos for a sine and cosine of one argument:
+ * the same bits, see sin_cos). So the results are bit for bit those of the compiled
  * loops and of the interpreted kernels; tests/test_single.py and
  * tests/test_single_batch.py check that on the edge-case bank and on random input.
  *

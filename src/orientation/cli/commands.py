@@ -9,7 +9,7 @@ import numpy as np
 
 from . import io, writers
 from .errors import InputError
-from .pipeline import Plan, Report, convert_values, keep_freed_pages, parse_numbers, run
+from .pipeline import Plan, Report, convert_values, parse_numbers, run
 from .representations import Representation, lookup, parse_list
 
 __all__ = ["convert_command", "show_command", "interpolate_command"]
@@ -113,7 +113,6 @@ def _convert_file(plan: Plan, o: Any) -> None:
     in_fmt = io.file_format(in_path, o["input_format"])
     out_fmt = io.file_format(out_path, o["output_format"], "--output-format")
     names = [c.strip() for c in o["columns"].split(",")] if o["columns"] else None
-    keep_freed_pages()
     reader = io.open_reader(in_path, in_fmt, plan.source, names, o["csv_engine"])
     writer, sink, bar = None, None, None
     try:

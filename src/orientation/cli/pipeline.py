@@ -19,7 +19,7 @@ import numpy as np
 from .errors import InputError
 from .representations import Representation
 
-__all__ = ["Plan", "Report", "parse_numbers", "run", "convert_values", "keep_freed_pages"]
+__all__ = ["Plan", "Report", "parse_numbers", "run", "convert_values"]
 
 
 @dataclass
@@ -201,33 +201,6 @@ def _checked(chunk: Any, reader: Any, plan: Plan, names: list[str], to_quat: Cal
         rows = values[good]
         q = to_quat(rows) if len(rows) else np.empty((0, 4))
     return q, good, bad
-
-
-def keep_freed_pages() -> None:
-    """Have this process's ``malloc`` keep the pages of freed chunks for the next ones.
-
-    Each chunk's arrays are a few megabytes. glibc's ``malloc`` maps blocks that large
-    afresh and gives them back when freed, and trims a heap whose top is free, so every
-    chunk paid page faults and the zeroing of its pages again: a quarter of a ``.npy`` ->
-    ``.npy`` conversion's system time and a tenth of its wall time (10^7 quaternions to
-    ZYX angles, paired whole-process runs: 0.89x wall, 0.74x system time; Parquet ->
-    Parquet 0.98x). Blocks up to 32 MiB (glibc's largest threshold) now come from the
-    heap, which is not trimmed. Memory stays bounded by the chunks in flight; the pools
-    only take a few chunks longer to settle (Parquet -> Parquet peaks 8 MiB higher at a
-    million rows, the same at 12.6 million). Called by the command for its own process;
-    a library caller's allocator is left alone. A no-op where the C library has no
-    ``mallopt`` (macOS) or ignores it (musl).
-    """
-    import ctypes
-
-    try:
-        mallopt = ctypes.CDLL(None).mallopt
-    except (AttributeError, OSError):
-        return
-    mallopt.argtypes, mallopt.restype = [ctypes.c_int, ctypes.c_int], ctypes.c_int
-    m_trim_threshold, m_mmap_threshold = -1, -3  # glibc's malloc.h
-    mallopt(m_mmap_threshold, 32 << 20)
-    mallopt(m_trim_threshold, 1 << 30)
 
 
 def _workers() -> int:

@@ -534,9 +534,6 @@ def _convert_file(source: PoseRep | str, targets: list[Any], change: Callable[[A
         if in_path == "-":
             raise InputError("--in-place replaces the input file; standard input is none: give -i FILE")
         out_path = o["output_path"] or in_path
-    from .pipeline import keep_freed_pages
-
-    keep_freed_pages()
     target = targets[0]
     timed = isinstance(target, str) and target in ("tum", "euroc")
     if isinstance(source, str):
