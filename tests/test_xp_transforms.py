@@ -87,6 +87,42 @@ def test_invalid_input_under_tracing(jax):
         Rotation.from_matrix(m)
 
 
+@needs_jax
+def test_jit_projects_only_a_batch_that_needs_it(jax):
+    """Under jax.jit the SVD projection sits in a lax.cond branch: a batch of rotations
+    takes the other branch (the numpy result to 2 eps); a batch with one matrix to project
+    gives numpy's projection (polar) to rounding and the other rows bit for bit as
+    before, with finite gradients, and so does vmap (where the cond becomes a select)."""
+    import jax.numpy as jnp
+
+    m = Rotation.from_quat(_Q).as_matrix()
+    f = jax.jit(lambda m: F.quat_from_matrix(m))
+    def primitives(jaxpr, inside=()):  # (primitive, the primitives it sits in) of every equation
+        for eqn in jaxpr.eqns:
+            yield eqn.primitive.name, inside
+            for p in eqn.params.values():
+                for sub in p if isinstance(p, (tuple, list)) else [p]:
+                    sub = getattr(sub, "jaxpr", sub)
+                    if hasattr(sub, "eqns"):
+                        yield from primitives(sub, inside + (eqn.primitive.name,))
+
+    found = list(primitives(jax.make_jaxpr(lambda m: F.quat_from_matrix(m))(jnp.asarray(m)).jaxpr))
+    assert [inside for name, inside in found if name == "svd"] and all("cond" in inside for name, inside in found if name == "svd")
+    q, res = f(jnp.asarray(m))
+    assert np.abs(np.asarray(q) - F.quat_from_matrix(m)[0]).max() <= 2 * np.finfo(float).eps
+    assert np.abs(np.asarray(res) - F.quat_from_matrix(m)[1]).max() <= 2 * np.finfo(float).eps
+    m2 = m.copy()
+    m2[3] *= 1.01
+    q2 = np.asarray(f(jnp.asarray(m2))[0])
+    want = F.quat_from_matrix(m2)[0]
+    assert np.abs(q2 - want).max() <= 64 * np.finfo(float).eps
+    assert np.array_equal(q2[[0, 1, 2, 4, 5]], np.asarray(q)[[0, 1, 2, 4, 5]])  # the other branch leaves them alone
+    v = np.asarray(jax.vmap(lambda m: F.quat_from_matrix(m)[0])(jnp.asarray(m2)))
+    assert np.abs(v - want).max() <= 64 * np.finfo(float).eps
+    g = jax.grad(lambda m: f(m)[0].sum())(jnp.asarray(m2))
+    assert bool(jnp.isfinite(g).all())
+
+
 @needs_torch
 def test_torch_compile_fullgraph():
     """The conversions, composition and apply trace into one graph (no break)."""

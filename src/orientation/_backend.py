@@ -247,6 +247,18 @@ _CHECK_TEXT = (
 )
 
 
+def traced_if(x: Any, pred: Any, compute: Any, otherwise: Any, operand: Any) -> Any:
+    """``compute(operand)`` where the traced ``pred`` may be true, ``otherwise(operand)``
+    where it is not, for the formulas that select a costly part with ``where``: a JAX
+    tracer's program decides at run time (``jax.lax.cond``, which ``vmap`` makes a
+    select of both); any other array computes it (``where`` selects the results)."""
+    if type(x).__module__.startswith("jax") and is_lazy(x):
+        import jax
+
+        return jax.lax.cond(pred, compute, otherwise, operand)
+    return compute(operand)
+
+
 def check(x: Any, bad: Any, message: Any) -> None:
     """Raise ValueError where ``bad`` (a boolean array of the batch shape) holds for eager
     ``x``: ``message(index)`` says what arrived at the first bad index. For traced ``x``

@@ -10,8 +10,8 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from .._backend import check, eps, is_lazy, namespace, poison, row_text, where_text
-from ._ops import floor, parts, recip, stack, take_row
+from .._backend import check, eps, is_lazy, namespace, poison, row_text, traced_if, where_text
+from ._ops import floor, parts, recip, stack
 from ..functional.sixd import special_procrustes
 from .quaternion import norm2
 
@@ -75,20 +75,30 @@ def shepperd(xp: Any, e: list[Any]) -> Any:
     their 9 entries: the column of ``S = 4 q q^T`` with the largest diagonal element
     (Markley 2008), taken *before* anything is divided or rooted (so an unused candidate
     cannot put a NaN into a gradient), then one power step ``S c`` and the normalisation,
-    as :func:`orientation._kernels.matrix.shepperd`. ``S`` is built once as ``(..., 4, 4)``
-    and the column taken by its index: a few whole-array operations instead of a ``where``
-    per component and candidate."""
+    as :func:`orientation._kernels.matrix.shepperd`, component by component (elementwise
+    operations, which a compiler fuses into one loop; a batched ``4 x 4`` product and a
+    gather of the column by its index took JAX's compiled program 10x as long)."""
     m00, m01, m02, m10, m11, m12, m20, m21, m22 = e
     t = m00 + m11 + m22
     s00, s11 = 1.0 + t, 1.0 + m00 - m11 - m22
     s22, s33 = 1.0 + m11 - m00 - m22, 1.0 + m22 - m00 - m11
     s01, s02, s03 = m21 - m12, m02 - m20, m10 - m01
     s12, s13, s23 = m01 + m10, m02 + m20, m12 + m21
-    sm = stack(xp, [s00, s01, s02, s03, s01, s11, s12, s13, s02, s12, s22, s23, s03, s13, s23, s33])
-    sm = xp.reshape(sm, tuple(sm.shape[:-1]) + (4, 4))
-    # the first largest diagonal element, as the kernel's comparisons (ties to the lower index)
-    k = xp.argmax(stack(xp, [s00, s11, s22, s33]), axis=-1)
-    c = xp.matmul(sm, take_row(xp, sm, k)[..., None])[..., 0]
+    # the kernel's comparisons: the first largest diagonal element (ties to the lower index)
+    c0 = (t >= m00) & (t >= m11) & (t >= m22)
+    c1 = (m00 >= m11) & (m00 >= m22)
+    c2 = m11 >= m22
+
+    def pick(a: Any, b: Any, c: Any, d: Any) -> Any:
+        return xp.where(c0, a, xp.where(c1, b, xp.where(c2, c, d)))
+
+    w, x, y, z = pick(s00, s01, s02, s03), pick(s01, s11, s12, s13), pick(s02, s12, s22, s23), pick(s03, s13, s23, s33)
+    c = stack(xp, [
+        s00 * w + s01 * x + s02 * y + s03 * z,
+        s01 * w + s11 * x + s12 * y + s13 * z,
+        s02 * w + s12 * x + s22 * y + s23 * z,
+        s03 * w + s13 * x + s23 * y + s33 * z,
+    ])  # fmt: skip
     n2 = xp.sum(c * c, axis=-1, keepdims=True)
     # n2 >= 1 for every matrix that is not rejected; the floor keeps the others finite
     r = recip(xp, xp.sqrt(floor(xp, n2, 1e-30)))
@@ -104,7 +114,8 @@ def quat_from_matrix(m: Any) -> tuple[Any, Any]:
     :func:`orientation.functional.special_procrustes` for traced input (a small graph;
     the same rotation to about 30 eps). Eager input with none such skips that projection (one
     boolean read from the device, not a copy of the data); traced input always computes
-    it and selects it with ``where``. ValueError (eager) or NaN (traced) for non-finite,
+    it and selects it with ``where`` (under ``jax.jit``, only for a batch that has such a
+    matrix: ``lax.cond``). ValueError (eager) or NaN (traced) for non-finite,
     singular or reflecting matrices.
     """
     xp = namespace(m)
@@ -127,22 +138,31 @@ def quat_from_matrix(m: Any) -> tuple[Any, Any]:
 
     check(m, bad, message)
     need = res > EXACT_RESIDUAL * eps(m)
-    if is_lazy(m) or bool(xp.any(need & ~bad)):
-        # double where: the matrices that keep their entries (and the bad ones) enter the
-        # projection as I, whose iteration is smooth, so no NaN reaches a gradient
-        safe = need & ~bad
-        one, zero = xp.ones_like(e[0]), xp.zeros_like(e[0])
-        eye = [one, zero, zero, zero, one, zero, zero, zero, one]
-        inputs = [xp.where(safe, a, b) for a, b in zip(e, eye)]
-        if is_lazy(m):
-            # traced: one SVD (special_procrustes, its derivative written out) keeps the
-            # graph small; 12 unrolled Newton steps take XLA minutes to differentiate
-            projected = _entries(special_procrustes(xp.stack([stack(xp, inputs[i : i + 3]) for i in (0, 3, 6)], axis=-2)))
-        else:
-            projected = polar(xp, inputs)
-        e = [xp.where(safe, a, b) for a, b in zip(projected, e)]
+    safe = need & ~bad
+    if is_lazy(m):
+        # traced: one SVD (special_procrustes, its derivative written out) keeps the graph
+        # small; 12 unrolled Newton steps take XLA minutes to differentiate. Under jax.jit
+        # it runs only for a batch that has a matrix to project.
+        e = traced_if(m, xp.any(safe), lambda e: _projected(xp, e, safe, _svd_entries), lambda e: e, e)
+    elif bool(xp.any(safe)):
+        e = _projected(xp, e, safe, polar)
     q = shepperd(xp, e)
     return poison(xp, bad, q), res
+
+
+def _projected(xp: Any, e: list[Any], safe: Any, project: Any) -> list[Any]:
+    """The entries ``e`` with those of the matrices marked ``safe`` replaced by their
+    projection ``project(xp, entries)``. Double where: the others enter the projection as
+    I, whose iteration is smooth, so no NaN reaches a gradient."""
+    one, zero = xp.ones_like(e[0]), xp.zeros_like(e[0])
+    eye = [one, zero, zero, zero, one, zero, zero, zero, one]
+    projected = project(xp, [xp.where(safe, a, b) for a, b in zip(e, eye)])
+    return [xp.where(safe, a, b) for a, b in zip(projected, e)]
+
+
+def _svd_entries(xp: Any, e: list[Any]) -> list[Any]:
+    """The entries of :func:`orientation.functional.special_procrustes` of entries ``e``."""
+    return _entries(special_procrustes(xp.stack([stack(xp, e[i : i + 3]) for i in (0, 3, 6)], axis=-2)))
 
 
 POLAR_ITERATIONS = 12
