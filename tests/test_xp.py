@@ -280,3 +280,27 @@ def test_quaternion_facade(be):
     assert _check(be, tq.norm(), q.norm()) is not None and tq[1].shape == ()
     with pytest.raises(ValueError, match="cannot invert a quaternion that is zero"):
         Quaternion.from_array(be.put(np.zeros((2, 4)))).inverse()
+
+
+def test_compose_guard_is_the_kernels_test(be):
+    """Eager compose skips its renormalisation only where no squared norm is more than
+    8 eps from 1: the least-and-greatest test agrees with ``|n2 - 1| > tol`` at the
+    boundary, with NaN, and for an empty batch; a product just off the sphere is put back
+    on it, one at the boundary is left as it is."""
+    from orientation._backend import namespace
+    from orientation.xp.quaternion import _off_sphere
+
+    for dtype in (np.float64, np.float32):
+        e = float(np.finfo(dtype).eps)
+        tol = 8.0 * e
+        cases = [[1.0], [1.0 + tol, 1.0 - tol], [1.0 + tol + 2 * e], [1.0 - tol - e], [1.0, np.nan], [0.0], [4.0], []]
+        for n2 in cases:
+            a = np.asarray(n2, dtype=dtype).reshape(-1, 1)
+            want = bool(np.any(np.abs(a - dtype(1.0)) > dtype(tol))) or bool(np.isnan(a).any())
+            x = be.put(a)
+            assert _off_sphere(namespace(x), x, tol) == want, (dtype, n2)
+    s = np.sqrt(1.0 + 16 * np.finfo(float).eps)
+    p = np.array([[s, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]])
+    got = be.get(F.quat_compose(be.put(p), be.put(np.array([[1.0, 0, 0, 0]] * 2))))
+    assert got[0, 0] == 1.0 and np.array_equal(got[1], p[1])
+    assert be.get(F.quat_compose(be.put(np.zeros((0, 4))), be.put(np.zeros((0, 4))))).shape == (0, 4)
