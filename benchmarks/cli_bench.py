@@ -19,7 +19,11 @@ matrices to quaternions and ZYX angles to quaternions, each of Parquet -> Parque
 ``python -c`` merely reading the input's columns and writing as many as the conversion
 writes with pyarrow / numpy (:data:`_COLUMNAR`: the same chunks, the same Parquet
 file layout: a row group per chunk, plain encoding), whole-process wall time, the
-commands in interleaved turns, medians.
+commands in interleaved turns, medians. Beside each ratio, both processes' CPU time and
+the ``floor``: the least wall time the conversion could take on this machine's cores,
+the reading-and-writing process's CPU time plus the conversion's own
+(:func:`conversion_time`, one thread) spread over all of them, over that process's wall
+time.
 
 Then the command's start: ``orientation convert`` on a 10-row CSV against ``python -c
 "import numpy, pyarrow"`` (fresh processes in turns, medians), and where its time goes,

@@ -39,7 +39,7 @@ def keep_freed_pages() -> None:
     heap whose top is free, so every chunk paid page faults and the zeroing of its pages
     again: a quarter of a ``.npy`` -> ``.npy`` conversion's system time and a tenth of its
     wall time (10^7 quaternions to ZYX angles, paired whole-process runs: 0.89x wall,
-    0.74x system time; Parquet -> Parquet 0.98x). Blocks up to 32 MiB (glibc's largest
+    0.71x system time; Parquet -> Parquet 0.98x). Blocks up to 32 MiB (glibc's largest
     threshold) now come from the heap, which is not trimmed. Memory stays bounded by the
     chunks in flight; the pools only take a few chunks longer to settle (Parquet ->
     Parquet peaks 8 MiB higher at a million rows, the same at 12.6 million). Only the

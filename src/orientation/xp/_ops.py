@@ -30,17 +30,6 @@ def recip(xp: Any, a: Any) -> Any:
     return xp.reciprocal(a) if _backend.is_torch(xp) else 1.0 / a
 
 
-def take_row(xp: Any, a: Any, k: Any) -> Any:
-    """Row ``k[...]`` of each matrix of ``a`` ``(..., n, m)``: ``(..., m)``."""
-    if _backend.is_torch(xp):  # gather: take_along_dim adds checks of its own (a few operations)
-        index = k[..., None, None].expand(tuple(k.shape) + (1, a.shape[-1]))
-        return xp.gather(a, -2, index)[..., 0, :]
-    if hasattr(xp, "take_along_axis"):
-        return xp.take_along_axis(a, k[..., None, None], axis=-2)[..., 0, :]
-    pick = xp.arange(a.shape[-2])[:, None] == k[..., None, None]  # (..., n, 1), one True
-    return xp.sum(xp.where(pick, a, xp.zeros_like(a)), axis=-2)
-
-
 def floor(xp: Any, a: Any, lo: float) -> Any:
     """``max(a, lo)`` for a number ``lo`` (one operation on torch)."""
     if _backend.is_torch(xp):
