@@ -205,3 +205,37 @@ def test_facades_use_the_functional_layer():
     assert np.array_equal(r.as_quat(), ops.quat_normalize(Q))
     assert np.array_equal(r.as_matrix(), ops.matrix_from_quat(ops.quat_normalize(Q)))
     assert np.array_equal((Quaternion.from_array(Q) * Quaternion.from_array(Q)).components, ops.quat_multiply(Q, Q))
+
+
+def _layouts(k: kernel) -> set[str]:
+    """The layouts of the arrays numba compiled ``k`` for (none if it never compiled)."""
+    if k._compiled is None:
+        return set()
+    return {t.layout for sig in k._compiled.signatures for t in sig if hasattr(t, "layout")}
+
+
+def test_column_major_and_sliced_arrays_go_through_c_ordered_copies():
+    """A pandas or Polars block is column-major: the kernels take it, and write an output
+    given in any layout, without numba compiling them anew for strided arrays."""
+    q = G.standard_normal((3000, 4))
+    wide = np.zeros((3000, 9))
+    wide[:, 1::2] = q
+    calls = {
+        "normalize": lambda x: F.quat_normalize(x),
+        "euler": lambda x: F.euler_from_quat(F.quat_normalize(x), "ZYX"),
+        "matrix": lambda x: F.matrix_from_quat(x),
+        "rotvec": lambda x: F.rotvec_from_quat(x),
+        "multiply": lambda x: F.quat_multiply(x, x[::-1]),
+        "from matrix": lambda x: F.quat_from_matrix(np.asfortranarray(F.matrix_from_quat(x).reshape(-1, 9)).reshape(-1, 3, 3))[0],
+    }
+    for name, f in calls.items():
+        want = f(q)
+        for strided in (np.asfortranarray(q), wide[:, 1::2]):
+            assert not strided.flags.c_contiguous
+            assert f(strided).tobytes() == np.ascontiguousarray(want).tobytes(), name
+    kernels = [kq.normalize_fast_rows, kq.normalize_rows, kq.multiply_rows, km.matrix_from_quat_rows, km.quat_from_matrix_rows]
+    assert all(_layouts(k) <= {"C"} for k in kernels), {k.__name__: _layouts(k) for k in kernels}
+    # an output of another layout is written where it is
+    out = np.asfortranarray(np.full((3000, 4), np.nan))
+    assert kq.normalize_rows(np.asfortranarray(q), out) == -1
+    assert out.tobytes(order="A") == np.asfortranarray(F.quat_normalize(q)).tobytes(order="A")

@@ -82,6 +82,11 @@ def _calls():
 CALLS = list(_calls())
 
 
+def _read_only(a: np.ndarray) -> np.ndarray:
+    a.flags.writeable = False
+    return a
+
+
 def _compare(kernel, a, width, params) -> None:
     """The C loop with its leftovers, against the compiled kernel: the same result and bytes."""
     want_out = np.full((len(a), width), -1.0)
@@ -129,13 +134,31 @@ def test_random_rows_leave_nothing_to_python():
             assert len(left) == 0
 
 
+@pytest.mark.parametrize("call", CALLS, ids=[c[0] for c in CALLS])
+def test_strided_rows_are_read_as_they_are_with_the_same_bits(call):
+    """Column-major rows (a Parquet chunk's columns) and slices: the loop reads them in
+    place and writes what it writes from C-contiguous rows, leaving the same rows."""
+    _, kernel, a, width, params = call
+    want_out = np.full((len(a), width), -1.0)
+    want = _single.rows(kernel.c_loop[0], a, want_out, *params)
+    wide = np.zeros((len(a), 2 * a.shape[1] + 1))
+    wide[:, 1::2] = a
+    for strided in (np.asfortranarray(a), wide[:, 1::2], np.ascontiguousarray(a[::-1])[::-1]):
+        assert not strided.flags.c_contiguous and np.array_equal(strided, a, equal_nan=True)
+        got_out = np.full((len(a), width), -1.0)
+        got = _single.rows(kernel.c_loop[0], strided, got_out, *params)
+        assert got is not None and got.tolist() == want.tolist()
+        assert got_out.tobytes() == want_out.tobytes()
+
+
 @pytest.mark.parametrize(
     "a, out, params",
     [
         (np.zeros((4, 4), np.float32), np.empty((4, 9)), ()),  # float32 rows
-        (np.zeros((4, 8))[:, :4], np.empty((4, 9)), ()),  # not contiguous
-        (np.asfortranarray(np.zeros((4, 4))), np.empty((4, 9)), ()),
-        (np.zeros((4, 4)), np.empty((4, 9))[::-1], ()),
+        (np.zeros((4, 4)), np.empty((4, 9))[::-1], ()),  # written rows not contiguous
+        (np.zeros((4, 4)), np.asfortranarray(np.empty((4, 9))), ()),
+        (np.zeros((4, 4)), _read_only(np.empty((4, 9))), ()),
+        (np.zeros((4, 8)).view(np.uint8)[:, 4:-28].view(np.float64), np.empty((4, 9)), ()),  # misaligned
         (np.zeros((4, 4)), np.empty((5, 9)), ()),  # rows differ
         (np.zeros((4, 3)), np.empty((4, 9)), ()),  # widths
         (np.zeros((4, 4)), np.empty((4, 9)), (1,)),  # parameters

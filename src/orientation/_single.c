@@ -431,12 +431,18 @@ static int euler_from_quat(const double *q, long i, long j, long k, int intrinsi
     return 1;
 }
 
-/* _kernels.quaternion.multiply: the Hamilton product a b */
+/* _kernels.quaternion.multiply: the Hamilton product a b, of quaternions held as scalars */
+#define MULTIPLY(a0, a1, a2, a3, b0, b1, b2, b3, o)                                                                   \
+    do {                                                                                                           \
+        (o)[0] = (a0) * (b0) - (a1) * (b1) - (a2) * (b2) - (a3) * (b3);                                            \
+        (o)[1] = (a0) * (b1) + (a1) * (b0) + (a2) * (b3) - (a3) * (b2);                                            \
+        (o)[2] = (a0) * (b2) - (a1) * (b3) + (a2) * (b0) + (a3) * (b1);                                            \
+        (o)[3] = (a0) * (b3) + (a1) * (b2) - (a2) * (b1) + (a3) * (b0);                                            \
+    } while (0)
+
+/* the same, of quaternions held as arrays */
 static void multiply(const double *a, const double *b, double *o) {
-    o[0] = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
-    o[1] = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
-    o[2] = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
-    o[3] = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
+    MULTIPLY(a[0], a[1], a[2], a[3], b[0], b[1], b[2], b[3], o);
 }
 
 /* _kernels.interpolation.slerp (arc, fraction, advance): a (a^-1 b)^t; path 0 short,
@@ -547,23 +553,23 @@ static int half_sincos(double angle, int degrees, double *c, double *s) {
     return 1;
 }
 
-/* _kernels.euler.quat_from_euler (axis_quat, chain) for three basis axes i, j, k. */
+/* _kernels.euler.quat_from_euler (axis_quat, chain) for three basis axes i, j, k. The
+ * elementary quaternions are scalars, so they stay in registers: as an array written
+ * component by component and read two at a time, each row stalled on store forwarding. */
 static int quat_from_euler(const double *angles, const long *axes, int intrinsic, int degrees, double *o) {
-    double q[3][4], m[4];
-    for (int n = 0; n < 3; n++) {
-        double c, s;
-        if (!half_sincos(angles[n], degrees, &c, &s)) return 0;
-        q[n][0] = c;
-        q[n][1] = axes[n] == 0 ? s : 0.0;
-        q[n][2] = axes[n] == 1 ? s : 0.0;
-        q[n][3] = axes[n] == 2 ? s : 0.0;
-    }
+    double c0, s0, c1, s1, c2, s2, m[4];
+    if (!half_sincos(angles[0], degrees, &c0, &s0) || !half_sincos(angles[1], degrees, &c1, &s1) ||
+        !half_sincos(angles[2], degrees, &c2, &s2))
+        return 0;
+    double x0 = axes[0] == 0 ? s0 : 0.0, y0 = axes[0] == 1 ? s0 : 0.0, z0 = axes[0] == 2 ? s0 : 0.0;
+    double x1 = axes[1] == 0 ? s1 : 0.0, y1 = axes[1] == 1 ? s1 : 0.0, z1 = axes[1] == 2 ? s1 : 0.0;
+    double x2 = axes[2] == 0 ? s2 : 0.0, y2 = axes[2] == 1 ? s2 : 0.0, z2 = axes[2] == 2 ? s2 : 0.0;
     if (intrinsic) {
-        multiply(q[0], q[1], m);
-        multiply(m, q[2], o);
+        MULTIPLY(c0, x0, y0, z0, c1, x1, y1, z1, m);
+        MULTIPLY(m[0], m[1], m[2], m[3], c2, x2, y2, z2, o);
     } else {
-        multiply(q[2], q[1], m);
-        multiply(m, q[0], o);
+        MULTIPLY(c2, x2, y2, z2, c1, x1, y1, z1, m);
+        MULTIPLY(m[0], m[1], m[2], m[3], c0, x0, y0, z0, o);
     }
     return 1;
 }
@@ -1002,14 +1008,31 @@ typedef struct {
 #endif
 
 /* Each loop computes every row and sets left[r] where the Python path must answer row r
- * (what it wrote there is then overwritten); it returns how many such rows there are. */
+ * (what it wrote there is then overwritten); it returns how many such rows there are.
+ * `out` holds C-contiguous rows. NAME reads C-contiguous rows of `a`; NAME_strided reads
+ * rows `ar` and components `ac` doubles apart (a column-major array, a slice), each row
+ * copied first. */
 #define ROW_LOOP(name, width_in, body)                                                                              \
     LOOP_ATTRIBUTES                                                                                                 \
-    static Py_ssize_t name(const double *restrict a, double *restrict out, unsigned char *restrict left,             \
-                           Py_ssize_t n, const loop_params *p) {                                                    \
+    static Py_ssize_t name(const double *restrict a, npy_intp ar, npy_intp ac, double *restrict out,               \
+                           unsigned char *restrict left, Py_ssize_t n, const loop_params *p) {                      \
+        (void)ar, (void)ac;                                                                                         \
         Py_ssize_t count = 0;                                                                                       \
         for (Py_ssize_t r = 0; r < n; r++) {                                                                        \
             const double *q = a + width_in * r;                                                                     \
+            int ok = body;                                                                                          \
+            left[r] = !ok;                                                                                          \
+            count += !ok;                                                                                           \
+        }                                                                                                           \
+        return count;                                                                                               \
+    }                                                                                                               \
+    LOOP_ATTRIBUTES                                                                                                 \
+    static Py_ssize_t name##_strided(const double *restrict a, npy_intp ar, npy_intp ac, double *restrict out,     \
+                                     unsigned char *restrict left, Py_ssize_t n, const loop_params *p) {            \
+        Py_ssize_t count = 0;                                                                                       \
+        for (Py_ssize_t r = 0; r < n; r++) {                                                                        \
+            double q[width_in];                                                                                     \
+            for (int c = 0; c < width_in; c++) q[c] = a[r * ar + c * ac];                                           \
             int ok = body;                                                                                          \
             left[r] = !ok;                                                                                          \
             count += !ok;                                                                                           \
@@ -1030,21 +1053,32 @@ ROW_LOOP(loop_normalize_fast_xyzw, 4, unit_fast(q[3], q[0], q[1], q[2], out + 4 
 /* normalize_rows: _kernels.quaternion.normalize where |q|^2 is safe (so q finite) is unit_fast */
 ROW_LOOP(loop_normalize, 4, unit_fast(q[0], q[1], q[2], q[3], out + 4 * r))
 
-typedef Py_ssize_t (*loop_fn)(const double *restrict, double *restrict, unsigned char *restrict, Py_ssize_t,
-                              const loop_params *);
+typedef Py_ssize_t (*loop_fn)(const double *restrict, npy_intp, npy_intp, double *restrict, unsigned char *restrict,
+                              Py_ssize_t, const loop_params *);
 
-static const loop_fn loop_fns[N_LOOPS] = {
-    loop_matrix_from_quat, loop_rotvec_from_quat, loop_quat_from_rotvec,    loop_euler_from_quat,
-    loop_quat_from_euler,  loop_normalize_fast,   loop_normalize_fast_xyzw, loop_normalize,
+/* [loop][whether a's rows are strided] */
+static const loop_fn loop_fns[N_LOOPS][2] = {
+    {loop_matrix_from_quat, loop_matrix_from_quat_strided},
+    {loop_rotvec_from_quat, loop_rotvec_from_quat_strided},
+    {loop_quat_from_rotvec, loop_quat_from_rotvec_strided},
+    {loop_euler_from_quat, loop_euler_from_quat_strided},
+    {loop_quat_from_euler, loop_quat_from_euler_strided},
+    {loop_normalize_fast, loop_normalize_fast_strided},
+    {loop_normalize_fast_xyzw, loop_normalize_fast_xyzw_strided},
+    {loop_normalize, loop_normalize_strided},
 };
 
-/* a C-contiguous, aligned, native float64 array of shape (n, width), writeable if asked */
+/* an aligned, native float64 array of shape (n, width): C-contiguous and writeable if
+ * it is written, of any strides in whole doubles if it is read */
 static int plain_rows(PyObject *obj, npy_intp n, int width, int writeable) {
     if (!PyArray_Check(obj)) return 0;
     PyArrayObject *x = (PyArrayObject *)obj;
     if (PyArray_TYPE(x) != NPY_DOUBLE || PyArray_NDIM(x) != 2 || PyArray_DIM(x, 1) != width) return 0;
     if (n >= 0 && PyArray_DIM(x, 0) != n) return 0;
-    return writeable ? PyArray_ISCARRAY(x) : PyArray_ISCARRAY_RO(x);
+    if (writeable) return PyArray_ISCARRAY(x);
+    npy_intp d = (npy_intp)sizeof(double);
+    return PyArray_ISALIGNED(x) && PyArray_ISNOTSWAPPED(x) && PyArray_STRIDE(x, 0) % d == 0 &&
+           PyArray_STRIDE(x, 1) % d == 0;
 }
 
 static PyObject *module_rows(PyObject *unused, PyObject *const *args, Py_ssize_t nargs) {
@@ -1086,9 +1120,12 @@ static PyObject *module_rows(PyObject *unused, PyObject *const *args, Py_ssize_t
     if (left == NULL) return PyErr_NoMemory();
     const double *a = (const double *)PyArray_DATA((PyArrayObject *)args[1]);
     double *out = (double *)PyArray_DATA((PyArrayObject *)args[2]);
+    npy_intp ar = PyArray_STRIDE((PyArrayObject *)args[1], 0) / (npy_intp)sizeof(double);
+    npy_intp ac = PyArray_STRIDE((PyArrayObject *)args[1], 1) / (npy_intp)sizeof(double);
+    int strided = !PyArray_IS_C_CONTIGUOUS((PyArrayObject *)args[1]);
     Py_ssize_t count;
     Py_BEGIN_ALLOW_THREADS
-    count = loop_fns[kind](a, out, left, (Py_ssize_t)n, &p);
+    count = loop_fns[kind][strided](a, ar, ac, out, left, (Py_ssize_t)n, &p);
     Py_END_ALLOW_THREADS
     npy_intp dims[1] = {count};
     PyObject *rows = PyArray_SimpleNew(1, dims, NPY_INTP);

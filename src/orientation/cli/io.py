@@ -561,7 +561,9 @@ class ParquetReader(_Reader):
         start = 0
         for batch in self.pf.iter_batches(batch_size=CHUNK_ROWS):
             m = batch.num_rows
-            values = np.empty((m, len(self.cols)))
+            # column-major: each column is one copy of Arrow's buffer, and the loops
+            # that read strided rows take it as it is (the others copy it into rows)
+            values = np.empty((len(self.cols), m)).T
             bad: dict[int, str] = {}
             for j, (i, name) in enumerate(zip(self.cols, self.names)):
                 col = batch.column(i)

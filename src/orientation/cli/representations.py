@@ -43,7 +43,8 @@ class Representation:
     to_quat : callable ``(values (..., k), degrees) -> (..., 4)``
         Unit quaternions ``(w, x, y, z)``; ValueError for values that are no rotation.
     from_quat : callable ``(quat (..., 4), degrees) -> (..., k)``
-        Euler angles warn (OrientationWarning) when some rotation is at gimbal lock.
+        Euler angles warn (OrientationWarning) when some rotation is at gimbal lock. It
+        may return ``quat`` itself (``quat``'s does): callers never write into it.
     summary : str
         One line for ``--help``.
     angles : bool
@@ -186,7 +187,7 @@ def _axis_angle_from_quat(q: np.ndarray, degrees: bool) -> np.ndarray:
 
 register(Representation(
     "quat", ("qw", "qx", "qy", "qz"),
-    lambda v, d: ops.quat_normalize(v), lambda q, d: q.copy(),
+    lambda v, d: ops.quat_normalize(v), lambda q, d: q,
     "unit quaternion (w, x, y, z), scalar first, Hamilton (normalised on input)", shape=(4,),
 ), "quat:wxyz", "quaternion", "wxyz")  # fmt: skip
 register(Representation(

@@ -45,7 +45,7 @@ def quat_normalize(q: np.ndarray, *, scalar_first: bool = True, out: np.ndarray 
             raise fail("quaternion", (), 0, q, status)
         return np.array((w, x, y, z), F32 if q.dtype == F32 else F64)
     rows = as_rows(q, 1)
-    units = np.empty_like(rows) if target is None else target
+    units = np.empty(rows.shape) if target is None else target  # C order: the loops write rows
     if not (_kq.normalize_fast_rows if scalar_first else _kq.normalize_fast_xyzw_rows)(rows, units):
         if not scalar_first:
             rows = rows[:, [3, 0, 1, 2]]
