@@ -317,8 +317,8 @@ def _through_c_order(k: kernel, args: tuple[Any, ...]) -> Any:
 
     The copies cost less than what they spare: the ahead-of-time loops and the C loops
     read rows as C-contiguous, and numba would otherwise compile the kernel anew for
-    strided arrays (seconds) or the interpreter run it (measured: 5 s for the first
-    10^6 column-major quaternions to Euler angles, 0.07 s with copies).
+    strided arrays (seconds) or the interpreter run it (measured: 4.8 s for a first
+    10^6 column-major unit quaternions to ZYX angles, 0.05 s with copies).
     """
     import numpy as np
 
