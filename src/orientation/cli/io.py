@@ -561,9 +561,10 @@ class ParquetReader(_Reader):
         start = 0
         for batch in self.pf.iter_batches(batch_size=CHUNK_ROWS):
             m = batch.num_rows
-            # column-major: each column is one copy of Arrow's buffer, and the loops
-            # that read strided rows take it as it is (the others copy it into rows)
-            values = np.empty((len(self.cols), m)).T
+            # rows, as the compiled loops read them (column-major chunks were 9% more
+            # CPU time for matrices to quaternions: the loops that read rows in place
+            # spare the copy only for Euler angles, which it barely changed)
+            values = np.empty((m, len(self.cols)))
             bad: dict[int, str] = {}
             for j, (i, name) in enumerate(zip(self.cols, self.names)):
                 col = batch.column(i)
