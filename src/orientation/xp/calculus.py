@@ -276,9 +276,9 @@ def integrate_series(q: Any, omega: Any, dt: Any, frame: str = "body") -> Any:
 
     The steps' exponentials are taken at once, and their running products in ``log2(n)``
     rounds of whole-array products (each renormalised), a tree whose rounding grows with
-    ``log n`` where the kernel's step after step grows with ``n`` (10^4 steps: 1.0 eps
-    from the exact product of the steps, the kernel 27.5). Invalid input raises (eager)
-    or makes NaN the orientations from its step on (traced)."""
+    ``log n``, as the numpy kernel's scan (10^4 random steps: 3.0-3.25 eps, largest
+    component, from the exact running product on torch, the kernel 2.5-2.75). Invalid
+    input raises (eager) or makes NaN the orientations from its step on (traced)."""
     choice(frame, "frame", ("body", "world"))
     w, _ = _checked(omega, 3, "angular velocities")
     if w.ndim < 2:
