@@ -274,15 +274,18 @@ class kernel:
                     return done
             # the loop compiled ahead of time is numba's own, vectorised: it goes before a
             # C loop that only spares a first batch numba's loading
-            if self.aot is not None and _aot_takes(self._aot_arrays, args):
-                return self.aot(*args)
-            if _strided(args):
-                return _through_c_order(self, args)
+            if self.aot is not None:
+                if _aot_takes(self._aot_arrays, args):
+                    return self.aot(*args)
+                if _strided(args):
+                    return _through_c_order(self, args)
             if c is not None and not c[2] and self._compiled is None and _draw(_size(args) // C_LOOP_SHARE):
-                done = _run_c(self, c, args)
+                done = _run_c(self, c, args)  # it reads strided rows as they are
                 if done is not _UNSERVED:
                     return done
             if self._compiled is not None or not _interpret(args):
+                if _strided(args):
+                    return _through_c_order(self, args)
                 return self.compiled()(*args)
         import numpy as np
 
@@ -307,7 +310,11 @@ def _aot_takes(arrays: tuple[tuple[int, bool], ...], args: tuple[Any, ...]) -> b
 
 def _strided(args: tuple[Any, ...]) -> bool:
     """Whether an array among ``args`` is not C-contiguous (a column-major array, a slice)."""
-    return any(hasattr(a, "flags") and not a.flags.c_contiguous for a in args)
+    for a in args:
+        flags = getattr(a, "flags", None)
+        if flags is not None and not flags.c_contiguous:
+            return True
+    return False
 
 
 def _through_c_order(k: kernel, args: tuple[Any, ...]) -> Any:
