@@ -563,22 +563,31 @@ def test_se3_errors():
     assert np.array_equal(calculus.se3_left_jacobian(np.zeros(6)), np.eye(6))
 
 
-@pytest.mark.parametrize("frame", ["body", "world"])
-def test_a_long_series_stays_within_a_few_eps_of_the_exact_product(frame, jit):
-    """3000 random steps against the exact running product (mpmath, of the steps' exact
-    exponentials): the worst orientation on the way within 6 eps of rotation angle (3.8
-    and 4.4 measured). The running products are a scan, at most 2 log2 n products deep;
-    taken one after the other, the steps drifted to 15.3 and 16.1 eps here."""
+@functools.cache
+def _long_series(frame: str) -> tuple[np.ndarray, np.ndarray, float, list]:
+    """3000 random steps, a start, the time step and the exact running products (mpmath,
+    of the steps' exact exponentials), once per frame."""
     g = np.random.default_rng(16)
     n, dt = 3000, 1e-2
     w = g.standard_normal((n, 3))
     q0 = ops.quat_normalize(g.standard_normal(4))
-    got = calculus.integrate_series(q0, w, dt, frame)
-    exact = oracle.quat(q0)
-    worst = 0.0
+    exact, running = oracle.quat(q0), []
     with mp.workdps(DPS):
         for k in range(n):
             e = oracle.rotvec_to_quat([float(c) for c in w[k] * dt])
             exact = oracle.multiply(exact, e) if frame == "body" else oracle.multiply(e, exact)
-            worst = max(worst, oracle.angle_in_eps(got[k + 1], exact))
+            running.append(exact)
+    return q0, w, dt, running
+
+
+@pytest.mark.parametrize("frame", ["body", "world"])
+def test_a_long_series_stays_within_a_few_eps_of_the_exact_product(frame, jit):
+    """3000 random steps against the exact running product: the worst orientation on the
+    way within 6 eps of rotation angle (3.8 and 4.4 measured). The running products are
+    a scan, at most 2 log2 n products deep; taken one after the other, the steps drifted
+    to 15.3 and 16.1 eps here."""
+    q0, w, dt, running = _long_series(frame)
+    got = calculus.integrate_series(q0, w, dt, frame)
+    with mp.workdps(DPS):
+        worst = max(oracle.angle_in_eps(got[k + 1], exact) for k, exact in enumerate(running))
     assert worst <= 6.0, worst
