@@ -142,6 +142,44 @@ def test_torch_compile_fullgraph():
 
 
 @needs_torch
+def test_torch_compile_projects_only_a_batch_that_needs_it():
+    """Under torch.compile the SVD projection sits in a torch.cond branch (its
+    autograd.Function without the forward-mode rule, which Dynamo cannot trace): a batch
+    of rotations takes the other branch (eager's result to 2 eps), a batch with one matrix
+    to project gives eager's projection (polar) to rounding and the other rows bit for
+    bit as before; forward and backward trace into one graph, with eager's gradient."""
+    import torch
+
+    graphs = []
+
+    def backend(gm, example_inputs):
+        graphs.append(gm)
+        return gm.forward
+
+    orientation.xp.prepare_torch()
+    m = torch.as_tensor(Rotation.from_quat(_Q).as_matrix())
+    f = torch.compile(lambda m: F.quat_from_matrix(m), fullgraph=True, backend=backend)
+    q, res = f(m)
+    conds = [n for g in graphs for n in g.graph.nodes if n.target is torch.ops.higher_order.cond]
+    assert len(conds) == 1
+    eps = np.finfo(float).eps
+    assert (q - F.quat_from_matrix(m)[0]).abs().max() <= 2 * eps
+    assert (res - F.quat_from_matrix(m)[1]).abs().max() <= 2 * eps
+    m2 = m.clone()
+    m2[3] *= 1.01
+    q2 = f(m2)[0]
+    want = F.quat_from_matrix(m2)[0]
+    assert (q2 - want).abs().max() <= 64 * eps
+    assert torch.equal(q2[[0, 1, 2, 4, 5]], q[[0, 1, 2, 4, 5]])  # the other branch leaves them alone
+    for batch in (m, m2):
+        x, y = batch.clone().requires_grad_(True), batch.clone().requires_grad_(True)
+        w = torch.as_tensor(np.random.default_rng(9).standard_normal((6, 4)))
+        torch.compile(lambda m: (F.quat_from_matrix(m)[0] * w).sum(), fullgraph=True, backend="eager")(x).backward()
+        (F.quat_from_matrix(y)[0] * w).sum().backward()
+        assert torch.isfinite(x.grad).all() and (x.grad - y.grad).abs().max() <= 16 * eps  # 0 and 0.75 seen
+
+
+@needs_torch
 def test_torch_func_vmap_and_grad():
     import torch
     from torch.func import grad, jacrev, vmap

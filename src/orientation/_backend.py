@@ -247,15 +247,27 @@ _CHECK_TEXT = (
 )
 
 
-def traced_if(x: Any, pred: Any, compute: Any, otherwise: Any, operand: Any) -> Any:
+def traced_if(x: Any, pred: Any, compute: Any, otherwise: Any, operand: list[Any]) -> list[Any]:
     """``compute(operand)`` where the traced ``pred`` may be true, ``otherwise(operand)``
-    where it is not, for the formulas that select a costly part with ``where``: a JAX
-    tracer's program decides at run time (``jax.lax.cond``, which ``vmap`` makes a
-    select of both); any other array computes it (``where`` selects the results)."""
-    if type(x).__module__.startswith("jax") and is_lazy(x):
+    where it is not, for the formulas that select a costly part with ``where``; both take
+    and return lists of arrays of one shape. A JAX tracer's program decides at run time
+    (``jax.lax.cond``, which ``vmap`` makes a select of both), and so does a tensor under
+    ``torch.compile`` (``torch.cond``, on the arrays stacked into one: its operands and
+    results may not share memory); any other array computes it (``where`` selects the
+    results)."""
+    module = type(x).__module__
+    if module.startswith("jax") and is_lazy(x):
         import jax
 
         return jax.lax.cond(pred, compute, otherwise, operand)
+    if module.startswith("torch"):
+        import torch
+
+        if torch.compiler.is_compiling():
+            def branch(f: Any) -> Any:
+                return lambda packed: torch.stack(f(list(packed.unbind(0))))
+
+            return list(torch.cond(pred, branch(compute), branch(otherwise), (torch.stack(operand),)).unbind(0))
     return compute(operand)
 
 

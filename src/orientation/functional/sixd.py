@@ -158,11 +158,16 @@ _CACHE: dict[str, Any] = {}
 
 
 def _torch_procrustes() -> Any:
+    """The special Procrustes map on torch tensors as an ``autograd.Function`` with its
+    derivatives written out. Under ``torch.compile`` it is one without the forward-mode
+    rule (``jvp``): Dynamo traces no Function that has one (a graph break, an error with
+    ``fullgraph=True``, wherever a gradient is needed), and forward mode is not what a
+    compiled region asks of it."""
     fn = _CACHE.get("torch")
     if fn is None:
         import torch
 
-        class SpecialProcrustes(torch.autograd.Function):
+        class SpecialProcrustesVjp(torch.autograd.Function):
             generate_vmap_rule = True
 
             @staticmethod
@@ -182,12 +187,17 @@ def _torch_procrustes() -> Any:
                 up, sigma, vh = ctx.saved_tensors
                 return procrustes_vjp(torch, up, sigma, vh, g)
 
+        class SpecialProcrustes(SpecialProcrustesVjp):
             @staticmethod
             def jvp(ctx: Any, dm: Any) -> Any:
                 up, sigma, vh = ctx.saved_tensors
                 return procrustes_jvp(torch, up, sigma, vh, dm), None, None, None
 
-        fn = _CACHE["torch"] = lambda m: SpecialProcrustes.apply(m)[0]
+        def fn(m: Any) -> Any:
+            f = SpecialProcrustesVjp if torch.compiler.is_compiling() else SpecialProcrustes
+            return f.apply(m)[0]
+
+        _CACHE["torch"] = fn
     return fn
 
 

@@ -113,9 +113,9 @@ def quat_from_matrix(m: Any) -> tuple[Any, Any]:
     numpy path's iteration) for eager input, by the SVD of
     :func:`orientation.functional.special_procrustes` for traced input (a small graph;
     the same rotation to about 30 eps). Eager input with none such skips that projection (one
-    boolean read from the device, not a copy of the data); traced input always computes
-    it and selects it with ``where`` (under ``jax.jit``, only for a batch that has such a
-    matrix: ``lax.cond``). ValueError (eager) or NaN (traced) for non-finite,
+    boolean read from the device, not a copy of the data); traced input computes it and
+    selects it with ``where`` (under ``jax.jit`` and ``torch.compile`` only for a batch
+    that has such a matrix: ``lax.cond``, ``torch.cond``; under ``vmap`` always). ValueError (eager) or NaN (traced) for non-finite,
     singular or reflecting matrices.
     """
     xp = namespace(m)
@@ -142,7 +142,7 @@ def quat_from_matrix(m: Any) -> tuple[Any, Any]:
     if is_lazy(m):
         # traced: one SVD (special_procrustes, its derivative written out) keeps the graph
         # small; 12 unrolled Newton steps take XLA minutes to differentiate. Under jax.jit
-        # it runs only for a batch that has a matrix to project.
+        # and torch.compile it runs only for a batch that has a matrix to project.
         e = traced_if(m, xp.any(safe), lambda e: _projected(xp, e, safe, _svd_entries), lambda e: e, e)
     elif bool(xp.any(safe)):
         e = _projected(xp, e, safe, polar)
