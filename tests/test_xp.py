@@ -304,3 +304,16 @@ def test_compose_guard_is_the_kernels_test(be):
     got = be.get(F.quat_compose(be.put(p), be.put(np.array([[1.0, 0, 0, 0]] * 2))))
     assert got[0, 0] == 1.0 and np.array_equal(got[1], p[1])
     assert be.get(F.quat_compose(be.put(np.zeros((0, 4))), be.put(np.zeros((0, 4))))).shape == (0, 4)
+
+
+def test_compose_of_tensors_that_require_gradients_warns_of_nothing():
+    """The guard's two numbers are read from the squared norms without their gradient:
+    torch warns at a scalar read from a tensor that requires one."""
+    torch = pytest.importorskip("torch", reason="torch not installed")
+    import warnings
+
+    q = torch.nn.functional.normalize(torch.randn(5, 4, dtype=torch.float64), dim=-1).requires_grad_(True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        F.quat_compose(q, q.flip(0)).sum().backward()
+    assert torch.isfinite(q.grad).all()

@@ -145,7 +145,9 @@ def _off_sphere(xp: Any, n2: Any, tol: float) -> bool:
     The same test: ``n2 - 1`` is exact near 1, and ``1 +- tol`` are exact."""
     if math.prod(n2.shape) == 0:
         return False
-    lo, hi = xp.aminmax(n2) if is_torch(xp) else (xp.min(n2), xp.max(n2))
+    # a test, not a value to differentiate: torch warns at a scalar read from a tensor
+    # that requires its gradient
+    lo, hi = xp.aminmax(n2.detach()) if is_torch(xp) else (xp.min(n2), xp.max(n2))
     return not (1.0 - tol <= float(lo) and float(hi) <= 1.0 + tol)
 
 
