@@ -10,7 +10,7 @@ import pytest
 
 from orientation import Quaternion, Rotation, ops
 from orientation import functional as F
-from orientation._kernels import jit_disabled, jit_enabled, kernel
+from orientation._kernels import compiled_only, jit_disabled, jit_enabled, kernel
 from orientation._kernels import matrix as km
 from orientation._kernels import quaternion as kq
 from orientation._kernels.quaternion import rotation_angle
@@ -228,14 +228,42 @@ def test_column_major_and_sliced_arrays_go_through_c_ordered_copies():
         "multiply": lambda x: F.quat_multiply(x, x[::-1]),
         "from matrix": lambda x: F.quat_from_matrix(np.asfortranarray(F.matrix_from_quat(x).reshape(-1, 9)).reshape(-1, 3, 3))[0],
     }
-    for name, f in calls.items():
-        want = f(q)
-        for strided in (np.asfortranarray(q), wide[:, 1::2]):
-            assert not strided.flags.c_contiguous
-            assert f(strided).tobytes() == np.ascontiguousarray(want).tobytes(), name
+    with compiled_only():  # however small the process's first batches, compiled
+        for name, f in calls.items():
+            want = f(q)
+            for strided in (np.asfortranarray(q), wide[:, 1::2]):
+                assert not strided.flags.c_contiguous
+                assert f(strided).tobytes() == np.ascontiguousarray(want).tobytes(), name
+    # nothing compiled for another layout: the kernels with a loop compiled ahead of time
+    # compile nothing at all, multiply_rows (jit-compiled) compiles for C-contiguous rows
     kernels = [kq.normalize_fast_rows, kq.normalize_rows, kq.multiply_rows, km.matrix_from_quat_rows, km.quat_from_matrix_rows]
     assert all(_layouts(k) <= {"C"} for k in kernels), {k.__name__: _layouts(k) for k in kernels}
+    assert _layouts(kq.multiply_rows) == {"C"}
     # an output of another layout is written where it is
     out = np.asfortranarray(np.full((3000, 4), np.nan))
     assert kq.normalize_rows(np.asfortranarray(q), out) == -1
     assert out.tobytes(order="A") == np.asfortranarray(F.quat_normalize(q)).tobytes(order="A")
+
+
+def test_strided_inputs_are_never_written_and_outputs_always_are():
+    """Only the copies a kernel wrote go back: an input read through a copy is left
+    alone (one that warns when written, from ``np.broadcast_arrays``, does not warn), an
+    output that shares memory with a strided input gets what was written, and a read-only
+    strided output is an error rather than a result thrown away."""
+    import warnings
+
+    q = G.standard_normal((3000, 4))
+    shared = np.broadcast_arrays(q[:, ::-1], np.zeros((3000, 1)))[0]  # writeable, warns on write
+    assert not shared.flags.c_contiguous
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got = F.quat_normalize(shared)
+    assert got.tobytes() == F.quat_normalize(np.ascontiguousarray(q[:, ::-1])).tobytes()
+    x = q.copy()
+    want = F.quat_normalize(np.ascontiguousarray(x[::-1]))
+    assert kq.normalize_rows(x[::-1], x) == -1  # the input is x reversed; x is the output
+    assert x.tobytes() == want.tobytes()
+    out = np.asfortranarray(np.zeros((3000, 4)))
+    out.flags.writeable = False
+    with pytest.raises(ValueError, match="read-only"):
+        kq.normalize_rows(np.asfortranarray(q), out)

@@ -318,9 +318,11 @@ def _strided(args: tuple[Any, ...]) -> bool:
 
 
 def _through_c_order(k: kernel, args: tuple[Any, ...]) -> Any:
-    """``k(*args)`` on C-contiguous copies of the arrays that are not, each written back
-    into its own array if that can be written, in argument order (outputs come after
-    the inputs, so an output that is also an input ends with what was written).
+    """``k(*args)`` on C-contiguous copies of the arrays that are not; each copy the
+    kernel wrote into (its bytes changed) is copied back into its own array, so an output
+    gets what was written and an input is never written, not even with its own values
+    (another thread may be writing it, a memory map would be marked dirty). ValueError
+    for an output that cannot be written.
 
     The copies cost less than what they spare: the ahead-of-time loops and the C loops
     read rows as C-contiguous, and numba would otherwise compile the kernel anew for
@@ -329,11 +331,18 @@ def _through_c_order(k: kernel, args: tuple[Any, ...]) -> Any:
     """
     import numpy as np
 
-    copies = tuple(np.ascontiguousarray(a) if hasattr(a, "flags") and not a.flags.c_contiguous else a for a in args)
+    copies, before = list(args), {}
+    for i, a in enumerate(args):
+        if hasattr(a, "flags") and not a.flags.c_contiguous:
+            copies[i] = np.ascontiguousarray(a)
+            before[i] = copies[i].copy()
     result = k(*copies)
-    for a, c in zip(args, copies):
-        if c is not a and a.flags.writeable:
-            a[...] = c
+    for i, old in before.items():
+        new = copies[i]
+        if not np.array_equal(new.reshape(-1).view(np.uint8), old.reshape(-1).view(np.uint8)):
+            if not args[i].flags.writeable:
+                raise ValueError(f"{k.__name__}: argument {i} is an output and is read-only")
+            args[i][...] = new
     return result
 
 

@@ -328,7 +328,7 @@ def integrate_series_rows(q0, omega, dt, world, out):
     The steps' exponentials are taken first, then their running products by the scan of
     Brent and Kung (1982, "A regular layout for parallel adders"): products of pairs,
     of pairs of pairs, and so on, then the prefixes these leave, each product
-    renormalised. Every running product is then at most ``2 log2 n`` products deep, so
+    renormalised. Every running product is then at most ``2 ceil(log2 n) + 1`` products deep, so
     its rounding grows with ``log n``, not ``n`` as when the steps are taken one after
     the other: 10^4 random steps came within 2.5-2.75 eps (largest component) of the
     exact running product, against 20-23 eps step after step, in about twice the
