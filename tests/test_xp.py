@@ -317,3 +317,44 @@ def test_compose_of_tensors_that_require_gradients_warns_of_nothing():
         warnings.simplefilter("error")
         F.quat_compose(q, q.flip(0)).sum().backward()
     assert torch.isfinite(q.grad).all()
+
+
+def test_one_reduction_checks_rows_and_an_overflowing_sum_is_not_an_error(be):
+    """Eager checks read one sum (:func:`orientation._backend.check_rows`): valid rows
+    whose sum overflows pass, and a bad row is still named at its index, whichever row
+    it is, for rotation vectors, vectors to rotate and 6D vectors."""
+    huge = np.full((40, 3), 1e306)  # each row finite, their sum is not
+    q = np.tile([1.0, 0.0, 0.0, 0.0], (40, 1))
+    assert np.array_equal(be.get(F.quat_rotate(be.put(q), be.put(huge))), huge)
+    six = np.tile([1e153, 0.0, 0.0, 0.0, 1e153, 0.0], (40, 1))  # |a|^2 = 1e306 per row
+    m = be.get(F.matrix_from_6d(be.put(six), "columns"))
+    assert np.array_equal(m, np.tile(np.eye(3), (40, 1, 1)))
+    for row in (0, 17, 39):
+        for bad in (np.nan, np.inf, -np.inf):
+            v = np.zeros((40, 3))
+            v[row, 1] = bad
+            with pytest.raises(ValueError, match=rf"at index {row}\b"):
+                F.quat_rotate(be.put(q), be.put(v))
+            with pytest.raises(ValueError, match=rf"rotation vector at index {row} is not finite"):
+                F.quat_from_rotvec(be.put(v))
+        s = np.tile([1.0, 0.0, 0.0, 0.0, 1.0, 0.0], (40, 1))
+        for bad in ([0.0, 0.0, 0.0, 0.0, 1.0, 0.0], [1.0, 2.0, 3.0, 2.0, 4.0, 6.0], [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                    [1e200, 0.0, 0.0, 0.0, 1.0, 0.0], [1e-200, 0.0, 0.0, 0.0, 1.0, 0.0], [1.0, 0.0, np.nan, 0.0, 1.0, 0.0]):
+            s2 = s.copy()
+            s2[row] = bad
+            with pytest.raises(ValueError, match=rf"6D vector at index {row} has zero or parallel vectors"):
+                F.matrix_from_6d(be.put(s2), "columns")
+
+
+def test_sum_last_adds_short_axes_to_the_bits_of_the_reduction():
+    """torch's short last axes are added slice by slice, to the bits of ``torch.sum``."""
+    torch = pytest.importorskip("torch", reason="torch not installed")
+    from orientation._backend import sum_last
+
+    g = torch.Generator().manual_seed(5)
+    for dtype in (torch.float32, torch.float64):
+        for shape in ((1000, 3), (1000, 4), (70000, 4), (70000, 3), (3, 50, 4), (3,), (2, 5)):
+            a = torch.randn(shape, dtype=dtype, generator=g) * torch.logspace(-20, 20, shape[-1], dtype=dtype)
+            for keep in (False, True):
+                got, want = sum_last(torch, a, keepdims=keep), torch.sum(a, dim=-1, keepdim=keep)
+                assert got.shape == want.shape and torch.equal(got, want), (dtype, shape, keep)

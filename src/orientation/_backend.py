@@ -131,8 +131,17 @@ def is_torch(xp: Any) -> bool:
 
 
 def parts(a: Any, n: int) -> list[Any]:
-    """The ``n`` components along the last axis of ``a``."""
+    """The ``n`` components along the last axis of ``a`` (torch: one ``unbind`` call
+    rather than ``n`` selections)."""
+    if a.ndim > 1 and a.shape[-1] == n and type(a).__module__.startswith("torch"):
+        return list(a.unbind(-1))
     return [a[..., i] for i in range(n)]
+
+
+def cross(xp: Any, a: Any, b: Any) -> Any:
+    """Cross products of vectors ``(..., 3)`` (torch's ``cross``, the array API's
+    ``linalg.cross``; numpy's ``linalg.cross`` since 2.0)."""
+    return xp.cross(a, b, dim=-1) if is_torch(xp) else xp.linalg.cross(a, b)
 
 
 def stack(xp: Any, cs: list[Any]) -> Any:
@@ -299,6 +308,44 @@ def check(x: Any, bad: Any, message: Any) -> None:
     raise ValueError(message(index))
 
 
+def check_rows(xp: Any, lazy: bool, x: Any, v: Any, message: Any) -> Any:
+    """The mask of the bad rows of ``x`` (namespace ``xp``; ``lazy``: :func:`is_lazy`),
+    those where ``v`` (of the batch shape, or with a last axis of 1 that the mask keeps:
+    a number per row that is finite exactly for a good row) is not finite, checked as
+    :func:`check` does. For eager ``x`` the usual case, no bad row, costs one reduction
+    and one number read from the device (the sum of ``v`` is finite; if it overflows,
+    the rows are looked at one by one), and returns None (eager results are not
+    poisoned): four operations fewer than a mask and ``any``."""
+    if not lazy and bool(xp.abs(xp.sum(v)) < math.inf):
+        return None
+    bad = ~xp.isfinite(v)
+    check(x, bad[..., 0] if bad.ndim == len(x.shape) else bad, message)
+    return bad
+
+
+def sum_last(xp: Any, a: Any, keepdims: bool = False) -> Any:
+    """The sum over the last axis. On torch a last axis of 3 (or of 4, on many rows) is
+    added slice by slice, to the same bits: torch's reduction over so short an axis
+    costs several times as much (10^6 rows: 27 against 3 ms in float64 for 3, 6.7
+    against 1.2 ms in float32; at a thousand rows float64's takes 29 us against 14)."""
+    k = a.shape[-1] if a.ndim else 0
+    if is_torch(xp) and (k == 3 or (k == 4 and math.prod(a.shape) >= 1 << 18)):
+        s = a[..., 0:1] + a[..., 1:2]
+        for i in range(2, k):
+            s = s + a[..., i : i + 1]
+        return s if keepdims else s[..., 0]
+    return xp.sum(a, axis=-1, keepdims=keepdims)
+
+
+def quiet(xp: Any) -> Any:
+    """A context in which numpy's arithmetic does not warn of a division by 0 or of an
+    invalid operation: for formulas that let a bad row become NaN or infinite and then
+    report it (other libraries do not warn)."""
+    import contextlib
+
+    return np.errstate(divide="ignore", invalid="ignore", over="ignore") if xp is np else contextlib.nullcontext()
+
+
 def where_text(index: Any) -> str:
     if index is None or index == ():
         return ""
@@ -320,8 +367,8 @@ def row_text(a: Any, index: Any, tail: int) -> str:
 def poison(xp: Any, bad: Any, out: Any) -> Any:
     """``out`` with NaN wherever ``bad`` (batch shape) holds: the result of invalid
     traced input. Eager input that is bad has raised already (:func:`check`), so eager
-    results skip the two operations."""
-    if not is_lazy(out):
+    results (and a ``bad`` of None) skip the two operations."""
+    if bad is None or not is_lazy(out):
         return out
     nan = xp.full_like(out, math.nan)
     return xp.where(bad[..., None], nan, out)

@@ -19,9 +19,10 @@ representation and the 9D special-Procrustes map.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
-from .._backend import check, namespace, poison, row_text, stack, where_text
+from .._backend import check_rows, cross, is_lazy, namespace, poison, quiet, row_text, stack, sum_last, where_text
 
 __all__ = ["matrix_from_6d", "sixd_from_matrix", "special_procrustes", "LAYOUTS"]
 
@@ -49,25 +50,34 @@ def matrix_from_6d(x: Any, layout: str) -> Any:
     _layout(layout)
     xp = namespace(x)
     _shape(x, (6,), "6D vectors")
-    a = [x[..., i] for i in range(6)]
-    a1, a2 = a[:3], a[3:]
-    n1 = a1[0] * a1[0] + a1[1] * a1[1] + a1[2] * a1[2]
-    ok1 = n1 > 0.0
-    r1 = 1.0 / xp.sqrt(xp.where(ok1, n1, xp.ones_like(n1)))
-    b1 = [c * r1 for c in a1]
-    d = b1[0] * a2[0] + b1[1] * a2[1] + b1[2] * a2[2]
-    u = [a2[i] - d * b1[i] for i in range(3)]
-    n2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2]
-    ok2 = n2 > 0.0
-    r2 = 1.0 / xp.sqrt(xp.where(ok2, n2, xp.ones_like(n2)))
-    b2 = [c * r2 for c in u]
-    b3 = [b1[1] * b2[2] - b1[2] * b2[1], b1[2] * b2[0] - b1[0] * b2[2], b1[0] * b2[1] - b1[1] * b2[0]]
-    bad = ~(ok1 & ok2 & xp.isfinite(n1 + n2))
-    check(x, bad, lambda i: f"6D vector{where_text(i)} has zero or parallel vectors: got {row_text(x, i, 1)}")
-    vectors = [stack(xp, b) for b in (b1, b2, b3)]
+    # vectors (..., 3) and their dot products: about half the operations of the same
+    # formula component by component (at a thousand rows each operation's launch counts)
+    lazy = is_lazy(x)
+    with quiet(xp):
+        b1, t1 = _unit(xp, x[..., :3], lazy)
+        a2 = x[..., 3:]
+        b2, t2 = _unit(xp, a2 - sum_last(xp, b1 * a2, keepdims=True) * b1, lazy)
+        # infinite or NaN exactly for a bad pair: a zero a1 makes b1, and so t2, NaN;
+        # a zero (or parallel) second vector makes b2's first component 0 / 0 or x / 0
+        v = t1 + t2 + b2[..., :1]
+    b3 = cross(xp, b1, b2)
+    bad = check_rows(xp, lazy, x, v, lambda i: f"6D vector{where_text(i)} has zero or parallel vectors: got {row_text(x, i, 1)}")
     # columns: b1, b2, b3 are the columns (stacked on the last axis); rows: the rows
-    m = xp.stack(vectors, axis=-1 if layout == "columns" else -2)
-    return poison(xp, bad[..., None], m)  # traced bad input: NaN (eager has raised)
+    m = xp.stack([b1, b2, b3], axis=-1 if layout == "columns" else -2)
+    return poison(xp, bad, m)  # traced bad input: NaN (eager has raised)
+
+
+def _unit(xp: Any, a: Any, lazy: bool) -> tuple[Any, Any]:
+    """``a / |a|`` for vectors ``(..., 3)``, and ``(..., 1)`` numbers that are infinite
+    or NaN where ``|a|^2`` is (a huge or non-finite ``a``), or, traced, where it is 0.
+    Eager: a zero ``a`` gives ``0 / 0`` or ``x / 0``, for the caller to report. Traced:
+    the double where, so the poisoned rows' gradients stay finite; the other rows get
+    the eager bits."""
+    n = sum_last(xp, a * a, keepdims=True)
+    if lazy:
+        ok = n > 0.0
+        return a / xp.sqrt(xp.where(ok, n, xp.ones_like(n))), xp.where(ok, n, xp.full_like(n, math.inf))
+    return a / xp.sqrt(n), n
 
 
 def sixd_from_matrix(m: Any, layout: str) -> Any:

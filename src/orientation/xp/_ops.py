@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import Any
 
 from .. import _backend
+from .._backend import cross  # noqa: F401  (the formulas import it from here)
 
 __all__: list[str] = []
 
@@ -37,23 +38,24 @@ def floor(xp: Any, a: Any, lo: float) -> Any:
     return xp.where(a > lo, a, xp.full_like(a, lo))
 
 
-def parts(a: Any, n: int) -> list[Any]:
-    """The ``n`` components along the last axis of ``a``. On torch they are first copied
-    to contiguous rows (one copy): an operation on a strided component costs several
-    times one on contiguous memory, and each component enters several operations."""
+def parts(a: Any, n: int, contiguous: bool = False) -> list[Any]:
+    """The ``n`` components along the last axis of ``a`` (torch: one ``unbind``).
+
+    ``contiguous``: on torch they are first copied to contiguous rows (one copy), for
+    the nine entries of a matrix, each of which enters many operations: at 10^6 rows
+    an operation on a strided component costs several times one on contiguous memory.
+    For a quaternion's or a vector's components the copy costs more than it saves
+    (at a thousand rows it is three more calls; at 10^6 a fresh block of memory)."""
     if type(a).__module__.startswith("torch") and a.ndim > 1:
-        return list(a.movedim(-1, 0).contiguous().unbind(0))
+        if contiguous:
+            return list(a.movedim(-1, 0).contiguous().unbind(0))
+        return list(a.unbind(-1))
     return [a[..., i] for i in range(n)]
 
 
 def cat(xp: Any, arrays: list[Any], axis: int = -1) -> Any:
     """``arrays`` joined along ``axis`` (torch's ``cat``, the array API's ``concat``)."""
     return xp.cat(arrays, axis) if _backend.is_torch(xp) else xp.concat(arrays, axis=axis)
-
-
-def cross(xp: Any, a: Any, b: Any) -> Any:
-    """Cross products of vectors ``(..., 3)``."""
-    return xp.cross(a, b, dim=-1) if _backend.is_torch(xp) else xp.linalg.cross(a, b)
 
 
 def amax(xp: Any, a: Any, axis: Any, keepdims: bool = False) -> Any:

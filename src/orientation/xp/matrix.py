@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from .._backend import check, eps, is_lazy, namespace, poison, row_text, traced_if, where_text
+from .._backend import check, check_rows, eps, is_lazy, namespace, poison, row_text, sum_last, traced_if, where_text
 from ._ops import floor, parts, recip, stack
 from ..functional.sixd import special_procrustes
 from .quaternion import norm2
@@ -43,7 +43,7 @@ def matrix_from_quat(q: Any) -> Any:
 
 def _entries(m: Any) -> list[Any]:
     if type(m).__module__.startswith("torch"):
-        return parts(m.reshape(tuple(m.shape[:-2]) + (9,)), 9)
+        return parts(m.reshape(tuple(m.shape[:-2]) + (9,)), 9, contiguous=True)
     return [m[..., i, j] for i in range(3) for j in range(3)]
 
 
@@ -99,7 +99,7 @@ def shepperd(xp: Any, e: list[Any]) -> Any:
         s02 * w + s12 * x + s22 * y + s23 * z,
         s03 * w + s13 * x + s23 * y + s33 * z,
     ])  # fmt: skip
-    n2 = xp.sum(c * c, axis=-1, keepdims=True)
+    n2 = sum_last(xp, c * c, keepdims=True)
     # n2 >= 1 for every matrix that is not rejected; the floor keeps the others finite
     r = recip(xp, xp.sqrt(floor(xp, n2, 1e-30)))
     return c * xp.where(c[..., :1] < 0.0, -r, r)
@@ -120,11 +120,8 @@ def quat_from_matrix(m: Any) -> tuple[Any, Any]:
     """
     xp = namespace(m)
     e = _entries(m)
-    finite = xp.isfinite(xp.sum(xp.reshape(m, tuple(m.shape[:-2]) + (9,)), axis=-1))
     res = _residual(xp, e)
-    res = xp.where(finite & ~xp.isnan(res), res, xp.full_like(res, math.inf))
     d = _determinant(e)
-    bad = ~finite | ~(d > 0.0)
 
     def message(index: Any) -> str:
         row = m[index + (...,)] if index else m
@@ -136,16 +133,25 @@ def quat_from_matrix(m: Any) -> tuple[Any, Any]:
         )  # fmt: skip
         return f"matrix{where_text(index)} {what}: got {row_text(m, index, 2)}"
 
+    tol = EXACT_RESIDUAL * eps(m)
+    if not is_lazy(m):
+        # eager: one reduction tells that every matrix is finite with det > 0 (the sum of
+        # the entries, made NaN where det <= 0), and one number whether any needs the
+        # projection; the residuals need no mending (a bad matrix has raised)
+        s9 = xp.sum(xp.reshape(m, tuple(m.shape[:-2]) + (9,)), axis=-1)
+        check_rows(xp, False, m, xp.where(d > 0.0, s9, xp.full_like(s9, math.nan)), message)
+        if math.prod(res.shape) and bool(xp.max(res) > tol):
+            e = _projected(xp, e, res > tol, polar)
+        return shepperd(xp, e), res
+    finite = xp.isfinite(xp.sum(xp.reshape(m, tuple(m.shape[:-2]) + (9,)), axis=-1))
+    res = xp.where(finite & ~xp.isnan(res), res, xp.full_like(res, math.inf))
+    bad = ~finite | ~(d > 0.0)
     check(m, bad, message)
-    need = res > EXACT_RESIDUAL * eps(m)
-    safe = need & ~bad
-    if is_lazy(m):
-        # traced: one SVD (special_procrustes, its derivative written out) keeps the graph
-        # small; 12 unrolled Newton steps take XLA minutes to differentiate. Under jax.jit
-        # and torch.compile it runs only for a batch that has a matrix to project.
-        e = traced_if(m, xp.any(safe), lambda e: _projected(xp, e, safe, _svd_entries), lambda e: e, e)
-    elif bool(xp.any(safe)):
-        e = _projected(xp, e, safe, polar)
+    safe = (res > tol) & ~bad
+    # traced: one SVD (special_procrustes, its derivative written out) keeps the graph
+    # small; 12 unrolled Newton steps take XLA minutes to differentiate. Under jax.jit
+    # and torch.compile it runs only for a batch that has a matrix to project.
+    e = traced_if(m, xp.any(safe), lambda e: _projected(xp, e, safe, _svd_entries), lambda e: e, e)
     q = shepperd(xp, e)
     return poison(xp, bad, q), res
 

@@ -11,8 +11,8 @@ import math
 from typing import Any
 
 from .._backend import (
-    batch_shape, check, eps, horner, is_lazy, is_torch, namespace, parts, poison, row_text, safe_norm, sqrt_where, stack,
-    where_text,
+    batch_shape, check, check_rows, eps, horner, is_lazy, is_torch, namespace, parts, poison, row_text, safe_norm,
+    sqrt_where, stack, sum_last, where_text,
 )  # fmt: skip
 from ._ops import cat, cross, floor, recip
 
@@ -90,7 +90,7 @@ def xyzw_from_quat(q: Any) -> Any:
 def quat_dot(p: Any, q: Any) -> Any:
     """Euclidean dot product ``(...)`` over the last axis, broadcasting."""
     xp = namespace(p, q)
-    return xp.sum(p * q, axis=-1)
+    return sum_last(xp, p * q)
 
 
 def product(xp: Any, p: Any, q: Any) -> Any:
@@ -103,7 +103,7 @@ def product(xp: Any, p: Any, q: Any) -> Any:
         return stack(xp, multiply(parts(p, 4), parts(q, 4)))
     pw, pv = p[..., :1], p[..., 1:]
     qw, qv = q[..., :1], q[..., 1:]
-    w = pw * qw - xp.sum(pv * qv, axis=-1, keepdims=True)
+    w = pw * qw - sum_last(xp, pv * qv, keepdims=True)
     v = pw * qv + qw * pv + cross(xp, pv, qv)
     return cat(xp, [w, v])
 
@@ -128,7 +128,7 @@ def quat_compose(p: Any, q: Any) -> Any:
     with ``where``; its gradient is that of the formula each item took."""
     xp = namespace(p, q)
     out = product(xp, *_broadcast(xp, p, q))
-    n2 = xp.sum(out * out, axis=-1, keepdims=True)
+    n2 = sum_last(xp, out * out, keepdims=True)
     tol = 8.0 * max(eps(p), eps(q)) if hasattr(q, "dtype") else 8.0 * eps(p)
     if not is_lazy(out) and not _off_sphere(xp, n2, tol):  # eager, none off the sphere: out as it is
         return out
@@ -165,8 +165,7 @@ def quat_rotate(q: Any, v: Any) -> Any:
     xp = namespace(q, v)
     w, x, y, z = parts(q, 4)
     vx, vy, vz = parts(v, 3)
-    bad = ~xp.isfinite(vx + vy + vz)
-    check(v, bad, lambda index: f"expected finite vectors, got {row_text(v, index, 1)}{where_text(index)}")
+    check_rows(xp, is_lazy(v), v, vx + vy + vz, lambda i: f"expected finite vectors, got {row_text(v, i, 1)}{where_text(i)}")
     cx = y * vz - z * vy
     cy = z * vx - x * vz
     cz = x * vy - y * vx

@@ -21,8 +21,8 @@ import math
 from typing import Any
 
 from .._backend import (
-    asarray_like, check, eps, horner, is_torch, namespace, parts, poison, row_text, safe_norm, sign_nonneg, sqrt_where,
-    where_text,
+    asarray_like, check, check_rows, eps, horner, is_lazy, is_torch, namespace, parts, poison, row_text, safe_norm,
+    sign_nonneg, sqrt_where, where_text,
 )  # fmt: skip
 from ._ops import parts as components
 from ._ops import stack
@@ -54,7 +54,6 @@ def quat_from_rotvec(v: Any) -> Any:
     ps = [c * c for c in cs]
     s1 = ps[0] + ps[1]
     t2 = s1 + ps[2]
-    bad = ~xp.isfinite(t2)
 
     def message(i: Any) -> str:
         row = v[i + (...,)] if i else v
@@ -62,7 +61,7 @@ def quat_from_rotvec(v: Any) -> Any:
         what = "has a norm beyond the float range" if finite else "is not finite (contains NaN or infinity)"
         return f"rotation vector{where_text(i)} {what}: got {row_text(v, i, 1)}"
 
-    check(v, bad, message)
+    bad = check_rows(xp, is_lazy(v), v, t2, message)
     h2 = 0.25 * t2
     small = h2 < _HALF_SERIES
     t = sqrt_where(xp, small, t2)
