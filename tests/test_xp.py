@@ -358,3 +358,17 @@ def test_sum_last_adds_short_axes_to_the_bits_of_the_reduction():
             for keep in (False, True):
                 got, want = sum_last(torch, a, keepdims=keep), torch.sum(a, dim=-1, keepdim=keep)
                 assert got.shape == want.shape and torch.equal(got, want), (dtype, shape, keep)
+
+
+def test_rotation_vectors_skip_the_series_only_when_no_row_needs_them(be):
+    """Eager ``quat_from_rotvec`` computes the small-angle series only for a batch that
+    has a small vector: the other rows get the same bits either way, and the small one
+    the series (against mpmath)."""
+    rng = np.random.default_rng(3)
+    v = rng.normal(size=(200, 3)) * 2.0
+    tiny = np.array([[3e-5, -1e-5, 2e-5]])
+    without = be.get(F.quat_from_rotvec(be.put(v)))
+    both = be.get(F.quat_from_rotvec(be.put(np.concatenate([v, tiny]))))
+    assert np.array_equal(both[:-1], without)
+    want = oracle.to_float(oracle.rotvec_to_quat(tiny[0]))
+    assert np.abs(both[-1] - want).max() <= 2 * EPS64

@@ -323,13 +323,25 @@ def check_rows(xp: Any, lazy: bool, x: Any, v: Any, message: Any) -> Any:
     return bad
 
 
+def extremes(xp: Any, a: Any) -> tuple[float, float]:
+    """The least and the greatest entry of ``a`` as numbers (NaN if one is NaN; ``inf``
+    and ``-inf`` for an empty ``a``): two numbers read from the device, one ``aminmax``
+    on torch (of the detached tensor: a test, not a value to differentiate, and torch
+    warns at a number read from a tensor that requires its gradient)."""
+    if math.prod(a.shape) == 0:
+        return math.inf, -math.inf
+    lo, hi = xp.aminmax(a.detach()) if is_torch(xp) else (xp.min(a), xp.max(a))
+    return float(lo), float(hi)
+
+
 def sum_last(xp: Any, a: Any, keepdims: bool = False) -> Any:
-    """The sum over the last axis. On torch a last axis of 3 (or of 4, on many rows) is
-    added slice by slice, to the same bits: torch's reduction over so short an axis
-    costs several times as much (10^6 rows: 27 against 3 ms in float64 for 3, 6.7
-    against 1.2 ms in float32; at a thousand rows float64's takes 29 us against 14)."""
+    """The sum over the last axis. On torch a last axis of 3 or 4 is added slice by
+    slice on many rows, and one of 3 in float64 always, to the same bits: there torch's
+    reduction over so short an axis costs several times as much (10^6 rows: 27 against
+    3 ms in float64 for 3, 6.7 against 1.2 ms in float32; at a thousand rows float64's
+    takes 29 us against 14, float32's 10 against 13)."""
     k = a.shape[-1] if a.ndim else 0
-    if is_torch(xp) and (k == 3 or (k == 4 and math.prod(a.shape) >= 1 << 18)):
+    if is_torch(xp) and k in (3, 4) and (math.prod(a.shape) >= 1 << 18 or (k == 3 and a.dtype == xp.float64)):
         s = a[..., 0:1] + a[..., 1:2]
         for i in range(2, k):
             s = s + a[..., i : i + 1]

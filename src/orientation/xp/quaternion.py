@@ -11,7 +11,7 @@ import math
 from typing import Any
 
 from .._backend import (
-    batch_shape, check, check_rows, eps, horner, is_lazy, is_torch, namespace, parts, poison, row_text, safe_norm,
+    batch_shape, check, check_rows, eps, extremes, horner, is_lazy, is_torch, namespace, parts, poison, row_text, safe_norm,
     sqrt_where, stack, sum_last, where_text,
 )  # fmt: skip
 from ._ops import cat, cross, floor, recip
@@ -140,15 +140,13 @@ def quat_compose(p: Any, q: Any) -> Any:
 
 def _off_sphere(xp: Any, n2: Any, tol: float) -> bool:
     """Whether some squared norm of ``n2`` is more than ``tol`` from 1 (or NaN), from its
-    least and greatest: two numbers read from the device (one ``aminmax`` on torch), four
-    operations fewer than ``any(|n2 - 1| > tol)`` (half the guard's time at N = 1000).
-    The same test: ``n2 - 1`` is exact near 1, and ``1 +- tol`` are exact."""
+    least and greatest (:func:`orientation._backend.extremes`): four operations fewer
+    than ``any(|n2 - 1| > tol)`` (half the guard's time at N = 1000). The same test:
+    ``n2 - 1`` is exact near 1, and ``1 +- tol`` are exact."""
     if math.prod(n2.shape) == 0:
         return False
-    # a test, not a value to differentiate: torch warns at a scalar read from a tensor
-    # that requires its gradient
-    lo, hi = xp.aminmax(n2.detach()) if is_torch(xp) else (xp.min(n2), xp.max(n2))
-    return not (1.0 - tol <= float(lo) and float(hi) <= 1.0 + tol)
+    lo, hi = extremes(xp, n2)
+    return not (1.0 - tol <= lo and hi <= 1.0 + tol)
 
 
 def quat_conjugate(q: Any) -> Any:

@@ -21,7 +21,7 @@ import math
 from typing import Any
 
 from .._backend import (
-    asarray_like, check, check_rows, eps, horner, is_lazy, is_torch, namespace, parts, poison, row_text, safe_norm,
+    asarray_like, check, check_rows, eps, extremes, horner, is_lazy, is_torch, namespace, parts, poison, row_text, safe_norm,
     sign_nonneg, sqrt_where, where_text,
 )  # fmt: skip
 from ._ops import parts as components
@@ -61,21 +61,31 @@ def quat_from_rotvec(v: Any) -> Any:
         what = "has a norm beyond the float range" if finite else "is not finite (contains NaN or infinity)"
         return f"rotation vector{where_text(i)} {what}: got {row_text(v, i, 1)}"
 
-    bad = check_rows(xp, is_lazy(v), v, t2, message)
-    h2 = 0.25 * t2
-    small = h2 < _HALF_SERIES
-    t = sqrt_where(xp, small, t2)
+    lazy = is_lazy(v)
+    if lazy:
+        bad, series = check_rows(xp, True, v, t2, message), True
+    else:
+        # eager: the least and greatest |v|^2 (two numbers read) tell whether every
+        # vector is finite and whether any needs the series (most batches none: the
+        # series and their selection are then skipped, to the same bits)
+        lo, hi = extremes(xp, t2)
+        bad = check_rows(xp, False, v, t2, message) if not hi < math.inf else None
+        series = 0.25 * lo < _HALF_SERIES
+    h2 = 0.25 * t2 if series else None
+    small = h2 < _HALF_SERIES if series else None
+    t = sqrt_where(xp, small, t2) if series else xp.sqrt(t2)
     h = 0.5 * t
     sn, co = xp.sin(h), xp.cos(h)
     if eps(t) > 1e-10:
         # float32: the angle rounded once (2.3 eps worst against 0.94 with the correction,
         # which costs four times the conversion at 10^6 rows)
-        k = xp.where(small, 0.5 * horner(h2, _SINC4), sn / t)
-        c = xp.where(small, horner(h2, _COS4), co)
+        k, c = sn / t, co
     else:
         d, rel = _norm_error(xp, cs, ps, s1, t2, t, small)
-        k = xp.where(small, 0.5 * horner(h2, _SINC4), (sn + (d * co - sn * rel)) / t)
-        c = xp.where(small, horner(h2, _COS4), co - d * sn)
+        k, c = (sn + (d * co - sn * rel)) / t, co - d * sn
+    if series:
+        k = xp.where(small, 0.5 * horner(h2, _SINC4), k)
+        c = xp.where(small, horner(h2, _COS4), c)
     return poison(xp, bad, stack(xp, [c, k * cs[0], k * cs[1], k * cs[2]]))
 
 
@@ -99,7 +109,7 @@ def _norm_error(xp: Any, cs: list[Any], ps: list[Any], s1: Any, s: Any, t: Any, 
     ``s - t^2`` is found the same way (exact by Sterbenz: ``t^2`` is within a factor 2 of
     ``s``). The correction is a constant for differentiation (its derivative is 0
     analytically, and computing it costs the backward pass); it is 0 where ``small``
-    (the series serve there, and squares may underflow) and above
+    (the series serve there, and squares may underflow; None: no row is small) and above
     :data:`_FIRST_ORDER_MAX`. A compiler that contracts ``a b - c`` into an fma (the C++
     kernels of ``torch.compile`` may) makes the split inexact and the correction only
     approximate; eager operations are each rounded (tests/test_xp_accuracy.py measures
@@ -119,7 +129,8 @@ def _norm_error(xp: Any, cs: list[Any], ps: list[Any], s1: Any, s: Any, t: Any, 
     u = t * split
     th = u - (u - t)
     r = ((s - th * th) - (t - th) * (th + t) + e) / (t * t)
-    r = xp.where(small | (t > _FIRST_ORDER_MAX), xp.zeros_like(r), 0.5 * r)
+    far = t > _FIRST_ORDER_MAX
+    r = xp.where(far if small is None else small | far, xp.zeros_like(r), 0.5 * r)
     return r * t * 0.5, r
 
 
