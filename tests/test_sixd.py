@@ -13,6 +13,7 @@ from orientation import Rotation
 from orientation import functional as F
 
 from .backends import available
+from .backends import get as backend
 from .conftest import EPS64
 
 _R = Rotation.random(50, rng=3).as_matrix()
@@ -168,3 +169,35 @@ def test_procrustes_gradients_jax():
         fd = np.stack([(F.special_procrustes(p + h * e.reshape(3, 3)) - F.special_procrustes(p - h * e.reshape(3, 3)))
                        / (2 * h) for e in np.eye(9)], axis=-1).reshape(3, 3, 3, 3)  # fmt: skip
         assert np.allclose(jf, fd, atol=1e-6), name
+
+
+@pytest.mark.parametrize("name", ["numpy", "torch", "jax"])
+def test_nearly_parallel_pairs_give_rotations_or_raise(name):
+    """A second vector within rounding of the first's direction raises; one just beyond
+    it gives a rotation (orthonormal to a few eps, det 1), not the columns of a single
+    Gram-Schmidt pass, which are as far from orthogonal as the rounding error is from
+    the perpendicular part (a2 = 7 a1 gave a dot product of 0.04 between two columns)."""
+    if name != "numpy" and not available(name):
+        pytest.skip(f"{name} not installed")
+    rng = np.random.default_rng(11)
+    a1 = rng.standard_normal((300, 3)) * np.exp(rng.uniform(-5, 5, (300, 1)))
+    p = np.cross(a1, rng.standard_normal((300, 3)))
+    p /= np.linalg.norm(p, axis=-1, keepdims=True)
+    lam = rng.choice([-7.0, -1.0, 0.5, 3.0, 49.0], (300, 1))
+    for dtype in (np.float64, np.float32):
+        e = float(np.finfo(dtype).eps)
+        put, get = (lambda a: a, np.asarray) if name == "numpy" else (backend(name).put, backend(name).get)
+        for rel in (0.0, 0.5 * e, 4 * e, 1e3 * e, 1e-3, 1.0):
+            a2 = lam * a1 + rel * np.abs(lam) * np.linalg.norm(a1, axis=-1, keepdims=True) * p
+            x = np.concatenate([a1, a2], axis=-1).astype(dtype)
+            if rel <= 4 * e:
+                for row in (x[[0]], x[[1]], x[[2]]):
+                    with pytest.raises(ValueError, match="has zero or parallel vectors"):
+                        F.matrix_from_6d(put(row), "columns")
+                continue
+            m = np.asarray(get(F.matrix_from_6d(put(x), "columns")), dtype=np.float64)
+            assert np.max(np.abs(np.swapaxes(m, -1, -2) @ m - np.eye(3))) <= 8 * e, (dtype, rel)
+            assert np.max(np.abs(np.linalg.det(m) - 1.0)) <= 8 * e
+    for bad in ([0.3, 1, 7, 2.1, 7, 49.0], [1.0, 2, 3, 2, 4, 6]):  # a2 = 7 a1, a2 = 2 a1
+        with pytest.raises(ValueError, match="has zero or parallel vectors"):
+            F.matrix_from_6d(np.array(bad), "columns")

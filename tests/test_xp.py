@@ -347,14 +347,16 @@ def test_one_reduction_checks_rows_and_an_overflowing_sum_is_not_an_error(be):
 
 
 def test_sum_last_adds_short_axes_to_the_bits_of_the_reduction():
-    """torch's short last axes are added slice by slice, to the bits of ``torch.sum``."""
+    """torch's short last axes are added slice by slice, to the bits of ``torch.sum``
+    (entries of mixed magnitudes, so that another order of the additions would show),
+    on both sides of the size at which the slices take over."""
     torch = pytest.importorskip("torch", reason="torch not installed")
     from orientation._backend import sum_last
 
     g = torch.Generator().manual_seed(5)
     for dtype in (torch.float32, torch.float64):
-        for shape in ((1000, 3), (1000, 4), (70000, 4), (70000, 3), (3, 50, 4), (3,), (2, 5)):
-            a = torch.randn(shape, dtype=dtype, generator=g) * torch.logspace(-20, 20, shape[-1], dtype=dtype)
+        for shape in ((1000, 3), (1000, 4), (70000, 4), (100000, 3), (70000, 3), (3, 50, 4), (3,), (2, 5)):
+            a = torch.randn(shape, dtype=dtype, generator=g) * torch.exp(3.0 * torch.randn(shape, dtype=dtype, generator=g))
             for keep in (False, True):
                 got, want = sum_last(torch, a, keepdims=keep), torch.sum(a, dim=-1, keepdim=keep)
                 assert got.shape == want.shape and torch.equal(got, want), (dtype, shape, keep)
@@ -372,3 +374,22 @@ def test_rotation_vectors_skip_the_series_only_when_no_row_needs_them(be):
     assert np.array_equal(both[:-1], without)
     want = oracle.to_float(oracle.rotvec_to_quat(tiny[0]))
     assert np.abs(both[-1] - want).max() <= 2 * EPS64
+
+
+def test_a_matrix_whose_residual_overflows_is_projected_and_big_batches_name_nan_rows(be):
+    """Eager: a finite matrix with huge entries has a NaN residual (inf - inf); it counts
+    as infinite, so that matrix is projected and the residuals are numpy's, and the
+    batch's other matrices are still projected. A NaN among 4096 rotation vectors or more
+    is still named (JAX's max and min on the CPU ignore it there, the sum does not)."""
+    a = 1e200
+    m = np.array([[[a, a, 0.0], [-a, a, 0.0], [0.0, 0.0, 1.0]], [[1.0, 0.5, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]])
+    q, res = F.quat_from_matrix(be.put(m))
+    want_q, want_res = F.quat_from_matrix(m)
+    assert np.abs(be.get(q) - want_q).max() <= 8 * EPS64
+    assert np.array_equal(be.get(res), want_res) and np.isinf(want_res[0])
+    with pytest.raises(ValueError, match="not orthonormal"):
+        Rotation.from_matrix(be.put(m[:1]), non_orthonormal="raise")
+    v = np.full((5000, 3), 0.3)
+    v[4321, 1] = np.nan
+    with pytest.raises(ValueError, match="rotation vector at index 4321 is not finite"):
+        F.quat_from_rotvec(be.put(v))

@@ -139,8 +139,10 @@ def parts(a: Any, n: int) -> list[Any]:
 
 
 def cross(xp: Any, a: Any, b: Any) -> Any:
-    """Cross products of vectors ``(..., 3)`` (torch's ``cross``, the array API's
-    ``linalg.cross``; numpy's ``linalg.cross`` since 2.0)."""
+    """Cross products of vectors ``(..., 3)`` (torch's ``cross``, numpy's ``cross``, which
+    numpy 1 has and ``linalg.cross`` not, the array API's ``linalg.cross``)."""
+    if xp is np:
+        return np.cross(a, b)
     return xp.cross(a, b, dim=-1) if is_torch(xp) else xp.linalg.cross(a, b)
 
 
@@ -315,7 +317,8 @@ def check_rows(xp: Any, lazy: bool, x: Any, v: Any, message: Any) -> Any:
     :func:`check` does. For eager ``x`` the usual case, no bad row, costs one reduction
     and one number read from the device (the sum of ``v`` is finite; if it overflows,
     the rows are looked at one by one), and returns None (eager results are not
-    poisoned): four operations fewer than a mask and ``any``."""
+    poisoned; if the sum overflowed, the mask, all False): four operations fewer than a
+    mask and ``any``."""
     if not lazy and bool(xp.abs(xp.sum(v)) < math.inf):
         return None
     bad = ~xp.isfinite(v)
@@ -324,10 +327,12 @@ def check_rows(xp: Any, lazy: bool, x: Any, v: Any, message: Any) -> Any:
 
 
 def extremes(xp: Any, a: Any) -> tuple[float, float]:
-    """The least and the greatest entry of ``a`` as numbers (NaN if one is NaN; ``inf``
-    and ``-inf`` for an empty ``a``): two numbers read from the device, one ``aminmax``
-    on torch (of the detached tensor: a test, not a value to differentiate, and torch
-    warns at a number read from a tensor that requires its gradient)."""
+    """The least and the greatest entry of ``a`` as numbers (``inf`` and ``-inf`` for an
+    empty ``a``): two numbers read from the device, one ``aminmax`` on torch (of the
+    detached tensor: a test, not a value to differentiate, and torch warns at a number
+    read from a tensor that requires its gradient). torch's are NaN if an entry is; JAX's
+    max and min on the CPU ignore a NaN among 4096 entries or more (jax 0.10.2), so no
+    finiteness test is made of them."""
     if math.prod(a.shape) == 0:
         return math.inf, -math.inf
     lo, hi = xp.aminmax(a.detach()) if is_torch(xp) else (xp.min(a), xp.max(a))
@@ -336,7 +341,8 @@ def extremes(xp: Any, a: Any) -> tuple[float, float]:
 
 def sum_last(xp: Any, a: Any, keepdims: bool = False) -> Any:
     """The sum over the last axis. On torch a last axis of 3 or 4 is added slice by
-    slice on many rows, and one of 3 in float64 always, to the same bits: there torch's
+    slice on many rows, and one of 3 in float64 always, to the same bits (torch adds in
+    order; but a sum of zeros that are all -0 is -0 here, +0 there): there torch's
     reduction over so short an axis costs several times as much (10^6 rows: 27 against
     3 ms in float64 for 3, 6.7 against 1.2 ms in float32; at a thousand rows float64's
     takes 29 us against 14, float32's 10 against 13)."""
@@ -350,12 +356,14 @@ def sum_last(xp: Any, a: Any, keepdims: bool = False) -> Any:
 
 
 def quiet(xp: Any) -> Any:
-    """A context in which numpy's arithmetic does not warn of a division by 0 or of an
-    invalid operation: for formulas that let a bad row become NaN or infinite and then
-    report it (other libraries do not warn)."""
+    """A context in which numpy's arithmetic does not warn of a division by 0, an
+    overflow or an invalid operation: for formulas that let a bad row become NaN or
+    infinite and then report it. For every namespace but torch's (which does not warn,
+    and under ``torch.compile`` would break the graph at ``np.errstate``):
+    ``array_api_strict`` computes with numpy."""
     import contextlib
 
-    return np.errstate(divide="ignore", invalid="ignore", over="ignore") if xp is np else contextlib.nullcontext()
+    return contextlib.nullcontext() if is_torch(xp) else np.errstate(divide="ignore", invalid="ignore", over="ignore")
 
 
 def where_text(index: Any) -> str:

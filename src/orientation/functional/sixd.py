@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from .._backend import check_rows, cross, is_lazy, namespace, poison, quiet, row_text, stack, sum_last, where_text
+from .._backend import check_rows, cross, eps, is_lazy, namespace, poison, quiet, row_text, stack, sum_last, where_text
 
 __all__ = ["matrix_from_6d", "sixd_from_matrix", "special_procrustes", "LAYOUTS"]
 
@@ -43,10 +43,21 @@ def _shape(a: Any, tail: tuple[int, ...], what: str) -> None:
         raise ValueError(f"expected {what} of shape (..., {', '.join(map(str, tail))}), got {tuple(a.shape)}")
 
 
+PARALLEL = 16.0
+"""In eps of the dtype: a second vector whose part perpendicular to the first is at most
+this much of its part along it (an angle below 16 eps) is parallel within rounding, and
+the pair is rejected: that part is rounding noise, and its direction no rotation's."""
+
+
 def matrix_from_6d(x: Any, layout: str) -> Any:
     """Rotation matrices ``(..., 3, 3)`` of 6D vectors ``(..., 6)`` laid out as
     ``layout`` ("columns" or "rows"). ValueError (eager) or NaN (traced) where the two
-    vectors are zero or parallel."""
+    vectors are zero, non-finite or parallel within rounding (:data:`PARALLEL`).
+
+    Gram-Schmidt with the second vector made perpendicular to the first twice ("twice is
+    enough", Parlett 1980, The Symmetric Eigenvalue Problem, 6-9): once, its rounding
+    error along the first vector is up to about eps ``|a2|``, so a nearly parallel pair
+    would give columns that are not orthogonal."""
     _layout(layout)
     xp = namespace(x)
     _shape(x, (6,), "6D vectors")
@@ -56,28 +67,32 @@ def matrix_from_6d(x: Any, layout: str) -> Any:
     with quiet(xp):
         b1, t1 = _unit(xp, x[..., :3], lazy)
         a2 = x[..., 3:]
-        b2, t2 = _unit(xp, a2 - sum_last(xp, b1 * a2, keepdims=True) * b1, lazy)
-        # infinite or NaN exactly for a bad pair: a zero a1 makes b1, and so t2, NaN;
-        # a zero (or parallel) second vector makes b2's first component 0 / 0 or x / 0
+        d = sum_last(xp, b1 * a2, keepdims=True)
+        u = a2 - d * b1
+        u = u - sum_last(xp, b1 * u, keepdims=True) * b1
+        k = PARALLEL * eps(x)
+        b2, t2 = _unit(xp, u, lazy, (k * k) * (d * d))
+        # infinite or NaN exactly for a bad pair: a zero a1 makes b1, and so t2, NaN; a
+        # zero second vector makes b2's first component 0 / 0
         v = t1 + t2 + b2[..., :1]
-    b3 = cross(xp, b1, b2)
+        b3 = cross(xp, b1, b2)
     bad = check_rows(xp, lazy, x, v, lambda i: f"6D vector{where_text(i)} has zero or parallel vectors: got {row_text(x, i, 1)}")
     # columns: b1, b2, b3 are the columns (stacked on the last axis); rows: the rows
     m = xp.stack([b1, b2, b3], axis=-1 if layout == "columns" else -2)
     return poison(xp, bad, m)  # traced bad input: NaN (eager has raised)
 
 
-def _unit(xp: Any, a: Any, lazy: bool) -> tuple[Any, Any]:
+def _unit(xp: Any, a: Any, lazy: bool, least: Any = None) -> tuple[Any, Any]:
     """``a / |a|`` for vectors ``(..., 3)``, and ``(..., 1)`` numbers that are infinite
-    or NaN where ``|a|^2`` is (a huge or non-finite ``a``), or, traced, where it is 0.
-    Eager: a zero ``a`` gives ``0 / 0`` or ``x / 0``, for the caller to report. Traced:
-    the double where, so the poisoned rows' gradients stay finite; the other rows get
-    the eager bits."""
+    or NaN where ``|a|^2`` is (a huge or non-finite ``a``) or is below ``least`` (an
+    array ``(..., 1)``; None: 0), and, traced, where it is 0. Eager: a zero ``a`` gives
+    ``0 / 0`` or ``x / 0``, for the caller to report. Traced: the double where, so the
+    poisoned rows' gradients stay finite; the other rows get the eager bits."""
     n = sum_last(xp, a * a, keepdims=True)
     if lazy:
-        ok = n > 0.0
+        ok = n > 0.0 if least is None else (n > 0.0) & (n > least)
         return a / xp.sqrt(xp.where(ok, n, xp.ones_like(n))), xp.where(ok, n, xp.full_like(n, math.inf))
-    return a / xp.sqrt(n), n
+    return a / xp.sqrt(n), n if least is None else xp.sqrt(n - least)  # sqrt of a negative: NaN
 
 
 def sixd_from_matrix(m: Any, layout: str) -> Any:

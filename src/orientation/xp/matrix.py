@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from .._backend import check, check_rows, eps, is_lazy, namespace, poison, row_text, sum_last, traced_if, where_text
+from .._backend import check, check_rows, eps, is_lazy, namespace, row_text, sum_last, traced_if, where_text
 from ._ops import floor, parts, recip, stack
 from ..functional.sixd import special_procrustes
 from .quaternion import norm2
@@ -70,14 +70,16 @@ def _determinant(e: list[Any]) -> Any:
     return m00 * (m11 * m22 - m12 * m21) - m01 * (m10 * m22 - m12 * m20) + m02 * (m10 * m21 - m11 * m20)
 
 
-def shepperd(xp: Any, e: list[Any]) -> Any:
+def shepperd(xp: Any, e: list[Any], bad: Any = None) -> Any:
     """Unit quaternions ``(..., 4)`` (``w >= 0``) of nearly orthonormal matrices given as
     their 9 entries: the column of ``S = 4 q q^T`` with the largest diagonal element
     (Markley 2008), taken *before* anything is divided or rooted (so an unused candidate
     cannot put a NaN into a gradient), then one power step ``S c`` and the normalisation,
     as :func:`orientation._kernels.matrix.shepperd`, component by component (elementwise
     operations, which a compiler fuses into one loop; a batched ``4 x 4`` product and a
-    gather of the column by its index took JAX's compiled program 10x as long)."""
+    gather of the column by its index took JAX's compiled program 10x as long). NaN rows
+    where ``bad`` (batch shape) holds: traced invalid input (one ``where`` on the
+    normalisation factor rather than on the four components)."""
     m00, m01, m02, m10, m11, m12, m20, m21, m22 = e
     t = m00 + m11 + m22
     s00, s11 = 1.0 + t, 1.0 + m00 - m11 - m22
@@ -102,7 +104,10 @@ def shepperd(xp: Any, e: list[Any]) -> Any:
     n2 = sum_last(xp, c * c, keepdims=True)
     # n2 >= 1 for every matrix that is not rejected; the floor keeps the others finite
     r = recip(xp, xp.sqrt(floor(xp, n2, 1e-30)))
-    return c * xp.where(c[..., :1] < 0.0, -r, r)
+    r = xp.where(c[..., :1] < 0.0, -r, r)
+    if bad is not None:
+        r = xp.where(bad[..., None], xp.full_like(r, math.nan), r)
+    return c * r
 
 
 def quat_from_matrix(m: Any) -> tuple[Any, Any]:
@@ -137,9 +142,11 @@ def quat_from_matrix(m: Any) -> tuple[Any, Any]:
     if not is_lazy(m):
         # eager: one reduction tells that every matrix is finite with det > 0 (the sum of
         # the entries, made NaN where det <= 0), and one number whether any needs the
-        # projection; the residuals need no mending (a bad matrix has raised)
+        # projection. A finite matrix with huge entries can have a NaN residual (inf - inf
+        # in a column's dot product): it is infinite, so that matrix is projected
         s9 = xp.sum(xp.reshape(m, tuple(m.shape[:-2]) + (9,)), axis=-1)
         check_rows(xp, False, m, xp.where(d > 0.0, s9, xp.full_like(s9, math.nan)), message)
+        res = xp.where(xp.isnan(res), xp.full_like(res, math.inf), res)
         if math.prod(res.shape) and bool(xp.max(res) > tol):
             e = _projected(xp, e, res > tol, polar)
         return shepperd(xp, e), res
@@ -148,12 +155,18 @@ def quat_from_matrix(m: Any) -> tuple[Any, Any]:
     bad = ~finite | ~(d > 0.0)
     check(m, bad, message)
     safe = (res > tol) & ~bad
+    q = shepperd(xp, e, bad)
     # traced: one SVD (special_procrustes, its derivative written out) keeps the graph
     # small; 12 unrolled Newton steps take XLA minutes to differentiate. Under jax.jit
-    # and torch.compile it runs only for a batch that has a matrix to project.
-    e = traced_if(m, xp.any(safe), lambda e: _projected(xp, e, safe, _svd_entries), lambda e: e, e)
-    q = shepperd(xp, e)
-    return poison(xp, bad, q), res
+    # and torch.compile it runs only for a batch that has a matrix to project, and
+    # replaces the quaternions (the branch reads the entries again from m): so the
+    # quaternions of the matrices as they are come out of the same loop as the residual
+    # and the checks (under jax.jit 2x faster than a branch on the nine entries, which
+    # wrote them out before Shepperd's formula read them)
+    def projected(qs: list[Any]) -> list[Any]:
+        return [shepperd(xp, _projected(xp, _entries(m), safe, _svd_entries), bad)]
+
+    return traced_if(m, xp.any(safe), projected, lambda qs: qs, [q])[0], res
 
 
 def _projected(xp: Any, e: list[Any], safe: Any, project: Any) -> list[Any]:

@@ -21,7 +21,7 @@ import math
 from typing import Any
 
 from .._backend import (
-    asarray_like, check, check_rows, eps, extremes, horner, is_lazy, is_torch, namespace, parts, poison, row_text, safe_norm,
+    asarray_like, check, check_rows, eps, horner, is_lazy, is_torch, namespace, parts, poison, row_text, safe_norm,
     sign_nonneg, sqrt_where, where_text,
 )  # fmt: skip
 from ._ops import parts as components
@@ -65,12 +65,12 @@ def quat_from_rotvec(v: Any) -> Any:
     if lazy:
         bad, series = check_rows(xp, True, v, t2, message), True
     else:
-        # eager: the least and greatest |v|^2 (two numbers read) tell whether every
-        # vector is finite and whether any needs the series (most batches none: the
-        # series and their selection are then skipped, to the same bits)
-        lo, hi = extremes(xp, t2)
-        bad = check_rows(xp, False, v, t2, message) if not hi < math.inf else None
-        series = 0.25 * lo < _HALF_SERIES
+        # eager: one sum tells whether every vector is finite, and the least |v|^2 whether
+        # any needs the series (most batches none: the series and their selection are
+        # then skipped, to the same bits). Not both from one aminmax: JAX's max and min on
+        # the CPU ignore a NaN among 4096 entries or more (jax 0.10.2)
+        bad = check_rows(xp, False, v, t2, message)
+        series = math.prod(t2.shape) > 0 and 0.25 * float(xp.min(t2)) < _HALF_SERIES
     h2 = 0.25 * t2 if series else None
     small = h2 < _HALF_SERIES if series else None
     t = sqrt_where(xp, small, t2) if series else xp.sqrt(t2)
