@@ -187,7 +187,7 @@ def test_nearly_parallel_pairs_give_rotations_or_raise(name):
     for dtype in (np.float64, np.float32):
         e = float(np.finfo(dtype).eps)
         put, get = (lambda a: a, np.asarray) if name == "numpy" else (backend(name).put, backend(name).get)
-        for rel in (0.0, 0.5 * e, 4 * e, 1e3 * e, 1e-3, 1.0):
+        for rel in (0.0, 0.5 * e, 4 * e, 32 * e, 1e3 * e, 1e-3, 1.0):
             a2 = lam * a1 + rel * np.abs(lam) * np.linalg.norm(a1, axis=-1, keepdims=True) * p
             x = np.concatenate([a1, a2], axis=-1).astype(dtype)
             if rel <= 4 * e:
@@ -201,3 +201,32 @@ def test_nearly_parallel_pairs_give_rotations_or_raise(name):
     for bad in ([0.3, 1, 7, 2.1, 7, 49.0], [1.0, 2, 3, 2, 4, 6]):  # a2 = 7 a1, a2 = 2 a1
         with pytest.raises(ValueError, match="has zero or parallel vectors"):
             F.matrix_from_6d(np.array(bad), "columns")
+
+
+def test_6d_limits_of_size_and_of_the_parallel_test():
+    """Huge parallel parts do not overflow the parallel test (1e20 in float32, 1e155 in
+    float64: angles of 1e-5 rad are accepted); vectors whose squared norms are
+    subnormal are rejected (their normalisation is inexact: 5e-4 from orthonormal);
+    a perpendicular part of exactly 16 eps of the parallel part is rejected, eager and
+    traced alike; half precision is computed in float64, as elsewhere."""
+    ok = [(np.float32, [1, 0, 0, 1e20, 1e15, 0]), (np.float64, [1, 0, 0, 1e155, 1e150, 0])]
+    for dtype, x in ok:
+        m = F.matrix_from_6d(np.array(x, dtype), "columns")
+        assert np.abs(m.astype(float) @ m.T.astype(float) - np.eye(3)).max() <= 8 * np.finfo(dtype).eps
+        assert abs(m[1, 1] - 1.0) <= 4 * np.finfo(dtype).eps
+    for dtype, x in [(np.float32, [1e-21, 0, 0, 0, 1, 0]), (np.float64, [1, 0, 0, 1e-160, 1e-161, 0])]:
+        with pytest.raises(ValueError, match="has zero or parallel vectors"):
+            F.matrix_from_6d(np.array(x, dtype), "columns")
+    # perpendicular parts of 16, 24 and 32 eps of the parallel part 1
+    edge = np.array([[1.0, 0, 0, 1, 2.0**-48, 0], [1.0, 0, 0, 1, 1.5 * 2.0**-48, 0], [1.0, 0, 0, 1, 2.0**-47, 0]])
+    with pytest.raises(ValueError, match="at index 0 has zero or parallel"):
+        F.matrix_from_6d(edge, "columns")
+    assert np.isfinite(F.matrix_from_6d(edge[1:], "columns")).all()
+    if available("jax"):
+        import jax
+
+        backend("jax")
+        out = np.asarray(jax.jit(lambda v: F.matrix_from_6d(v, "columns"))(jax.numpy.asarray(edge)))
+        assert np.isnan(out[0]).all() and np.isfinite(out[1:]).all()
+    h = F.matrix_from_6d(np.array([0.3, 1, 7, 2.1, 7, 49.5], np.float16), "columns")
+    assert h.dtype == np.float64 and np.abs(h @ h.T - np.eye(3)).max() <= 8 * EPS64

@@ -5,6 +5,7 @@ host copy, and the same errors for bad eager input."""
 
 from __future__ import annotations
 
+import importlib.util
 import subprocess
 import sys
 
@@ -342,7 +343,8 @@ def test_one_reduction_checks_rows_and_an_overflowing_sum_is_not_an_error(be):
                     [1e200, 0.0, 0.0, 0.0, 1.0, 0.0], [1e-200, 0.0, 0.0, 0.0, 1.0, 0.0], [1.0, 0.0, np.nan, 0.0, 1.0, 0.0]):
             s2 = s.copy()
             s2[row] = bad
-            with pytest.raises(ValueError, match=rf"6D vector at index {row} has zero or parallel vectors"):
+            what = "is not finite" if np.isnan(bad).any() else "has zero or parallel vectors"
+            with pytest.raises(ValueError, match=rf"6D vector at index {row} {what}"):
                 F.matrix_from_6d(be.put(s2), "columns")
 
 
@@ -393,3 +395,31 @@ def test_a_matrix_whose_residual_overflows_is_projected_and_big_batches_name_nan
     v[4321, 1] = np.nan
     with pytest.raises(ValueError, match="rotation vector at index 4321 is not finite"):
         F.quat_from_rotvec(be.put(v))
+
+
+def test_traced_rejected_matrices_get_gradient_zero_and_vectors_that_require_one_warn_of_nothing():
+    """Under tracing a rejected matrix's quaternion is NaN on the output, so a loss that
+    leaves it out gives it gradient 0 (not NaN, which would reach every parameter); and
+    the eager series test reads its number without the gradient (no torch warning)."""
+    torch = pytest.importorskip("torch", reason="torch not installed")
+    import warnings
+
+    if importlib.util.find_spec("jax") is not None:
+        import jax
+        import jax.numpy as jnp
+
+        get("jax")  # 64-bit floats
+        m = jnp.stack([jnp.eye(3), -jnp.eye(3)])  # a rotation and a reflection
+
+        def loss(s):
+            return jnp.nansum(F.quat_from_matrix(m * s)[0])
+
+        assert float(jax.grad(loss)(1.0)) == 0.0 and float(jax.jit(jax.grad(loss))(1.0)) == 0.0
+    mt = torch.stack([torch.eye(3, dtype=torch.float64), -torch.eye(3, dtype=torch.float64)])
+    g = torch.func.grad(lambda s: torch.nansum(F.quat_from_matrix(mt * s)[0]))(torch.tensor(1.0, dtype=torch.float64))
+    assert float(g) == 0.0
+    v = torch.randn(10, 3, dtype=torch.float64, requires_grad=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        Rotation.from_rotvec(v).as_quat().sum().backward()
+    assert torch.isfinite(v.grad).all()

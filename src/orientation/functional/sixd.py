@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from .._backend import check_rows, cross, eps, is_lazy, namespace, poison, quiet, row_text, stack, sum_last, where_text
+from .._backend import as_float, check_rows, cross, eps, is_lazy, namespace, poison, quiet, row_text, stack, sum_last, where_text
 
 __all__ = ["matrix_from_6d", "sixd_from_matrix", "special_procrustes", "LAYOUTS"]
 
@@ -45,14 +45,15 @@ def _shape(a: Any, tail: tuple[int, ...], what: str) -> None:
 
 PARALLEL = 16.0
 """In eps of the dtype: a second vector whose part perpendicular to the first is at most
-this much of its part along it (an angle below 16 eps) is parallel within rounding, and
-the pair is rejected: that part is rounding noise, and its direction no rotation's."""
+this much of its part along it (an angle of at most 16 eps) is parallel within rounding,
+and the pair is rejected: that part is rounding noise, and its direction no rotation's."""
 
 
 def matrix_from_6d(x: Any, layout: str) -> Any:
     """Rotation matrices ``(..., 3, 3)`` of 6D vectors ``(..., 6)`` laid out as
     ``layout`` ("columns" or "rows"). ValueError (eager) or NaN (traced) where the two
-    vectors are zero, non-finite or parallel within rounding (:data:`PARALLEL`).
+    vectors are zero, non-finite or parallel within rounding (:data:`PARALLEL`), or so
+    small or large that their squared norms leave the normal float range.
 
     Gram-Schmidt with the second vector made perpendicular to the first twice ("twice is
     enough", Parlett 1980, The Symmetric Eigenvalue Problem, 6-9): once, its rounding
@@ -61,38 +62,50 @@ def matrix_from_6d(x: Any, layout: str) -> Any:
     _layout(layout)
     xp = namespace(x)
     _shape(x, (6,), "6D vectors")
+    x = as_float(xp, x)
     # vectors (..., 3) and their dot products: about half the operations of the same
     # formula component by component (at a thousand rows each operation's launch counts)
     lazy = is_lazy(x)
+    tiny = _TINY32 if eps(x) > 1e-10 else _TINY64
     with quiet(xp):
-        b1, t1 = _unit(xp, x[..., :3], lazy)
+        b1, t1 = _unit(xp, x[..., :3], lazy, tiny)
         a2 = x[..., 3:]
         d = sum_last(xp, b1 * a2, keepdims=True)
         u = a2 - d * b1
         u = u - sum_last(xp, b1 * u, keepdims=True) * b1
-        k = PARALLEL * eps(x)
-        b2, t2 = _unit(xp, u, lazy, (k * k) * (d * d))
-        # infinite or NaN exactly for a bad pair: a zero a1 makes b1, and so t2, NaN; a
-        # zero second vector makes b2's first component 0 / 0
-        v = t1 + t2 + b2[..., :1]
+        b2, t2 = _unit(xp, u, lazy, xp.maximum(PARALLEL * eps(x) * xp.abs(d), xp.full_like(d, tiny)))
         b3 = cross(xp, b1, b2)
-    bad = check_rows(xp, lazy, x, v, lambda i: f"6D vector{where_text(i)} has zero or parallel vectors: got {row_text(x, i, 1)}")
+    bad = check_rows(xp, lazy, x, t1 + t2, lambda i: _bad_text(xp, x, i))
     # columns: b1, b2, b3 are the columns (stacked on the last axis); rows: the rows
     m = xp.stack([b1, b2, b3], axis=-1 if layout == "columns" else -2)
     return poison(xp, bad, m)  # traced bad input: NaN (eager has raised)
 
 
-def _unit(xp: Any, a: Any, lazy: bool, least: Any = None) -> tuple[Any, Any]:
-    """``a / |a|`` for vectors ``(..., 3)``, and ``(..., 1)`` numbers that are infinite
-    or NaN where ``|a|^2`` is (a huge or non-finite ``a``) or is below ``least`` (an
-    array ``(..., 1)``; None: 0), and, traced, where it is 0. Eager: a zero ``a`` gives
-    ``0 / 0`` or ``x / 0``, for the caller to report. Traced: the double where, so the
-    poisoned rows' gradients stay finite; the other rows get the eager bits."""
+_TINY32 = 1.0842021724855044e-19
+_TINY64 = 1.4916681462400413e-154
+"""The square roots of the least normal float32 and float64: a vector shorter than this
+has a subnormal squared norm, too inexact to normalise by."""
+
+
+def _bad_text(xp: Any, x: Any, i: Any) -> str:
+    row = x[i + (...,)] if i else x
+    what = "has zero or parallel vectors" if bool(xp.all(xp.isfinite(row))) else "is not finite (contains NaN or infinity)"
+    return f"6D vector{where_text(i)} {what}: got {row_text(x, i, 1)}"
+
+
+def _unit(xp: Any, a: Any, lazy: bool, least: Any) -> tuple[Any, Any]:
+    """``a / |a|`` for vectors ``(..., 3)``, and ``(..., 1)`` numbers that are finite
+    exactly where ``least < |a| < inf`` (``least``: a number or an array ``(..., 1)``).
+    Eager: ``log(|a| - least)``, NaN below, ``-inf`` at ``least``, for the caller to
+    report. Traced: the double where, so the poisoned rows' gradients stay finite; under
+    ``torch.compile`` the other rows get the eager bits (XLA's fused sums may differ by
+    an ulp)."""
     n = sum_last(xp, a * a, keepdims=True)
     if lazy:
-        ok = n > 0.0 if least is None else (n > 0.0) & (n > least)
+        ok = (xp.sqrt(n) > least) & (n < math.inf)
         return a / xp.sqrt(xp.where(ok, n, xp.ones_like(n))), xp.where(ok, n, xp.full_like(n, math.inf))
-    return a / xp.sqrt(n), n if least is None else xp.sqrt(n - least)  # sqrt of a negative: NaN
+    s = xp.sqrt(n)
+    return a / s, xp.log(s - least)
 
 
 def sixd_from_matrix(m: Any, layout: str) -> Any:

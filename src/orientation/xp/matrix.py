@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from .._backend import check, check_rows, eps, is_lazy, namespace, row_text, sum_last, traced_if, where_text
+from .._backend import check, check_rows, eps, is_lazy, namespace, poison, quiet, row_text, sum_last, traced_if, where_text
 from ._ops import floor, parts, recip, stack
 from ..functional.sixd import special_procrustes
 from .quaternion import norm2
@@ -70,16 +70,14 @@ def _determinant(e: list[Any]) -> Any:
     return m00 * (m11 * m22 - m12 * m21) - m01 * (m10 * m22 - m12 * m20) + m02 * (m10 * m21 - m11 * m20)
 
 
-def shepperd(xp: Any, e: list[Any], bad: Any = None) -> Any:
+def shepperd(xp: Any, e: list[Any]) -> Any:
     """Unit quaternions ``(..., 4)`` (``w >= 0``) of nearly orthonormal matrices given as
     their 9 entries: the column of ``S = 4 q q^T`` with the largest diagonal element
     (Markley 2008), taken *before* anything is divided or rooted (so an unused candidate
     cannot put a NaN into a gradient), then one power step ``S c`` and the normalisation,
     as :func:`orientation._kernels.matrix.shepperd`, component by component (elementwise
     operations, which a compiler fuses into one loop; a batched ``4 x 4`` product and a
-    gather of the column by its index took JAX's compiled program 10x as long). NaN rows
-    where ``bad`` (batch shape) holds: traced invalid input (one ``where`` on the
-    normalisation factor rather than on the four components)."""
+    gather of the column by its index took JAX's compiled program 10x as long)."""
     m00, m01, m02, m10, m11, m12, m20, m21, m22 = e
     t = m00 + m11 + m22
     s00, s11 = 1.0 + t, 1.0 + m00 - m11 - m22
@@ -104,10 +102,7 @@ def shepperd(xp: Any, e: list[Any], bad: Any = None) -> Any:
     n2 = sum_last(xp, c * c, keepdims=True)
     # n2 >= 1 for every matrix that is not rejected; the floor keeps the others finite
     r = recip(xp, xp.sqrt(floor(xp, n2, 1e-30)))
-    r = xp.where(c[..., :1] < 0.0, -r, r)
-    if bad is not None:
-        r = xp.where(bad[..., None], xp.full_like(r, math.nan), r)
-    return c * r
+    return c * xp.where(c[..., :1] < 0.0, -r, r)
 
 
 def quat_from_matrix(m: Any) -> tuple[Any, Any]:
@@ -124,6 +119,11 @@ def quat_from_matrix(m: Any) -> tuple[Any, Any]:
     singular or reflecting matrices.
     """
     xp = namespace(m)
+    with quiet(xp):  # array_api_strict's numpy warns of the overflow of huge entries
+        return _quat_from_matrix(xp, m)
+
+
+def _quat_from_matrix(xp: Any, m: Any) -> tuple[Any, Any]:
     e = _entries(m)
     res = _residual(xp, e)
     d = _determinant(e)
@@ -155,18 +155,21 @@ def quat_from_matrix(m: Any) -> tuple[Any, Any]:
     bad = ~finite | ~(d > 0.0)
     check(m, bad, message)
     safe = (res > tol) & ~bad
-    q = shepperd(xp, e, bad)
+    q = shepperd(xp, e)
     # traced: one SVD (special_procrustes, its derivative written out) keeps the graph
     # small; 12 unrolled Newton steps take XLA minutes to differentiate. Under jax.jit
     # and torch.compile it runs only for a batch that has a matrix to project, and
     # replaces the quaternions (the branch reads the entries again from m): so the
     # quaternions of the matrices as they are come out of the same loop as the residual
     # and the checks (under jax.jit 2x faster than a branch on the nine entries, which
-    # wrote them out before Shepperd's formula read them)
+    # wrote them out before Shepperd's formula read them). The NaN of invalid input goes
+    # on the output, where a loss that leaves those rows out gives them gradient 0 (in
+    # the normalisation factor it made the gradient NaN, and so any parameter's)
     def projected(qs: list[Any]) -> list[Any]:
-        return [shepperd(xp, _projected(xp, _entries(m), safe, _svd_entries), bad)]
+        return [shepperd(xp, _projected(xp, _entries(m), safe, _svd_entries))]
 
-    return traced_if(m, xp.any(safe), projected, lambda qs: qs, [q])[0], res
+    q = traced_if(m, xp.any(safe), projected, lambda qs: qs, [q])[0]
+    return poison(xp, bad, q), res
 
 
 def _projected(xp: Any, e: list[Any], safe: Any, project: Any) -> list[Any]:

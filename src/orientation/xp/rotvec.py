@@ -70,7 +70,10 @@ def quat_from_rotvec(v: Any) -> Any:
         # then skipped, to the same bits). Not both from one aminmax: JAX's max and min on
         # the CPU ignore a NaN among 4096 entries or more (jax 0.10.2)
         bad = check_rows(xp, False, v, t2, message)
-        series = math.prod(t2.shape) > 0 and 0.25 * float(xp.min(t2)) < _HALF_SERIES
+        # (a test, not a value to differentiate: torch warns at a number read from a
+        # tensor that requires its gradient)
+        lo = xp.min(t2.detach() if is_torch(xp) else t2) if math.prod(t2.shape) else math.inf
+        series = 0.25 * float(lo) < _HALF_SERIES
     h2 = 0.25 * t2 if series else None
     small = h2 < _HALF_SERIES if series else None
     t = sqrt_where(xp, small, t2) if series else xp.sqrt(t2)
