@@ -39,18 +39,16 @@ def floor(xp: Any, a: Any, lo: float) -> Any:
 
 
 def parts(a: Any, n: int, contiguous: bool = False) -> list[Any]:
-    """The ``n`` components along the last axis of ``a`` (torch: one ``unbind``).
+    """The ``n`` components along the last axis of ``a``: :func:`orientation._backend.parts`.
 
     ``contiguous``: on torch they are first copied to contiguous rows (one copy), for
     the nine entries of a matrix, each of which enters many operations: at 10^6 rows
     an operation on a strided component costs several times one on contiguous memory.
     For a quaternion's or a vector's components the copy costs more than it saves
     (at a thousand rows it is three more calls; at 10^6 a fresh block of memory)."""
-    if type(a).__module__.startswith("torch") and a.ndim > 1:
-        if contiguous:
-            return list(a.movedim(-1, 0).contiguous().unbind(0))
-        return list(a.unbind(-1))
-    return [a[..., i] for i in range(n)]
+    if contiguous and type(a).__module__.startswith("torch") and a.ndim > 1:
+        return list(a.movedim(-1, 0).contiguous().unbind(0))
+    return _backend.parts(a, n)
 
 
 def cat(xp: Any, arrays: list[Any], axis: int = -1) -> Any:

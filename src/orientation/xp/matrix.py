@@ -139,18 +139,18 @@ def _quat_from_matrix(xp: Any, m: Any) -> tuple[Any, Any]:
         return f"matrix{where_text(index)} {what}: got {row_text(m, index, 2)}"
 
     tol = EXACT_RESIDUAL * eps(m)
+    s9 = xp.sum(xp.reshape(m, tuple(m.shape[:-2]) + (9,)), axis=-1)  # finite for finite matrices
     if not is_lazy(m):
         # eager: one reduction tells that every matrix is finite with det > 0 (the sum of
         # the entries, made NaN where det <= 0), and one number whether any needs the
         # projection. A finite matrix with huge entries can have a NaN residual (inf - inf
         # in a column's dot product): it is infinite, so that matrix is projected
-        s9 = xp.sum(xp.reshape(m, tuple(m.shape[:-2]) + (9,)), axis=-1)
         check_rows(xp, False, m, xp.where(d > 0.0, s9, xp.full_like(s9, math.nan)), message)
         res = xp.where(xp.isnan(res), xp.full_like(res, math.inf), res)
         if math.prod(res.shape) and bool(xp.max(res) > tol):
             e = _projected(xp, e, res > tol, polar)
         return shepperd(xp, e), res
-    finite = xp.isfinite(xp.sum(xp.reshape(m, tuple(m.shape[:-2]) + (9,)), axis=-1))
+    finite = xp.isfinite(s9)
     res = xp.where(finite & ~xp.isnan(res), res, xp.full_like(res, math.inf))
     bad = ~finite | ~(d > 0.0)
     check(m, bad, message)
