@@ -397,6 +397,43 @@ def test_a_matrix_whose_residual_overflows_is_projected_and_big_batches_name_nan
         F.quat_from_rotvec(be.put(v))
 
 
+@pytest.mark.parametrize("dtype", ["float64", "float32"])
+def test_scaled_rotations_whose_determinant_over_or_underflows_are_rotations(be, dtype):
+    """A rotation times 1e200 (its determinant is inf - inf) or 1e-120 (it underflows to
+    0) is the rotation, as on the numpy path, which takes the determinant's sign from
+    the entries divided by the largest; scaled reflections and singular matrices are
+    still named as such, eagerly and, under tracing, NaN."""
+    r = F.matrix_from_quat(F.quat_from_rotvec(np.array([0.3, -1.2, 0.7])))
+    big, small = (1e200, 1e-120) if dtype == "float64" else (1e30, 1e-30)
+    m = np.stack([big * r, small * r, r]).astype(dtype)
+    want = F.quat_from_matrix(m)[0]
+    assert np.abs(want - F.quat_from_matrix(r)[0]).max() <= 4 * np.finfo(dtype).eps  # numpy: the rotation
+    got = be.get(F.quat_from_matrix(be.put(m))[0])
+    assert got.dtype == dtype and np.abs(got - want).max() <= 8 * np.finfo(dtype).eps
+    flip = np.diag([1.0, 1.0, -1.0])
+    plane = np.diag([1.0, 1.0, 0.0])
+    for bad, what in ((big * r @ flip, "is a reflection"), (small * r @ flip, "is a reflection"),
+                      (big * r @ plane, "is singular")):  # fmt: skip
+        x = np.stack([r, bad]).astype(dtype)
+        with pytest.raises(ValueError, match=f"matrix at index 1 {what}"):
+            F.quat_from_matrix(x)
+        with pytest.raises(ValueError, match=f"matrix at index 1 {what}"):
+            F.quat_from_matrix(be.put(x))
+    if be.name == "jax":
+        import jax
+
+        traced = jax.jit(lambda a: F.quat_from_matrix(a)[0])
+    elif be.name == "torch":
+        import torch
+
+        traced = torch.func.vmap(lambda a: F.quat_from_matrix(a)[0])
+    else:
+        return
+    assert np.abs(be.get(traced(be.put(m))) - want).max() <= 8 * np.finfo(dtype).eps
+    out = be.get(traced(be.put(np.stack([r, big * r @ flip, small * r @ flip, big * r @ plane]).astype(dtype))))
+    assert np.all(np.isfinite(out[0])) and np.all(np.isnan(out[1:]))
+
+
 def test_traced_rejected_matrices_get_gradient_zero_and_vectors_that_require_one_warn_of_nothing():
     """Under tracing a rejected matrix's quaternion is NaN on the output, so a loss that
     leaves it out gives it gradient 0 (not NaN, which would reach every parameter); and

@@ -52,8 +52,13 @@ def as_rows(a: np.ndarray, tail_ndim: int, batch: tuple[int, ...] | None = None)
 
 
 def shaped(out: np.ndarray, batch: tuple[int, ...], tail: tuple[int, ...], dtype: np.dtype) -> np.ndarray:
+    """``out`` in the batch's shape and ``dtype``; a float64 value beyond float32's range
+    rounds to infinity without a warning (a residual of a matrix with huge entries)."""
     out = out.reshape(batch + tail)
-    return out if dtype == F64 else out.astype(dtype)
+    if dtype == F64:
+        return out
+    with np.errstate(over="ignore"):
+        return out.astype(dtype)
 
 
 def out_rows(out: Any, batch: tuple[int, ...], tail: tuple[int, ...], dtype: np.dtype, *inputs: Any) -> np.ndarray | None:

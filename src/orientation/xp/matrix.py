@@ -70,6 +70,18 @@ def _determinant(e: list[Any]) -> Any:
     return m00 * (m11 * m22 - m12 * m21) - m01 * (m10 * m22 - m12 * m20) + m02 * (m10 * m21 - m11 * m20)
 
 
+def _scaled_determinant(xp: Any, e: list[Any]) -> Any:
+    """The determinant of the matrices of entries ``e`` divided by their largest entry,
+    as the numpy kernel takes it for a matrix to project: of the sign of the
+    determinant, where that of the entries as they are over- or underflows (``1e200 R``:
+    ``inf - inf``; ``1e-120 R``: 0)."""
+    k = xp.abs(e[0])
+    for a in e[1:]:
+        k = xp.maximum(k, xp.abs(a))
+    r = recip(xp, xp.where(k > 0.0, k, xp.ones_like(k)))
+    return _determinant([a * r for a in e])
+
+
 def shepperd(xp: Any, e: list[Any]) -> Any:
     """Unit quaternions ``(..., 4)`` (``w >= 0``) of nearly orthonormal matrices given as
     their 9 entries: the column of ``S = 4 q q^T`` with the largest diagonal element
@@ -130,7 +142,7 @@ def _quat_from_matrix(xp: Any, m: Any) -> tuple[Any, Any]:
 
     def message(index: Any) -> str:
         row = m[index + (...,)] if index else m
-        dv = float(_determinant(_entries(row)))
+        dv = float(_scaled_determinant(xp, _entries(row)))
         what = (
             "is not finite (contains NaN or infinity)" if not math.isfinite(dv) or not bool(xp.all(xp.isfinite(row)))
             else "is a reflection (determinant < 0), not a rotation" if dv < 0.0
@@ -144,17 +156,20 @@ def _quat_from_matrix(xp: Any, m: Any) -> tuple[Any, Any]:
         # eager: one reduction tells that every matrix is finite with det > 0 (the sum of
         # the entries, made NaN where det <= 0), and one number whether any needs the
         # projection. A finite matrix with huge entries can have a NaN residual (inf - inf
-        # in a column's dot product): it is infinite, so that matrix is projected
-        check_rows(xp, False, m, xp.where(d > 0.0, s9, xp.full_like(s9, math.nan)), message)
+        # in a column's dot product): it is infinite, so that matrix is projected. Only
+        # when that sum is not finite is the sign of the determinant taken again from the
+        # scaled entries, as the numpy kernel takes it (1e200 R: inf - inf; 1e-120 R: 0)
+        ok = xp.where(d > 0.0, s9, xp.full_like(s9, math.nan))
+        if not bool(xp.abs(xp.sum(ok)) < math.inf):
+            ok = xp.where((d > 0.0) | (_scaled_determinant(xp, e) > 0.0), s9, xp.full_like(s9, math.nan))
+        check_rows(xp, False, m, ok, message)
         res = xp.where(xp.isnan(res), xp.full_like(res, math.inf), res)
         if math.prod(res.shape) and bool(xp.max(res) > tol):
             e = _projected(xp, e, res > tol, polar)
         return shepperd(xp, e), res
     finite = xp.isfinite(s9)
     res = xp.where(finite & ~xp.isnan(res), res, xp.full_like(res, math.inf))
-    bad = ~finite | ~(d > 0.0)
-    check(m, bad, message)
-    safe = (res > tol) & ~bad
+    over = finite & (res > tol)
     q = shepperd(xp, e)
     # traced: one SVD (special_procrustes, its derivative written out) keeps the graph
     # small; 12 unrolled Newton steps take XLA minutes to differentiate. Under jax.jit
@@ -162,14 +177,20 @@ def _quat_from_matrix(xp: Any, m: Any) -> tuple[Any, Any]:
     # replaces the quaternions (the branch reads the entries again from m): so the
     # quaternions of the matrices as they are come out of the same loop as the residual
     # and the checks (under jax.jit 2x faster than a branch on the nine entries, which
-    # wrote them out before Shepperd's formula read them). The NaN of invalid input goes
-    # on the output, where a loss that leaves those rows out gives them gradient 0 (in
-    # the normalisation factor it made the gradient NaN, and so any parameter's)
+    # wrote them out before Shepperd's formula read them). Only there is the sign of the
+    # determinant also taken from the scaled entries, for the matrices to project (those
+    # whose determinant over- or underflows are among them). The NaN of invalid input goes on the output, where
+    # a loss that leaves those rows out gives them gradient 0 (in the normalisation
+    # factor it made the gradient NaN, and so any parameter's); the check reads it there
     def projected(qs: list[Any]) -> list[Any]:
-        return [shepperd(xp, _projected(xp, _entries(m), safe, _svd_entries))]
+        em = _entries(m)
+        bad = over & ~((d > 0.0) | (_scaled_determinant(xp, em) > 0.0))
+        return [poison(xp, bad, shepperd(xp, _projected(xp, em, over & ~bad, _svd_entries)))]
 
-    q = traced_if(m, xp.any(safe), projected, lambda qs: qs, [q])[0]
-    return poison(xp, bad, q), res
+    q = traced_if(m, xp.any(over), projected, lambda qs: qs, [q])[0]
+    q = poison(xp, ~finite | (~(d > 0.0) & ~over), q)
+    check(m, xp.isnan(q[..., 0]), message)
+    return q, res
 
 
 def _projected(xp: Any, e: list[Any], safe: Any, project: Any) -> list[Any]:
