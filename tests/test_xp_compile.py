@@ -241,17 +241,29 @@ def test_chordal_mean():
 
 @pytest.mark.parametrize("method", ["geodesic", "median"])
 def test_iterative_mean(method):
-    """The refinement unrolled for ``max_iterations`` steps (64: about 20 s to compile
-    each; 16 here, the same step traced), converged sets held: the eager call's
-    iterates, counts and convergence flags."""
+    """The refinement as one ``torch.while_loop`` body (the default 64 steps unrolled took
+    about 20 s to compile with this backend, 690 s with inductor's), converged sets held
+    and stopping where the eager call stops: its iterates, counts and convergence
+    flags, and its gradient."""
 
     def f(q, w):
-        m, info = Rotation.from_quat(q).mean(w, axis=-1, method=method, max_iterations=16, return_info=True)
+        m, info = Rotation.from_quat(q).mean(w, axis=-1, method=method, return_info=True)
         return m.as_quat(), info.gap, info.iterations, info.converged
 
     out = _same(f, _t(_sets()), _t(_weights()))
-    if method == "geodesic":  # Gauss-Newton converges within the 16 steps (Weiszfeld's steps shrink linearly)
+    if method == "geodesic":  # Gauss-Newton converges within a few steps
         assert bool(out[3].all()) and int(out[2].max()) < 16
+    else:  # Weiszfeld's steps shrink linearly
+        assert int(out[2].max()) > 32
+    import torch
+
+    def loss(q, w):
+        return torch.sum(f(q, w)[0] * torch.arange(4.0, dtype=q.dtype))
+
+    q = _t(_sets()).requires_grad_(True)
+    want = torch.autograd.grad(loss(q, _t(_weights())), q)[0]
+    got = torch.autograd.grad(torch.compile(loss, fullgraph=True, backend="eager")(q, _t(_weights())), q)[0]
+    assert torch.equal(got, want)
 
 
 def test_align_vectors():
@@ -386,3 +398,26 @@ def test_invalid_input(name):
     expected = torch.zeros(out.shape, dtype=torch.bool)
     expected[nan_at] = True
     assert bool(torch.isnan(out[expected]).all()) and bool(torch.isfinite(out[~expected]).all())
+
+
+def test_from_matrix_gradient_with_the_default_compiler():
+    """``Rotation.from_matrix`` differentiated under inductor (the default compiler),
+    where the projection sits in a ``torch.cond`` branch: the two branches' derivatives
+    in the matrices have the same strides (the entries are read as views in the branch),
+    and the gradient is the eager one, for a batch of rotations (the branch not taken)
+    and for one with a matrix to project (taken)."""
+    import torch
+
+    m = torch.as_tensor(Rotation.from_quat(_quats()).as_matrix())
+    bent = m.clone()
+    bent[2, 0, 1] += 1e-3
+
+    def loss(m):
+        return torch.sum(Rotation.from_matrix(m).as_quat() * torch.arange(1.0, 5.0, dtype=m.dtype))
+
+    compiled = torch.compile(loss, fullgraph=True)
+    for x in (m, bent):
+        want = torch.autograd.grad(loss(x.requires_grad_(True)), x)[0]
+        got = torch.autograd.grad(compiled(x), x)[0]
+        assert got.shape == want.shape and bool(torch.isfinite(got).all())
+        assert float((got - want).abs().max()) <= 1e-9 * float(want.abs().max()), (got - want).abs().max()

@@ -48,18 +48,66 @@ def test_jit_returns_and_takes_rotations(jax):
     assert isinstance(c, Quaternion)
 
 
+def _central(f, x, h=1e-6):
+    """Central differences of the numpy function ``f`` (to a scalar per item of the
+    batch ``x (..., k)``) in each of the ``k`` components: ``(..., k)``."""
+    out = np.zeros_like(x)
+    for i in range(x.shape[-1]):
+        e = np.zeros(x.shape[-1])
+        e[i] = h
+        out[..., i] = (f(x + e) - f(x - e)) / (2 * h)
+    return out
+
+
 @needs_jax
 def test_vmap_and_grad(jax):
+    """vmap of a method, grad of a function of quaternions, jit of grad with respect to
+    a Rotation (a pytree: the gradient is a Rotation of the leaf's gradient), vmap of
+    grad: against central differences of the numpy path."""
     import jax.numpy as jnp
 
+    qn = _Q / np.linalg.norm(_Q, axis=-1, keepdims=True)
     r = Rotation.from_quat(jnp.asarray(_Q))
     m = jax.vmap(lambda r: r.as_matrix())(r)
     assert np.allclose(np.asarray(m), Rotation.from_quat(_Q).as_matrix(), atol=1e-15)
     g = jax.grad(lambda q: Rotation.from_quat(q).angle_to(Rotation.identity()).sum())(jnp.asarray(_Q))
+    want = _central(lambda q: Rotation.from_quat(q).angle_to(Rotation.identity()), _Q)
+    assert np.abs(np.asarray(g) - want).max() <= 1e-8
     g = jax.jit(jax.grad(lambda r: r.as_rotvec().sum()))(r)
-    assert isinstance(g, Rotation) and bool(jnp.all(jnp.isfinite(g.as_quat() if False else g._q)))
+    assert isinstance(g, Rotation)
+    want = _central(lambda q: F.rotvec_from_quat(q).sum(axis=-1), qn)
+    assert np.abs(np.asarray(g._q) - want).max() <= 1e-8
     per_item = jax.vmap(jax.grad(lambda q: Rotation.from_quat(q).magnitude()))(jnp.asarray(_Q))
-    assert per_item.shape == (6, 4) and bool(jnp.all(jnp.isfinite(per_item)))
+    want = _central(lambda q: Rotation.from_quat(q).magnitude(), _Q)
+    assert per_item.shape == (6, 4) and np.abs(np.asarray(per_item) - want).max() <= 1e-8
+
+
+@needs_jax
+def test_jit_with_rotations_made_of_constants(jax):
+    """Inside ``jax.jit`` every operation is traced, that on a concrete array captured by
+    the function too: rotations made of such constants, combined with the traced
+    arguments, give the eager results (not a failed conversion of a traced boolean),
+    and an invalid constant gives NaN there."""
+    import jax.numpy as jnp
+
+    q = jnp.asarray([0.0, 1.0, 0.0, 0.0])
+    qs = jnp.asarray([[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.6, 0.0, 0.8, 0.0]])
+    from orientation import Slerp
+
+    cases = {
+        "apply": (lambda v: Rotation.from_quat(q).apply(v), jnp.ones(3)),
+        "power": (lambda t: Rotation.from_quat(q).power(t).as_quat(), jnp.asarray(0.5)),
+        "mean": (lambda w: Rotation.from_quat(qs).mean(w).as_quat(), jnp.ones(3)),
+        "slerp": (lambda t: Slerp(jnp.arange(3.0), Rotation.from_quat(qs))(t).as_quat(), jnp.asarray([0.5, 1.5])),
+        "compose": (lambda a: (Rotation.from_euler("xyz", a) * Rotation.from_quat(q)).as_quat(), jnp.asarray([0.1, 0.2, 0.3])),
+        "matrix": (lambda s: Rotation.from_matrix(s * Rotation.from_quat(qs).as_matrix()).as_quat(), jnp.asarray(1.0)),
+    }  # fmt: skip
+    for name, (f, x) in cases.items():
+        got, want = np.asarray(jax.jit(f)(x)), np.asarray(f(x))
+        assert np.abs(got - want).max() <= 1e-15, name
+    zero = jnp.zeros(4)
+    out = np.asarray(jax.jit(lambda v: Rotation.from_quat(zero).apply(v))(jnp.ones(3)))
+    assert np.isnan(out).all()
 
 
 @needs_jax

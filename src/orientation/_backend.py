@@ -234,6 +234,25 @@ def torch_tracing() -> bool:
     return torch is not None and bool(torch.compiler.is_compiling())
 
 
+def _jax_top_level() -> bool:
+    """Whether no JAX transformation is tracing: inside ``jax.jit`` every operation gives
+    a tracer, that on a concrete array (a constant of the function) too, so a concrete
+    input is no sign that its results can be read (JAX's trace context; without it, in
+    a JAX before 0.4.36 or after a change of its internals, only tracers count)."""
+    global _JAX_TOP
+    if _JAX_TOP is None:
+        try:
+            from jax._src.core import trace_ctx
+
+            _JAX_TOP = getattr(trace_ctx, "is_top_level", None) or (lambda: True)
+        except ImportError:  # pragma: no cover - another JAX
+            _JAX_TOP = lambda: True  # noqa: E731
+    return bool(_JAX_TOP())
+
+
+_JAX_TOP: Any = None
+
+
 def is_lazy(x: Any) -> bool:
     """Whether the values of ``x`` are unknown while the code runs: JAX tracers, torch
     tensors under ``torch.compile`` or inside ``torch.func`` transforms. Bad input to
@@ -241,7 +260,7 @@ def is_lazy(x: Any) -> bool:
     module = type(x).__module__
     if module.startswith("jax"):
         jax_core = sys.modules.get("jax.core")
-        return jax_core is not None and isinstance(x, jax_core.Tracer)
+        return jax_core is not None and (isinstance(x, jax_core.Tracer) or not _jax_top_level())
     if module.startswith("torch"):
         import torch
 
@@ -282,12 +301,52 @@ def traced_if(x: Any, pred: Any, compute: Any, otherwise: Any, operand: list[Any
     return compute(operand)
 
 
+def iterate(
+    lazy: bool, n: int, step: Any, state: tuple[Any, ...], finished: Any, torch_loop: bool = True
+) -> tuple[Any, ...]:
+    """``state`` (a tuple of arrays) after at most ``n`` calls ``state = step(*state)``,
+    for iterations that hold their state once ``finished(*state)`` (a boolean 0-d
+    array: every set converged, or diverged) holds, so that the steps after it change
+    nothing. Eager arrays (``lazy`` false) stop there, one boolean read per step. Traced
+    ones compile one loop body, not ``n`` unrolled steps: a JAX tracer's is
+    ``lax.fori_loop`` (``n`` steps; its ``while_loop`` has no reverse derivative), a
+    tensor's under ``torch.compile`` is ``torch.while_loop``, which also stops at
+    ``finished`` and is differentiated too (the geodesic mean's 64 steps took 20 s to
+    compile unrolled; ``torch_loop=False`` unrolls them there too). ``torch.func``
+    transforms get the ``n`` steps unrolled."""
+    x = state[0]
+    module = type(x).__module__
+    if lazy and module.startswith("jax"):
+        import jax
+
+        return tuple(jax.lax.fori_loop(0, n, lambda _, s: tuple(step(*s)), tuple(state)))
+    if lazy and module.startswith("torch"):
+        import torch
+
+        if torch_loop and torch.compiler.is_compiling():
+            from torch._higher_order_ops.while_loop import while_loop
+
+            def going(i: Any, *s: Any) -> Any:
+                return (i < n) & ~finished(*s)
+
+            def body(i: Any, *s: Any) -> tuple[Any, ...]:
+                return (i + 1, *step(*s))
+
+            start = torch.zeros((), dtype=torch.int64, device=x.device)
+            return tuple(while_loop(going, body, (start, *state))[1:])
+    for _ in range(n):
+        state = tuple(step(*state))
+        if not lazy and bool(finished(*state)):
+            break
+    return state
+
+
 def check(x: Any, bad: Any, message: Any) -> None:
     """Raise ValueError where ``bad`` (a boolean array of the batch shape) holds for eager
     ``x``: ``message(index)`` says what arrived at the first bad index. For traced ``x``
     nothing is raised (the formulas have made the result NaN there); inside
     :func:`orientation.xp.checks` JAX input gets a ``checkify`` check instead."""
-    if is_lazy(x):
+    if is_lazy(x) or is_lazy(bad):  # bad is traced where another input was
         if checks_enabled() and type(x).__module__.startswith("jax"):
             import jax.numpy as jnp
             from jax.experimental import checkify

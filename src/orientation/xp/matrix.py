@@ -41,8 +41,10 @@ def matrix_from_quat(q: Any) -> Any:
     return xp.reshape(m, tuple(m.shape[:-1]) + (3, 3))
 
 
-def _entries(m: Any) -> list[Any]:
-    if type(m).__module__.startswith("torch"):
+def _entries(m: Any, views: bool = False) -> list[Any]:
+    """The nine entries of matrices ``(..., 3, 3)``, row by row: on torch copied to
+    contiguous arrays (faster to compute with) unless ``views``."""
+    if not views and type(m).__module__.startswith("torch"):
         return parts(m.reshape(tuple(m.shape[:-2]) + (9,)), 9, contiguous=True)
     return [m[..., i, j] for i in range(3) for j in range(3)]
 
@@ -183,7 +185,9 @@ def _quat_from_matrix(xp: Any, m: Any) -> tuple[Any, Any]:
     # a loss that leaves those rows out gives them gradient 0 (in the normalisation
     # factor it made the gradient NaN, and so any parameter's); the check reads it there
     def projected(qs: list[Any]) -> list[Any]:
-        em = _entries(m)
+        # views: the copy's derivative is a strided array, and torch.cond's derivative
+        # needs the two branches' derivatives in m of the same strides
+        em = _entries(m, views=True)
         bad = over & ~((d > 0.0) | (_scaled_determinant(xp, em) > 0.0))
         return [poison(xp, bad, shepperd(xp, _projected(xp, em, over & ~bad, _svd_entries)))]
 

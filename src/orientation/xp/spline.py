@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from .._backend import (
-    asarray_like, batch_shape, check, eps, is_foreign, is_lazy, is_torch, join_queries, namespace, parts,
+    asarray_like, batch_shape, check, eps, is_foreign, is_lazy, is_torch, iterate, join_queries, namespace, parts,
 )  # fmt: skip
 from .._validate import choice
 from .._kernels.interpolation import SHORT
@@ -191,18 +191,12 @@ def _inner_rates(xp: Any, rv: Any, d: Any) -> tuple[Any, Any]:
         return xp.where(done, x, new), done | moved
 
     x, done = hi_rv / hi_d, xp.zeros_like(unit) > 0.0
-    if not (is_lazy(x) or is_lazy(inv_t)):
-        for _ in range(_SPLINE_MAX_ITER):
-            x, done = step(x, done)
-            if bool(done | ~xp.all(xp.isfinite(x))):  # converged, or diverged beyond the float range
-                break
-    elif type(x).__module__.startswith("jax"):
-        import jax  # one loop body to compile (the iterations unrolled take 34 s to compile), reverse-differentiable
-
-        x, done = jax.lax.fori_loop(0, _SPLINE_MAX_ITER, lambda _, c: step(*c), (x, done))
-    else:
-        for _ in range(_SPLINE_MAX_ITER):
-            x, done = step(x, done)
+    # converged, or diverged beyond the float range (iterates that are not finite stay
+    # so). Unrolled under torch.compile (about 6 s to compile): with torch's while_loop
+    # here, Dynamo (torch 2.13) drops the attributes that the constructor of the spline
+    # being built sets after it (an AttributeError at its first call)
+    x, done = iterate(is_lazy(x) or is_lazy(inv_t), _SPLINE_MAX_ITER, step, (x, done),
+                      lambda x, done: done | ~xp.all(xp.isfinite(x)), torch_loop=False)  # fmt: skip
     return x, done
 
 

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from .._backend import asarray_like, check, eps, is_foreign, is_lazy, namespace, poison, safe_norm, sign_nonneg
+from .._backend import asarray_like, check, eps, is_foreign, is_lazy, iterate, namespace, poison, safe_norm, sign_nonneg
 from .._validate import as_array, choice
 from ..functional.sixd import _transpose
 from ..functional.statistics import MeanInfo, _axes, no_unique_mean, warn_unconverged
@@ -139,8 +139,8 @@ def _refine(
     :func:`orientation.functional.statistics._refine` from the chordal means ``m (..., 4)``
     of the sets ``q (..., n, 4)`` with weights ``w (..., n)``: each step
     ``m <- m exp(step)`` for the sets still moving, converged ones held by ``where``.
-    Traced by JAX, the steps are one ``lax.fori_loop`` (one body to compile, not
-    ``max_iterations``); eager input stops once every set has converged."""
+    Traced, the steps are one loop body to compile (:func:`orientation._backend.iterate`);
+    eager input stops once every set has converged."""
 
     def advance(m: Any, iterations: Any, converged: Any) -> tuple[Any, Any, Any]:
         v = rotvec_from_quat(quat_multiply(quat_conjugate(m)[..., None, :], q))
@@ -161,14 +161,6 @@ def _refine(
         return m, iterations, converged
 
     state = (m, xp.zeros_like(m[..., 0], dtype=xp.int64), xp.zeros_like(m[..., 0], dtype=xp.bool))
-    if lazy and type(m).__module__.startswith("jax"):
-        import jax
-
-        state = jax.lax.fori_loop(0, max_iterations, lambda _, s: advance(*s), state)
-    else:
-        for _ in range(max_iterations):
-            state = advance(*state)
-            if not lazy and count(xp, ~state[2]) == 0:
-                break
+    state = iterate(lazy, max_iterations, advance, state, lambda m, iterations, converged: xp.all(converged))
     m, iterations, converged = state
     return m * sign_nonneg(xp, m[..., :1]), iterations, converged
