@@ -64,6 +64,20 @@ def _scipy_rotation() -> Any:
     return Rotation
 
 
+OURS: dict[str, Callable[[dict[str, Any]], tuple[tuple[Any, ...], Callable[..., Any]]]] = {
+    "quat -> matrix": lambda x: ((x["q"],), F.matrix_from_quat),
+    "matrix -> quat": lambda x: ((x["m"],), lambda m: F.quat_from_matrix(m)[0]),
+    "rotvec -> quat": lambda x: ((x["v"],), F.quat_from_rotvec),
+    "quat -> rotvec": lambda x: ((x["q"],), F.rotvec_from_quat),
+    "6D -> matrix": lambda x: ((x["six"],), lambda s: F.matrix_from_6d(s, "columns")),
+    "compose": lambda x: ((x["q"], x["p"]), F.quat_compose),
+    "apply": lambda x: ((x["q"], x["pts"]), F.quat_rotate),
+    "slerp": lambda x: ((x["q"], x["p"], x["t"]), F.quat_slerp),
+}
+"""Our side of each row: the arguments taken from the inputs, and the function; for arrays
+of any library."""
+
+
 def torch_ops() -> dict[str, dict[str, Callable[[dict[str, Any]], tuple[tuple[Any, ...], Callable[..., Any]]]]]:
     import torch
 
@@ -71,47 +85,47 @@ def torch_ops() -> dict[str, dict[str, Callable[[dict[str, Any]], tuple[tuple[An
     R = _scipy_rotation()
     ops: dict[str, dict[str, Any]] = {
         "quat -> matrix": {
-            "ours": lambda x: ((x["q"],), F.matrix_from_quat),
+            "ours": OURS["quat -> matrix"],
             "roma": lambda x: ((x["qx"],), roma.unitquat_to_rotmat),
             "kornia": lambda x: ((x["q"],), kornia.geometry.conversions.quaternion_to_rotation_matrix),
             "scipy": lambda x: ((x["qx"],), lambda q: R.from_quat(q).as_matrix()),
         },
         "matrix -> quat": {
-            "ours": lambda x: ((x["m"],), lambda m: F.quat_from_matrix(m)[0]),
+            "ours": OURS["matrix -> quat"],
             "roma": lambda x: ((x["m"],), roma.rotmat_to_unitquat),
             "kornia": lambda x: ((x["m"],), kornia.geometry.conversions.rotation_matrix_to_quaternion),
             "scipy": lambda x: ((x["m"],), lambda m: R.from_matrix(m).as_quat()),
         },
         "rotvec -> quat": {
-            "ours": lambda x: ((x["v"],), F.quat_from_rotvec),
+            "ours": OURS["rotvec -> quat"],
             "roma": lambda x: ((x["v"],), roma.rotvec_to_unitquat),
             "kornia": lambda x: ((x["v"],), kornia.geometry.conversions.axis_angle_to_quaternion),
             "scipy": lambda x: ((x["v"],), lambda v: R.from_rotvec(v).as_quat()),
         },
         "quat -> rotvec": {
-            "ours": lambda x: ((x["q"],), F.rotvec_from_quat),
+            "ours": OURS["quat -> rotvec"],
             "roma": lambda x: ((x["qx"],), roma.unitquat_to_rotvec),
             "kornia": lambda x: ((x["q"],), kornia.geometry.conversions.quaternion_to_axis_angle),
             "scipy": lambda x: ((x["qx"],), lambda q: R.from_quat(q).as_rotvec()),
         },
         "6D -> matrix": {
-            "ours": lambda x: ((x["six"],), lambda s: F.matrix_from_6d(s, "columns")),
+            "ours": OURS["6D -> matrix"],
             "roma": lambda x: ((x["six"],), lambda s: roma.special_gramschmidt(s.reshape(-1, 2, 3).transpose(-1, -2))),
         },
         "compose": {
-            "ours": lambda x: ((x["q"], x["p"]), F.quat_compose),
+            "ours": OURS["compose"],
             "roma": lambda x: ((x["qx"], x["px"]), roma.quat_product),
             "kornia": lambda x: ((x["q"], x["p"]), lambda a, b: (kornia.geometry.quaternion.Quaternion(a)
                                                                  * kornia.geometry.quaternion.Quaternion(b)).data),
             "scipy": lambda x: ((x["qx"], x["px"]), lambda a, b: (R.from_quat(a) * R.from_quat(b)).as_quat()),
         },
         "apply": {
-            "ours": lambda x: ((x["q"], x["pts"]), F.quat_rotate),
+            "ours": OURS["apply"],
             "roma": lambda x: ((x["qx"], x["pts"]), lambda q, v: roma.quat_action(q, v, is_normalized=True)),
             "scipy": lambda x: ((x["qx"], x["pts"]), lambda q, v: R.from_quat(q).apply(v)),
         },
         "slerp": {
-            "ours": lambda x: ((x["q"], x["p"], x["t"]), F.quat_slerp),
+            "ours": OURS["slerp"],
             "kornia": lambda x: ((x["q"], x["p"], x["t"]), lambda a, b, t: kornia.geometry.quaternion.Quaternion(a)
                                  .slerp(kornia.geometry.quaternion.Quaternion(b), t[..., None]).data),
         },
@@ -125,9 +139,10 @@ def torch_ops() -> dict[str, dict[str, Callable[[dict[str, Any]], tuple[tuple[An
     return ops
 
 
-def torch_inputs(n: int, dtype: str, device: str, seed: int = 0) -> dict[str, Any]:
-    import torch
-
+def inputs(n: int, seed: int = 0) -> dict[str, np.ndarray]:
+    """The rows' inputs as float64 numpy arrays: unit quaternions ``q``, ``p`` (and
+    ``qx``, ``px``, scalar last), their matrices ``m``, rotation vectors ``v``, 6D
+    vectors ``six``, points ``pts`` and times ``t``."""
     g = np.random.default_rng(seed)
     q = F.quat_normalize(g.standard_normal((n, 4)))
     p = F.quat_normalize(g.standard_normal((n, 4)))
@@ -135,8 +150,14 @@ def torch_inputs(n: int, dtype: str, device: str, seed: int = 0) -> dict[str, An
     arrays = {"q": q, "qx": F.xyzw_from_quat(q), "p": p, "px": F.xyzw_from_quat(p), "m": m,
               "v": F.rotvec_from_quat(q), "six": F.sixd_from_matrix(m, "columns"),
               "pts": g.standard_normal((n, 3)), "t": g.uniform(size=n)}  # fmt: skip
+    return arrays
+
+
+def torch_inputs(n: int, dtype: str, device: str, seed: int = 0) -> dict[str, Any]:
+    import torch
+
     dt = getattr(torch, dtype)
-    return {k: torch.as_tensor(a, dtype=dt, device=device).contiguous() for k, a in arrays.items()}
+    return {k: torch.as_tensor(a, dtype=dt, device=device).contiguous() for k, a in inputs(n, seed).items()}
 
 
 def edge_inputs(where: str, device: str) -> dict[str, Any]:
@@ -160,17 +181,24 @@ def _leaves(args: tuple[Any, ...], grad: bool) -> tuple[Any, ...]:
 
 
 def _runner(args: tuple[Any, ...], fn: Callable[..., Any], backward: bool) -> Callable[[], Any]:
+    """A call of ``fn`` (forward, or forward and backward) that returns once the work is
+    done: on a GPU, kernels run after the call returns, so it waits for them."""
     import torch
 
+    cuda = any(isinstance(a, torch.Tensor) and a.is_cuda for a in args)
+    done = torch.cuda.synchronize if cuda else (lambda: None)
     if not backward:
         def forward() -> Any:
             with torch.no_grad():
-                return fn(*args)
+                out = fn(*args)
+            done()
+            return out
         return forward
     leaves = _leaves(args, True)
 
     def both() -> Any:
         fn(*leaves).sum().backward()
+        done()
 
     return both
 

@@ -44,20 +44,20 @@ def _cupy() -> bool:
         return False
 
 
-def run_cupy(sizes: tuple[int, ...]) -> None:
+def run_cupy(sizes: tuple[int, ...], dtypes: tuple[str, ...]) -> None:
+    """The torch table's rows for CuPy arrays, ours alone (no peer library takes CuPy
+    arrays; CuPy has no derivatives, so forward only), each call waited for."""
     import cupy
-    import numpy as np
 
-    from orientation import functional as F
-
-    print("\ncupy (ours alone: no peer library), float64")
-    for n in sizes:
-        q = cupy.asarray(F.quat_normalize(np.random.default_rng(0).standard_normal((n, 4))))
-        fns = {"quat -> matrix": lambda: F.matrix_from_quat(q), "quat -> rotvec": lambda: F.rotvec_from_quat(q),
-               "compose": lambda: F.quat_compose(q, q)}  # fmt: skip
-        for name, fn in fns.items():
-            t = compare({name: lambda fn=fn: (fn(), cupy.cuda.Device().synchronize())}, 5, 0.02)[name]
-            print(f"{name:<16}{n:>9}  {format_time(t)}")
+    print("\ncupy (ours alone: no peer library takes CuPy arrays), forward, times per call")
+    print(f"{'operation':<16}{'dtype':<9}{'N':>9}{'ours':>11}")
+    for name, make in tensor_bench.OURS.items():
+        for dtype in dtypes:
+            for n in sizes:
+                x = {k: cupy.asarray(a.astype(dtype)) for k, a in tensor_bench.inputs(n).items()}
+                args, fn = make(x)
+                t = compare({name: lambda: (fn(*args), cupy.cuda.Device().synchronize())}, 5, 0.02)[name]
+                print(f"{name:<16}{dtype:<9}{n:>9}{format_time(t):>11}")
 
 
 def main() -> int:
@@ -73,7 +73,7 @@ def main() -> int:
     if found["JAX GPU"]:
         tensor_bench.run_jax(tensor_bench.SIZES, tensor_bench.DTYPES)
     if found["CuPy"]:
-        run_cupy(tensor_bench.SIZES)
+        run_cupy(tensor_bench.SIZES, tensor_bench.DTYPES)
     return 0
 
 

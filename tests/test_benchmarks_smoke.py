@@ -128,3 +128,34 @@ def test_row_loops_bench_runs_and_finds_the_same_bits(capsys):
     for label in row_loops_bench.cases(1):
         assert label in out
     assert " NO " not in out
+
+
+def test_tensor_benchmarks_run(capsys, monkeypatch):
+    """The tensor tables (torch against its peers, jax.jit against jaxlie) print a row per
+    operation at a tiny size, and the GPU script's CuPy table runs the same operations on
+    arrays of another library (here array_api_strict's, standing in for CuPy's arrays
+    with a device that has nothing to wait for: there is no GPU here)."""
+    import types
+
+    from benchmarks import tensor_bench, tensor_gpu_bench
+
+    from .backends import available
+
+    monkeypatch.setattr(tensor_bench, "REPEATS", 1)
+    monkeypatch.setattr(tensor_bench, "BUDGET", 0.0)
+    if available("torch"):
+        tensor_bench.main(["--sizes", "8", "--dtypes", "float64", "--ops", "quat -> matrix"])
+        out = capsys.readouterr().out
+        for name in ("quat -> matrix",):
+            assert out.count(name) == (2 + 2 * available("jax")), (name, out)
+    if available("array_api_strict"):
+        import array_api_strict as xs
+
+        device = types.SimpleNamespace(synchronize=lambda: None)
+        monkeypatch.setitem(__import__("sys").modules, "cupy",
+                            types.SimpleNamespace(asarray=xs.asarray, ndarray=type(None),
+                                                  cuda=types.SimpleNamespace(Device=lambda: device)))  # fmt: skip
+        tensor_gpu_bench.run_cupy((8,), ("float32", "float64"))
+        rows = [line for line in capsys.readouterr().out.splitlines() if line[:16].strip() in tensor_bench.OURS]
+        assert all(line.endswith("s") for line in rows), rows  # a time
+        assert len(rows) == 2 * len(tensor_bench.OURS), rows

@@ -389,6 +389,17 @@ def test_align_vectors_edge(a, b, kw):
 # -- interpolation ------------------------------------------------------------------------------
 
 
+def test_slerp_quaternions_have_scipys_sign():
+    """Slerp's quaternions as scipy's, sign included (scipy's ``r_k exp(alpha v_k)``), for
+    keys on both sides of each other's hemisphere, between keys and on them."""
+    g = np.random.default_rng(21)
+    q = g.standard_normal((8, 4))
+    times = np.cumsum(g.uniform(0.2, 1.5, 8))
+    ts = np.concatenate([g.uniform(times[0], times[-1], 200), times])
+    agree(lambda m: m.Slerp(times, m.Rotation.from_quat(q))(ts).as_quat(), tol=1e-12)
+    agree(lambda m: m.Slerp(times, m.Rotation.from_quat(q))(ts[3]).as_quat(), tol=1e-12)
+
+
 @settings(max_examples=15)
 @given(quats(shape=(5,)), hnp.arrays(np.float64, (5,), elements=st.floats(0.1, 2)), hnp.arrays(np.float64, (7,), elements=st.floats(0, 1)))
 def test_slerp_and_spline(q, dt, u):

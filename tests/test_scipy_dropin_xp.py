@@ -416,3 +416,41 @@ def test_scipy_sign_on_the_array_api_path_as_the_kernel(name):
 
 if __name__ == "__main__":
     print(json.dumps(table(sys.argv[1], sys.argv[2].split(","))))
+
+
+_TRACED = r"""
+import json
+import jax, jax.numpy as jnp, numpy as np, torch
+jax.config.update("jax_enable_x64", True)
+import scipy.spatial.transform as sst
+import orientation.scipy as ost
+from tests.test_scipy_dropin_xp import A3, AT, DAV, Q, TIMES, V
+out = {}
+for name, m in (("scipy", sst), ("ours", ost)):
+    R = m.Rotation
+    out[name] = {
+        "jit Slerp": np.asarray(jax.jit(lambda q, t: m.Slerp(TIMES, R.from_quat(q))(t).as_quat())(jnp.asarray(Q), jnp.asarray(AT))).tolist(),
+        "jit align_vectors": np.asarray(jax.jit(lambda a, b: R.align_vectors(a, b)[0].as_quat())(jnp.asarray(V), jnp.asarray(V[::-1]))).tolist(),
+        "jit from_davenport": np.asarray(jax.jit(lambda a: R.from_davenport(jnp.asarray(DAV), "e", a).as_quat())(jnp.asarray(A3))).tolist(),
+        "dtypes": [str(R.from_quat(torch.tensor(Q, dtype=torch.float32)).apply(torch.tensor(V)).dtype),
+                   str(R.from_quat(jnp.asarray(Q, dtype=jnp.float32)).apply(jnp.asarray(V)).dtype),
+                   str(m.RigidTransform.from_components(torch.tensor(V, dtype=torch.float32), R.from_quat(torch.tensor(Q, dtype=torch.float32))).apply(torch.tensor(V)).dtype)],
+    }
+print(json.dumps(out))
+"""
+
+
+def test_array_api_mode_under_jit_and_dtypes_of_apply():
+    """In array-API mode, as scipy 1.17: ``jax.jit`` of Slerp (its quaternions with scipy's
+    sign), align_vectors and from_davenport on traced arrays, where the values cannot be
+    checked; float32 rotations and transforms apply float64 vectors in float32."""
+    env = dict(os.environ, SCIPY_ARRAY_API="1")
+    root = str(Path(__file__).resolve().parent.parent)
+    env["PYTHONPATH"] = os.pathsep.join([root] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
+    run = subprocess.run([sys.executable, "-c", _TRACED], capture_output=True, text=True, cwd=root, env=env, timeout=600)
+    assert run.returncode == 0, run.stdout + run.stderr
+    out = json.loads(run.stdout.strip().splitlines()[-1])
+    for case in ("jit Slerp", "jit align_vectors", "jit from_davenport"):
+        theirs, ours = np.asarray(out["scipy"][case]), np.asarray(out["ours"][case])
+        assert ours.shape == theirs.shape and np.abs(ours - theirs).max() <= 16 * np.finfo(np.float64).eps, case
+    assert out["ours"]["dtypes"] == out["scipy"]["dtypes"] == ["torch.float32", "float32", "torch.float32"]

@@ -460,3 +460,35 @@ def test_traced_rejected_matrices_get_gradient_zero_and_vectors_that_require_one
         warnings.simplefilter("error")
         Rotation.from_rotvec(v).as_quat().sum().backward()
     assert torch.isfinite(v.grad).all()
+
+
+def test_numpy_operands_join_the_other_library(be):
+    """Rotations, poses and quaternions of another library combined with numpy ones
+    (``Rotation.identity()``, numpy points or translations) answer in that library, and
+    float32 with float64 in float64 (numpy's rule), with the numpy path's values."""
+    from orientation import Quaternion, RigidTransform
+
+    q = np.array([[0.6, 0.8, 0.0, 0.0], [0.5, 0.5, 0.5, 0.5]])
+    pts = np.random.default_rng(3).standard_normal((2, 3))
+    r, rn = Rotation.from_quat(be.put(q)), Rotation.from_quat(q)
+    r32 = Rotation.from_quat(be.put(q.astype(np.float32)))
+    pose = RigidTransform.from_components(be.put(pts), r)
+    pose_n = RigidTransform.from_components(pts, rn)
+    cases = [
+        (r.apply(pts), rn.apply(pts)),
+        ((Rotation.identity() * r).as_quat(), rn.as_quat()),
+        ((r * Rotation.identity()).as_quat(), rn.as_quat()),
+        ((rn * r).as_quat(), (rn * rn).as_quat()),
+        ((r32 * r).as_quat(), (Rotation.from_quat(q.astype(np.float32)) * rn).as_quat()),
+        (r32.apply(be.put(pts)), Rotation.from_quat(q.astype(np.float32)).apply(pts)),
+        ((RigidTransform.identity() * pose).as_matrix(), pose_n.as_matrix()),
+        (RigidTransform.from_components(pts, r).as_matrix(), pose_n.as_matrix()),
+        (pose.apply(pts), pose_n.apply(pts)),
+        ((Quaternion.from_array(be.put(q)) * Quaternion.from_array(q)).components,
+         (Quaternion.from_array(q) * Quaternion.from_array(q)).components),
+    ]
+    for i, (got, want) in enumerate(cases):
+        assert be.is_native(got), (i, type(got))
+        got = be.get(got)
+        assert got.dtype == want.dtype == np.float64, (i, got.dtype, want.dtype)
+        assert np.abs(got - want).max() <= 8 * EPS64, i

@@ -198,6 +198,14 @@ def test_no_host_copy(rng):
         q = F.quat_from_davenport(axes, "intrinsic", angles)
         out = F.davenport_from_quat(q, axes, "intrinsic", gimbal="raise")
         assert type(out).__name__ == "NoHost"
+    # at the lock the words name the axes as the numpy path does, read without a conversion
+    locked = np.array([[0.3, -math.pi / 3.0, 0.2]])
+    q = F.quat_from_davenport(AXES["oblique"], "intrinsic", locked)
+    with pytest.raises(ValueError, match="Gimbal lock") as numpy_error:
+        F.davenport_from_quat(q, AXES["oblique"], "intrinsic", gimbal="raise")
+    with pytest.raises(ValueError, match="Gimbal lock") as tensor_error:
+        F.davenport_from_quat(no_host(q), no_host(AXES["oblique"]), "intrinsic", gimbal="raise")
+    assert str(tensor_error.value) == str(numpy_error.value)
 
 
 def _error(f):

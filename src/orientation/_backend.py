@@ -130,10 +130,19 @@ def is_torch(xp: Any) -> bool:
 # -- building blocks -----------------------------------------------------------------------
 
 
+def require(a: Any, n: int) -> None:
+    """ValueError unless the last axis of ``a`` is of length ``n``."""
+    if a.ndim == 0 or a.shape[-1] != n:
+        raise ValueError(f"expected an array of shape (..., {n}), got one of shape {tuple(a.shape)}")
+
+
 def parts(a: Any, n: int) -> list[Any]:
     """The ``n`` components along the last axis of ``a`` (torch: one ``unbind`` call
-    rather than ``n`` selections)."""
-    if a.ndim > 1 and a.shape[-1] == n and type(a).__module__.startswith("torch"):
+    rather than ``n`` selections). ValueError if that axis is not of length ``n``
+    (shapes are known under tracing too; JAX would clamp an index out of range, and
+    give a wrong result without an error)."""
+    require(a, n)
+    if a.ndim > 1 and type(a).__module__.startswith("torch"):
         return list(a.unbind(-1))
     return [a[..., i] for i in range(n)]
 
@@ -453,24 +462,26 @@ def poison(xp: Any, bad: Any, out: Any) -> Any:
     return xp.where(bad[..., None], nan, out)
 
 
-def asarray_like(xp: Any, t: Any, ref: Any) -> Any:
+def asarray_like(xp: Any, t: Any, ref: Any, dtype: Any = None) -> Any:
     """``t`` (a number, numpy array or array of ``ref``'s library) as an array of ``ref``'s
-    library, dtype and device: how scalars such as slerp fractions and angles join."""
+    library, dtype (or ``dtype``, of that library) and device: how scalars such as slerp
+    fractions and angles join."""
+    dtype = ref.dtype if dtype is None else dtype
     if is_foreign(t):
-        if type(t) is type(ref) and t.dtype == ref.dtype:
+        if type(t) is type(ref) and t.dtype == dtype:
             return t
         if is_torch(xp):
-            return t.to(dtype=ref.dtype, device=ref.device)
-        return xp.astype(t, ref.dtype)
+            return t.to(dtype=dtype, device=ref.device)
+        return xp.astype(t, dtype)
     if is_torch(xp):
-        return xp.as_tensor(t, dtype=ref.dtype, device=ref.device)
+        return xp.as_tensor(t, dtype=dtype, device=ref.device)
     if getattr(xp, "__name__", "").startswith("jax") or not is_foreign(ref):  # JAX places it (tracers have no device)
-        return xp.asarray(t, dtype=ref.dtype)
+        return xp.asarray(t, dtype=dtype)
     device = getattr(ref, "device", None)
     try:
-        return xp.asarray(t, dtype=ref.dtype, device=device)
+        return xp.asarray(t, dtype=dtype, device=device)
     except TypeError:
-        return xp.asarray(t, dtype=ref.dtype)
+        return xp.asarray(t, dtype=dtype)
 
 
 def join_queries(xp: Any, x: Any, *data: Any) -> tuple[Any, ...]:

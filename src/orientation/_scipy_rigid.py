@@ -22,7 +22,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _arrays as A
 from . import functional as _F
-from ._backend import foreign
+from ._backend import asarray_like, foreign, namespace
 from .pose import RigidTransform as _Pose
 from .pose import _wrap as _pose
 from .rotation import Rotation as _Rotation
@@ -263,8 +263,11 @@ class RigidTransform:
         v = _f64(vector, "vector", 0)
         if v.ndim == 0 or v.shape[-1] != 3:
             raise ValueError(f"Expected vector to have shape (..., 3), got {tuple(v.shape)}.")
-        if type(self._p._q) is not type(v):
-            _one_library("a transform and its points", self._p._q, v)
+        q = self._p._q
+        if type(q) is not type(v):
+            _one_library("a transform and its points", q, v)
+        if foreign(q) and v.dtype != q.dtype:  # scipy's: in the transforms' dtype
+            v = asarray_like(namespace(q), v, q)
         try:
             return self._p.apply(v, inverse=inverse)
         except ValueError as exc:

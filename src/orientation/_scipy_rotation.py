@@ -21,10 +21,11 @@ from . import _arrays as A
 from . import functional as _F
 from . import interpolation as _interp
 from . import statistics as _statistics
-from ._backend import foreign, namespace
+from ._backend import asarray_like, foreign, is_lazy, namespace
 from .functional import RAD_PER_DEG
 from .rotation import Rotation as _Rotation
 from .rotation import _wrap
+from .xp.interpolation import take
 
 __all__ = ["Rotation", "Slerp", "RotationSpline"]
 
@@ -208,8 +209,13 @@ def _join(q: Any, x: Any) -> Any:
 
 
 def _first_false(cond: Any) -> bool:
-    """Whether any of ``cond`` is False (read from the device for another library's array)."""
-    return not (np.all(cond) if type(cond) is np.ndarray else bool(namespace(cond).all(cond)))
+    """Whether any of ``cond`` is False (read from the device for another library's
+    array); False for a traced one (``jax.jit``, ``torch.compile``), whose values cannot
+    be read: as scipy's checks, those of the drop-in are skipped there (the functional
+    layer gives NaN for invalid traced input)."""
+    if type(cond) is np.ndarray:
+        return not np.all(cond)
+    return not is_lazy(cond) and not bool(namespace(cond).all(cond))
 
 
 def _new(q: np.ndarray) -> Rotation:
@@ -385,7 +391,7 @@ class Rotation:
             raise ValueError(f"Expected up to 3 axes, got {n}")
         unit = ax / A.norm_last(ax)[..., None]
         xp = namespace(unit)
-        if bool(xp.any(xp.abs(xp.sum(unit[..., :-1, :] * unit[..., 1:, :], axis=-1)) > 1e-7)):
+        if _first_false(~(xp.abs(xp.sum(unit[..., :-1, :] * unit[..., 1:, :], axis=-1)) > 1e-7)):
             raise ValueError("Consecutive axes must be orthogonal.")
         # the angles join the axes' library, as scipy's: numpy axes make tensor angles numpy
         a = _join(unit, _scipy_angles(angles))
@@ -569,6 +575,8 @@ class Rotation:
         q = self._r._q
         if type(q) is not np.ndarray or type(v) is not np.ndarray:
             v = _join(q, v)
+            if foreign(q) and v.dtype != q.dtype:  # scipy's: in the rotations' dtype
+                v = asarray_like(namespace(q), v, q)
         try:
             return _F.quat_rotate(_F.quat_conjugate(q) if inverse else q, v)
         except ValueError as exc:
@@ -674,7 +682,9 @@ class Rotation:
             raise ValueError("`weights` may not contain negative values")
         xp = namespace(w)
         infinite = xp.isinf(w)
-        n_inf = 1 if n == 1 else A.count_and_max(infinite, w)[0]
+        # traced weights cannot be counted: taken as finite (the functional layer still
+        # weighs an infinite one as the primary pair, by where)
+        n_inf = 1 if n == 1 else 0 if is_lazy(infinite) else A.count_and_max(infinite, w)[0]
         if n_inf > 1:
             raise ValueError("Only one infinite weight is allowed")
         if n_inf and return_sensitivity:
@@ -906,7 +916,23 @@ class Slerp:
             raise ValueError(
                 f"Interpolation times must be within the range [{float(lo)}, {float(hi)}], both inclusive."
             )
-        return _new(self._slerp(t)._q)
+        return _new(_scipy_slerp_sign(self._slerp(t)._q, self.rotations._r._q, self.times, t))
+
+
+def _scipy_slerp_sign(q: Any, keys: Any, times: Any, t: Any) -> Any:
+    """The slerped quaternions ``q`` with scipy's sign: scipy's ``Slerp`` gives
+    ``r_k exp(alpha v_k)`` for the segment ``k`` that ``t`` is in (at an inner key the one
+    before it), whose ``exp`` has ``w >= 0``, so its quaternion is within 90 degrees of
+    the segment's first key ``r_k`` as stored (``keys``, scalar first)."""
+    xp = namespace(q, keys, t)
+    if type(q) is np.ndarray:
+        k = np.clip(np.searchsorted(times, t, side="left") - 1, 0, keys.shape[0] - 1)
+        flip = np.sum(q * keys[k], axis=-1, keepdims=True) < 0.0
+        return np.where(flip, -q, q)
+    k = xp.clip(xp.searchsorted(times, xp.reshape(t, (-1,)), side="left") - 1, 0, keys.shape[0] - 1)
+    start = xp.reshape(take(xp, keys, k), tuple(q.shape))
+    flip = xp.sum(q * start, axis=-1, keepdims=True) < 0.0
+    return xp.where(flip, -q, q)
 
 
 class RotationSpline:

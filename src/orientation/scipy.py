@@ -21,9 +21,10 @@ ValueError, quaternions are always normalised, degenerate means and alignments r
 Arrays of other libraries (torch, JAX, CuPy, ``array_api_strict``) follow scipy's
 ``SCIPY_ARRAY_API`` switch, read once at import as scipy reads it: without it they become
 numpy float64 arrays, as in scipy's default; with it they stay in their library and dtype
-and go through :mod:`orientation.xp` with no host copy, and the operations that path does
-not have yet (``mean``, ``align_vectors``, ``reduce``, Davenport angles,
-``RotationSpline``) raise ``NotImplementedError``.
+and go through :mod:`orientation.xp` with no host copy, every operation included
+(``mean``, ``align_vectors``, ``reduce``, Davenport angles, ``RotationSpline``), and
+under ``jax.jit`` too, where the drop-in's own checks of values are skipped as scipy's
+are (invalid traced input gives NaN).
 """
 
 from ._scipy_rigid import RigidTransform

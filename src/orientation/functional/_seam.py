@@ -15,7 +15,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from .._backend import foreign
+from .._backend import asarray_like, foreign, namespace
 from .._xp_slot import xp
 
 __all__: list[str] = []
@@ -26,10 +26,45 @@ _F = TypeVar("_F", bound=Callable[..., Any])
 _NATIVE = frozenset({np.ndarray, str, bool, int, float, type(None), tuple, list, dict})
 
 
+_JOIN = frozenset({
+    "quat_multiply", "quat_compose", "quat_rotate", "quat_dot", "quat_slerp", "distance", "matrix_from_pose",
+    "pose_from_components", "pose_multiply", "pose_apply", "pose_slerp", "pose_distance",
+})  # fmt: skip
+"""The functions of two or more operands of one kind (rotations, points), where numpy
+operands beside another library's arrays join that library (a numpy rotation composed
+with a tensor one, tensor rotations applied to numpy points), and float32 and float64
+operands meet in float64, numpy's rule. The others take numpy data beside tensors on
+purpose (Davenport axes checked on the host, numpy key frames at tensor query times)
+or take one array."""
+
+
+def _joined(args: tuple[Any, ...], ref: Any) -> tuple[Any, ...]:
+    """The positional arguments of a :data:`_JOIN` function: numpy arrays as arrays of
+    ``ref``'s library and device, and every floating array in float64 if one is (numpy
+    arrays of other than float32 count as float64, as on the numpy path)."""
+
+    def f64(a: Any) -> bool:
+        if type(a) is np.ndarray:
+            return a.dtype != np.float32
+        return foreign(a) and str(a.dtype).endswith("float64")
+
+    xp = namespace(ref)
+    wide = any(f64(a) for a in args)
+    out = []
+    for a in args:
+        if type(a) is np.ndarray:
+            a = asarray_like(xp, a, ref, xp.float64 if wide else None)
+        elif wide and foreign(a) and str(a.dtype).endswith("float32"):
+            a = asarray_like(xp, a, ref, xp.float64)
+        out.append(a)
+    return tuple(out)
+
+
 def array_api(f: _F) -> _F:
     """``f`` for numpy input; :mod:`orientation.xp`'s function of the same name as soon
     as one positional argument is an array of another library."""
     name = f.__name__
+    join = name in _JOIN
 
     @functools.wraps(f)
     def dispatch(*args: Any, **kwargs: Any) -> Any:
@@ -41,7 +76,7 @@ def array_api(f: _F) -> _F:
                         f"{type(a).__module__}.{type(a).__name__} input"
                     )
                 kwargs.pop("out", None)
-                return getattr(xp(), name)(*args, **kwargs)
+                return getattr(xp(), name)(*(_joined(args, a) if join else args), **kwargs)
         return f(*args, **kwargs)
 
     return dispatch  # type: ignore[return-value]

@@ -53,7 +53,13 @@ if "jax" in sys.modules:
 @contextlib.contextmanager
 def checks() -> Iterator[None]:
     """Within this block, invalid input traced by JAX adds a ``checkify`` check (wrap the
-    function in ``jax.experimental.checkify.checkify`` to receive it as an error)."""
+    function in ``jax.experimental.checkify.checkify`` to receive it as an error).
+
+    The check is part of the program when it is traced: a function that ``jax.jit``
+    traced before the block is taken from JAX's cache without it, and one traced inside
+    the block must be called under ``checkify`` (JAX refuses a check that was not
+    functionalised). Trace the function to check inside the block, as
+    ``checkify.checkify(jax.jit(f))``, and keep that one for checked calls."""
     old = getattr(_state, "checkify", False)
     _state.checkify = True
     try:

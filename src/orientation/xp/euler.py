@@ -152,17 +152,23 @@ def _angles_from_abcd(
 # -- Davenport angles ----------------------------------------------------------------------
 
 
-def _host(a: Any) -> np.ndarray:
-    """A small array of another library on the host (only to word an error or a warning)."""
+def _host(a: Any) -> np.ndarray | None:
+    """Axes ``(3, 3)`` of another library as numbers on the host, read one by one (as
+    the eager checks read their booleans) only to word an error or a warning: not a
+    conversion of the array, which a device array may refuse. None for batched axes."""
+    if tuple(a.shape) != (3, 3):
+        return None
     if hasattr(a, "detach"):
-        a = a.detach().cpu()
-    return np.asarray(a)
+        a = a.detach()
+    return np.array([[float(a[i, j]) for j in range(3)] for i in range(3)])
 
 
 def _axes_text(axes: Any) -> str:
     """The numpy path's words about invalid axes ``axes``."""
+    single = _host(axes)
     try:
-        _davenport_axes(_host(axes))
+        if single is not None:
+            _davenport_axes(single)
     except ValueError as exc:
         return str(exc)
     return "expected Davenport axes with the second orthogonal to the first and to the third (to 16 eps of their dtype)"
@@ -269,6 +275,6 @@ def _davenport_abcd(xp: Any, q: list[Any], n1: list[Any], n2: list[Any], lam: An
 def _davenport_text(axes: Any, kind: str) -> str:
     """The axes as the numpy path names them in its warning (read from the host only then)."""
     a = _host(axes) if is_foreign(axes) else axes
-    if np.shape(a) != (3, 3):
+    if a is None or np.shape(a) != (3, 3):
         return f"the batched Davenport axes ({kind})"
     return _davenport_name(_davenport_axes(a), kind)

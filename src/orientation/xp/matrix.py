@@ -44,6 +44,8 @@ def matrix_from_quat(q: Any) -> Any:
 def _entries(m: Any, views: bool = False) -> list[Any]:
     """The nine entries of matrices ``(..., 3, 3)``, row by row: on torch copied to
     contiguous arrays (faster to compute with) unless ``views``."""
+    if len(m.shape) < 2 or tuple(m.shape[-2:]) != (3, 3):
+        raise ValueError(f"expected matrices of shape (..., 3, 3), got an array of shape {tuple(m.shape)}")
     if not views and type(m).__module__.startswith("torch"):
         return parts(m.reshape(tuple(m.shape[:-2]) + (9,)), 9, contiguous=True)
     return [m[..., i, j] for i in range(3) for j in range(3)]

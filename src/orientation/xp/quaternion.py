@@ -12,7 +12,7 @@ from typing import Any
 
 from .._backend import (
     batch_shape, check, check_rows, eps, extremes, horner, is_lazy, is_torch, namespace, parts, poison, row_text, safe_norm,
-    sqrt_where, stack, sum_last, where_text,
+    require, sqrt_where, stack, sum_last, where_text,
 )  # fmt: skip
 from ._ops import cat, cross, floor, recip
 
@@ -115,6 +115,8 @@ def quat_multiply(p: Any, q: Any) -> Any:
 
 
 def _broadcast(xp: Any, p: Any, q: Any) -> tuple[Any, Any]:
+    require(p, 4)
+    require(q, 4)
     if tuple(p.shape) == tuple(q.shape):
         return p, q
     shape = batch_shape((p, 1), (q, 1)) + (4,)
