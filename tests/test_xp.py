@@ -46,7 +46,9 @@ def _bank() -> np.ndarray:
     return edge_cases.quaternions()
 
 
-def _check(be, out, ref, budget=BUDGET):
+def _check(be, out, ref):
+    """``out`` as numpy, after checking that it is of the backend's library and has the
+    numpy result's dtype and shape."""
     assert be.is_native(out), type(out)
     got = be.get(out)
     assert got.dtype == ref.dtype and got.shape == ref.shape
@@ -106,7 +108,9 @@ def test_group_operations_match_numpy(be):
     ref = a.apply(v)
     got = _check(be, ta.apply(be.put(v)), ref)
     assert np.max(np.abs(got - ref)) <= BUDGET * EPS64 * np.max(np.abs(v))
-    got = _check(be, ta.apply(be.put(v), inverse=True), a.apply(v, inverse=True))
+    ref = a.apply(v, inverse=True)
+    got = _check(be, ta.apply(be.put(v), inverse=True), ref)
+    assert np.max(np.abs(got - ref)) <= BUDGET * EPS64 * np.max(np.abs(v))
     for t in (0.0, 0.25, 1.0):
         ref = a.power(t).as_quat()
         assert _angle_eps(_check(be, ta.power(t).as_quat(), ref), ref) <= BUDGET
@@ -245,7 +249,6 @@ def test_numpy_path_unchanged():
     q = F.quat_normalize(_bank())
     assert type(F.matrix_from_quat(q)) is np.ndarray
     assert F.matrix_from_quat(q[3]).tobytes() == F.matrix_from_quat(q)[3].tobytes()
-    assert oracle is not None
 
 
 def test_slerp_interpolator(be):
@@ -278,7 +281,8 @@ def test_quaternion_facade(be):
                       (tq.exp(), q.exp()), (tq.log(), q.log()), (tq * 2.0, q * 2.0)]:  # fmt: skip
         got = _check(be, ours.components, ref.components)
         assert np.allclose(got, ref.components, rtol=8 * EPS64, atol=8 * EPS64)
-    assert _check(be, tq.norm(), q.norm()) is not None and tq[1].shape == ()
+    norm = _check(be, tq.norm(), q.norm())
+    assert np.max(np.abs(norm - q.norm())) <= 2 * EPS64 * np.max(q.norm()) and tq[1].shape == ()
     with pytest.raises(ValueError, match="cannot invert a quaternion that is zero"):
         Quaternion.from_array(be.put(np.zeros((2, 4)))).inverse()
 
