@@ -280,12 +280,15 @@ def run_jax(sizes: tuple[int, ...], dtypes: tuple[str, ...], only: list[str] | N
         "quat -> rotvec": {"ours": F.rotvec_from_quat, "jaxlie": lambda q: jaxlie.SO3(q).log()},
         "compose": {"ours": lambda q: F.quat_compose(q, q[::-1]), "jaxlie": lambda q: (jaxlie.SO3(q) @ jaxlie.SO3(q[::-1])).wxyz},
         "apply": {"ours": lambda q: F.quat_rotate(q, q[:, 1:]), "jaxlie": lambda q: jaxlie.SO3(q) @ q[:, 1:]},
+        # jaxlie has neither: ours alone
+        "6D -> matrix": {"ours": lambda s: F.matrix_from_6d(s, "columns")},
+        "slerp": {"ours": lambda q: F.quat_slerp(q, q[::-1], 0.3)},
     }
     if only:
         ops = {k: v for k, v in ops.items() if k in only}
     if jaxlie is None:
         for libs in ops.values():
-            libs.pop("jaxlie")
+            libs.pop("jaxlie", None)
     print(f"\njax {jax.__version__} on {jax.devices()[0].platform}: jax.jit-compiled batches (compile time excluded); "
           "times per call, medians of interleaved repeats")  # fmt: skip
     print(f"{'operation':<16}{'dtype':<9}{'N':>9} {'pass':<9}{'ours':>11}{'jaxlie':>11}{'jaxlie/ours':>13}  NaN (float64)")
@@ -295,7 +298,8 @@ def run_jax(sizes: tuple[int, ...], dtypes: tuple[str, ...], only: list[str] | N
                 g = np.random.default_rng(1)
                 q = F.quat_normalize(g.standard_normal((n, 4)))
                 arg = {"quat -> matrix": q, "matrix -> quat": F.matrix_from_quat(q), "rotvec -> quat": F.rotvec_from_quat(q),
-                       "quat -> rotvec": q, "compose": q, "apply": q}[name]  # fmt: skip
+                       "quat -> rotvec": q, "compose": q, "apply": q, "slerp": q,
+                       "6D -> matrix": F.sixd_from_matrix(F.matrix_from_quat(q), "columns")}[name]  # fmt: skip
                 x = jnp.asarray(arg, dtype=getattr(jnp, dtype))
                 for backward in (False, True):
                     fns = {}

@@ -468,7 +468,8 @@ def test_traced_rejected_matrices_get_gradient_zero_and_vectors_that_require_one
 
 def test_numpy_operands_join_the_other_library(be):
     """Rotations, poses and quaternions of another library combined with numpy ones
-    (``Rotation.identity()``, numpy points or translations) answer in that library, and
+    (``Rotation.identity()``, numpy points or translations; composed, applied,
+    concatenated) answer in that library, and
     float32 with float64 in float64 (numpy's rule), with the numpy path's values."""
     from orientation import Quaternion, RigidTransform
 
@@ -488,6 +489,8 @@ def test_numpy_operands_join_the_other_library(be):
         ((RigidTransform.identity() * pose).as_matrix(), pose_n.as_matrix()),
         (RigidTransform.from_components(pts, r).as_matrix(), pose_n.as_matrix()),
         (pose.apply(pts), pose_n.apply(pts)),
+        (Rotation.concatenate([r32, rn]).as_quat(),
+         Rotation.concatenate([Rotation.from_quat(q.astype(np.float32)), rn]).as_quat()),
         ((Quaternion.from_array(be.put(q)) * Quaternion.from_array(q)).components,
          (Quaternion.from_array(q) * Quaternion.from_array(q)).components),
     ]

@@ -484,6 +484,29 @@ def asarray_like(xp: Any, t: Any, ref: Any, dtype: Any = None) -> Any:
         return xp.asarray(t, dtype=dtype)
 
 
+def joined(args: tuple[Any, ...] | list[Any], ref: Any) -> tuple[Any, ...]:
+    """``args`` for one computation in the library of ``ref`` (an array of another library
+    than numpy): numpy arrays as arrays of its library and device, and every floating
+    array in float64 if one is (numpy arrays of other than float32 count as float64, as
+    on the numpy path); anything else as it is."""
+
+    def f64(a: Any) -> bool:
+        if type(a) is np.ndarray:
+            return a.dtype != np.float32
+        return foreign(a) and str(a.dtype).endswith("float64")
+
+    xp = namespace(ref)
+    wide = any(f64(a) for a in args)
+    out = []
+    for a in args:
+        if type(a) is np.ndarray:
+            a = asarray_like(xp, a, ref, xp.float64 if wide else None)
+        elif wide and foreign(a) and str(getattr(a, "dtype", "")).endswith("float32"):
+            a = asarray_like(xp, a, ref, xp.float64)
+        out.append(a)
+    return tuple(out)
+
+
 def join_queries(xp: Any, x: Any, *data: Any) -> tuple[Any, ...]:
     """Queries ``x`` of another library at a curve built from numpy arrays: ``x`` as
     float64 (the numpy curve's dtype), and ``data``'s numpy arrays as float64 arrays of

@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _arrays as A
-from ._backend import pytree
+from ._backend import foreign, joined, pytree
 from . import functional as F
 from ._validate import as_array, as_shape, choice, finite, warn
 from .functional import RAD_PER_DEG
@@ -228,6 +228,9 @@ class Rotation:
         qs = [r._q if r._q.ndim > 1 else A.reshape(r._q, (1, 4)) for r in rotations]
         if not qs:
             raise ValueError("expected at least one Rotation to concatenate, got none")
+        ref = next((q for q in qs if foreign(q)), None)
+        if ref is not None:  # numpy rotations join another library's
+            qs = list(joined(qs, ref))
         try:
             return _wrap(A.concat(qs, axis=axis - 1 if axis < 0 else axis))
         except (ValueError, IndexError, RuntimeError, TypeError, np.exceptions.AxisError):

@@ -15,7 +15,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from .._backend import asarray_like, foreign, namespace
+from .._backend import foreign, joined
 from .._xp_slot import xp
 
 __all__: list[str] = []
@@ -38,28 +38,6 @@ purpose (Davenport axes checked on the host, numpy key frames at tensor query ti
 or take one array."""
 
 
-def _joined(args: tuple[Any, ...], ref: Any) -> tuple[Any, ...]:
-    """The positional arguments of a :data:`_JOIN` function: numpy arrays as arrays of
-    ``ref``'s library and device, and every floating array in float64 if one is (numpy
-    arrays of other than float32 count as float64, as on the numpy path)."""
-
-    def f64(a: Any) -> bool:
-        if type(a) is np.ndarray:
-            return a.dtype != np.float32
-        return foreign(a) and str(a.dtype).endswith("float64")
-
-    xp = namespace(ref)
-    wide = any(f64(a) for a in args)
-    out = []
-    for a in args:
-        if type(a) is np.ndarray:
-            a = asarray_like(xp, a, ref, xp.float64 if wide else None)
-        elif wide and foreign(a) and str(a.dtype).endswith("float32"):
-            a = asarray_like(xp, a, ref, xp.float64)
-        out.append(a)
-    return tuple(out)
-
-
 def array_api(f: _F) -> _F:
     """``f`` for numpy input; :mod:`orientation.xp`'s function of the same name as soon
     as one positional argument is an array of another library."""
@@ -76,7 +54,7 @@ def array_api(f: _F) -> _F:
                         f"{type(a).__module__}.{type(a).__name__} input"
                     )
                 kwargs.pop("out", None)
-                return getattr(xp(), name)(*(_joined(args, a) if join else args), **kwargs)
+                return getattr(xp(), name)(*(joined(args, a) if join else args), **kwargs)
         return f(*args, **kwargs)
 
     return dispatch  # type: ignore[return-value]
