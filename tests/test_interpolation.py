@@ -12,6 +12,7 @@ from scipy.spatial.transform import RotationSpline as SciRotationSpline
 from scipy.spatial.transform import Slerp as SciSlerp
 
 from orientation import Rotation, RotationSpline, Slerp, Squad, lerp, nlerp, sign_continuous, slerp
+from orientation import functional as F
 
 from .conftest import EPS64, unit_norm_error
 
@@ -435,3 +436,16 @@ def test_bad_pairwise_input():
         Rotation.identity() ** np.inf
     with pytest.raises(ValueError, match="order 0"):
         RotationSpline([0.0, 1.0], Rotation.identity(2))(0.5, order=3)
+
+
+def test_a_number_is_the_fraction_of_every_pair(rng):
+    """A Python number as ``t`` of the pairwise interpolations is the fraction of every
+    pair, in the pairs' dtype (as a tensor's number is)."""
+    q = F.quat_normalize(rng.standard_normal((5, 4)))
+    p = F.quat_normalize(rng.standard_normal((5, 4)))
+    for f in (F.quat_slerp, F.quat_nlerp, F.quat_lerp):
+        assert np.array_equal(f(q, p, 0.3), f(q, p, np.full(5, 0.3)))
+    assert np.array_equal(F.quat_power(q, 0.7), F.quat_power(q, np.full(5, 0.7)))
+    q32, p32 = q.astype(np.float32), p.astype(np.float32)
+    assert F.quat_slerp(q32, p32, 0.5).dtype == np.float32
+    assert np.array_equal(F.quat_slerp(q32, p32, 0.5), F.quat_slerp(q32, p32, np.full(5, 0.5, np.float32)))

@@ -499,3 +499,25 @@ def test_numpy_operands_join_the_other_library(be):
         got = be.get(got)
         assert got.dtype == want.dtype == np.float64, (i, got.dtype, want.dtype)
         assert np.abs(got - want).max() <= 8 * EPS64, i
+
+
+def test_arrays_of_the_wrong_width_are_refused(be):
+    """The functional layer checks the last axis of tensor input, as numpy's does: JAX
+    would clamp an index out of range and return a wrong result without an error."""
+    q4, v3 = be.put(np.ones((2, 4))), be.put(np.ones((2, 3)))
+    calls = [
+        (lambda: F.matrix_from_quat(v3), r"shape \(\.\.\., 4\), got one of shape \(2, 3\)"),
+        (lambda: F.rotvec_from_quat(v3), r"shape \(\.\.\., 4\)"),
+        (lambda: F.quat_from_rotvec(q4), r"shape \(\.\.\., 3\), got one of shape \(2, 4\)"),
+        (lambda: F.quat_compose(v3, v3), r"shape \(\.\.\., 4\)"),
+        (lambda: F.quat_compose(q4, v3), r"shape \(\.\.\., 4\)"),
+        (lambda: F.quat_rotate(q4, q4), r"shape \(\.\.\., 3\)"),
+        (lambda: F.quat_slerp(v3, v3, 0.5), r"shape \(\.\.\., 4\)"),
+        (lambda: F.quat_from_matrix(be.put(np.ones((2, 3, 4)))), r"matrices of shape \(\.\.\., 3, 3\)"),
+    ]
+    for call, message in calls:
+        with pytest.raises(ValueError, match=message):
+            call()
+    for f, a in ((F.matrix_from_quat, np.ones((2, 3))), (F.quat_from_rotvec, np.ones((2, 4)))):  # as numpy
+        with pytest.raises(ValueError):
+            f(a)

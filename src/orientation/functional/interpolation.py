@@ -52,6 +52,9 @@ def _path(path: str) -> int:
 
 
 def _pairwise(fn: Any, loop: Any, a: np.ndarray, b: np.ndarray, t: np.ndarray, code: int, what: str = "") -> np.ndarray:
+    if type(t) is not np.ndarray:  # a number: the fraction of every pair, in the pairs' dtype
+        single = getattr(a, "dtype", None) == np.float32 and getattr(b, "dtype", None) == np.float32
+        t = np.asarray(t, dtype=np.float32 if single else np.float64)
     return map_rows(
         lambda *v: fn(*v, code),
         lambda a_, b_, t_, out: loop(a_, b_, t_, out, code),
