@@ -424,13 +424,15 @@ import jax, jax.numpy as jnp, numpy as np, torch
 jax.config.update("jax_enable_x64", True)
 import scipy.spatial.transform as sst
 import orientation.scipy as ost
-from tests.test_scipy_dropin_xp import A3, AT, DAV, Q, TIMES, V
+from tests.test_scipy_dropin_xp import A3, AT, DAV, Q, TIMES, V, W_INF
 out = {}
 for name, m in (("scipy", sst), ("ours", ost)):
     R = m.Rotation
     out[name] = {
         "jit Slerp": np.asarray(jax.jit(lambda q, t: m.Slerp(TIMES, R.from_quat(q))(t).as_quat())(jnp.asarray(Q), jnp.asarray(AT))).tolist(),
         "jit align_vectors": np.asarray(jax.jit(lambda a, b: R.align_vectors(a, b)[0].as_quat())(jnp.asarray(V), jnp.asarray(V[::-1]))).tolist(),
+        "jit align_vectors primary": np.asarray(jax.jit(lambda a, b, w: R.align_vectors(a, b, w)[0].as_quat())(
+            jnp.asarray(V), jnp.asarray(V[::-1]), jnp.asarray(W_INF))).tolist(),
         "jit from_davenport": np.asarray(jax.jit(lambda a: R.from_davenport(jnp.asarray(DAV), "e", a).as_quat())(jnp.asarray(A3))).tolist(),
         "dtypes": [str(R.from_quat(torch.tensor(Q, dtype=torch.float32)).apply(torch.tensor(V)).dtype),
                    str(R.from_quat(jnp.asarray(Q, dtype=jnp.float32)).apply(jnp.asarray(V)).dtype),
@@ -450,7 +452,7 @@ def test_array_api_mode_under_jit_and_dtypes_of_apply():
     run = subprocess.run([sys.executable, "-c", _TRACED], capture_output=True, text=True, cwd=root, env=env, timeout=600)
     assert run.returncode == 0, run.stdout + run.stderr
     out = json.loads(run.stdout.strip().splitlines()[-1])
-    for case in ("jit Slerp", "jit align_vectors", "jit from_davenport"):
+    for case in ("jit Slerp", "jit align_vectors", "jit align_vectors primary", "jit from_davenport"):
         theirs, ours = np.asarray(out["scipy"][case]), np.asarray(out["ours"][case])
         assert ours.shape == theirs.shape and np.abs(ours - theirs).max() <= 16 * np.finfo(np.float64).eps, case
     assert out["ours"]["dtypes"] == out["scipy"]["dtypes"] == ["torch.float32", "float32", "torch.float32"]

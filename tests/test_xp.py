@@ -494,6 +494,10 @@ def test_numpy_operands_join_the_other_library(be):
         ((Quaternion.from_array(be.put(q)) * Quaternion.from_array(q)).components,
          (Quaternion.from_array(q) * Quaternion.from_array(q)).components),
     ]
+    # integers count as float64, as on the numpy path (not as the integer dtype of the tensor)
+    q32 = q[0].astype(np.float32)
+    cases.append((F.quat_dot(be.put(np.array([1, 0, 0, 0])), q32), F.quat_dot(np.array([1.0, 0.0, 0.0, 0.0]), q32)))
+    cases.append((F.quat_rotate(q32, be.put(np.array([1, 2, 3]))), F.quat_rotate(q32, np.array([1.0, 2.0, 3.0]))))
     for i, (got, want) in enumerate(cases):
         assert be.is_native(got), (i, type(got))
         got = be.get(got)

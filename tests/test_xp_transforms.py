@@ -108,6 +108,11 @@ def test_jit_with_rotations_made_of_constants(jax):
     zero = jnp.zeros(4)
     out = np.asarray(jax.jit(lambda v: Rotation.from_quat(zero).apply(v))(jnp.ones(3)))
     assert np.isnan(out).all()
+    # under jax.grad or jax.vmap alone, operations on constants stay concrete: checked
+    with pytest.raises(ValueError, match="quaternion at index 0 is zero"):
+        jax.grad(lambda v: jnp.sum(Rotation.from_quat(jnp.zeros((2, 4))).apply(v)))(jnp.ones(3))
+    with pytest.raises(ValueError, match="is a reflection"):
+        jax.vmap(lambda v: Rotation.from_matrix(-jnp.eye(3)).apply(v))(jnp.ones((2, 3)))
 
 
 @needs_jax

@@ -243,23 +243,31 @@ def torch_tracing() -> bool:
     return torch is not None and bool(torch.compiler.is_compiling())
 
 
-def _jax_top_level() -> bool:
-    """Whether no JAX transformation is tracing: inside ``jax.jit`` every operation gives
-    a tracer, that on a concrete array (a constant of the function) too, so a concrete
-    input is no sign that its results can be read (JAX's trace context; without it, in
-    a JAX before 0.4.36 or after a change of its internals, only tracers count)."""
-    global _JAX_TOP
-    if _JAX_TOP is None:
-        try:
-            from jax._src.core import trace_ctx
+def _jax_staging() -> bool:
+    """Whether JAX is staging a program (``jax.jit``, or a transformation inside one):
+    then every operation gives a tracer, that on a concrete array (a constant of the
+    function) too, so a concrete input is no sign that its results can be read. Under
+    ``jax.grad`` or ``jax.vmap`` alone, operations on constants stay concrete (and
+    eager checks of them still raise). Outside any transformation this is one call;
+    inside one, one small operation tells, once per trace. Without JAX's trace context
+    (another JAX), only tracers count."""
+    global _JAX_TRACE
+    try:
+        from jax._src import core
+    except ImportError:  # pragma: no cover - another JAX
+        return False
+    ctx = getattr(core, "trace_ctx", None)
+    if ctx is None or not hasattr(ctx, "is_top_level") or ctx.is_top_level():
+        return False
+    trace = core.unsafe_get_current_trace()
+    if _JAX_TRACE[0] is not trace:
+        import jax.numpy as jnp
 
-            _JAX_TOP = getattr(trace_ctx, "is_top_level", None) or (lambda: True)
-        except ImportError:  # pragma: no cover - another JAX
-            _JAX_TOP = lambda: True  # noqa: E731
-    return bool(_JAX_TOP())
+        _JAX_TRACE = (trace, isinstance(jnp.zeros(()) + 1.0, core.Tracer))
+    return bool(_JAX_TRACE[1])
 
 
-_JAX_TOP: Any = None
+_JAX_TRACE: tuple[Any, bool] = (None, False)
 
 
 def is_lazy(x: Any) -> bool:
@@ -269,7 +277,7 @@ def is_lazy(x: Any) -> bool:
     module = type(x).__module__
     if module.startswith("jax"):
         jax_core = sys.modules.get("jax.core")
-        return jax_core is not None and (isinstance(x, jax_core.Tracer) or not _jax_top_level())
+        return jax_core is not None and (isinstance(x, jax_core.Tracer) or _jax_staging())
     if module.startswith("torch"):
         import torch
 
@@ -473,7 +481,8 @@ def asarray_like(xp: Any, t: Any, ref: Any, dtype: Any = None) -> Any:
         if is_torch(xp):
             return t.to(dtype=dtype, device=ref.device)
         return xp.astype(t, dtype)
-    if is_torch(xp):
+    if is_torch(xp):  # (torch takes no numpy array of negative strides)
+        t = np.ascontiguousarray(t) if type(t) is np.ndarray else t
         return xp.as_tensor(t, dtype=dtype, device=ref.device)
     if getattr(xp, "__name__", "").startswith("jax") or not is_foreign(ref):  # JAX places it (tracers have no device)
         return xp.asarray(t, dtype=dtype)
@@ -486,25 +495,27 @@ def asarray_like(xp: Any, t: Any, ref: Any, dtype: Any = None) -> Any:
 
 def joined(args: tuple[Any, ...] | list[Any], ref: Any) -> tuple[Any, ...]:
     """``args`` for one computation in the library of ``ref`` (an array of another library
-    than numpy): numpy arrays as arrays of its library and device, and every floating
-    array in float64 if one is (numpy arrays of other than float32 count as float64, as
-    on the numpy path); anything else as it is."""
-
-    def f64(a: Any) -> bool:
-        if type(a) is np.ndarray:
-            return a.dtype != np.float32
-        return foreign(a) and str(a.dtype).endswith("float64")
-
+    than numpy): numpy arrays as arrays of its library and device, and every array in
+    float32 if all are float32, else in float64 (numpy's rule: integers count as
+    float64; JAX without 64-bit floats keeps its float32); anything else as it is."""
+    arrays = [a for a in args if type(a) is np.ndarray or foreign(a)]
+    single = all(str(a.dtype).endswith("float32") for a in arrays)
     xp = namespace(ref)
-    wide = any(f64(a) for a in args)
+    dtype = xp.float32 if single or not _has_float64(xp) else xp.float64
     out = []
     for a in args:
-        if type(a) is np.ndarray:
-            a = asarray_like(xp, a, ref, xp.float64 if wide else None)
-        elif wide and foreign(a) and str(getattr(a, "dtype", "")).endswith("float32"):
-            a = asarray_like(xp, a, ref, xp.float64)
+        if type(a) is np.ndarray or (foreign(a) and a.dtype != dtype):
+            a = asarray_like(xp, a, ref, dtype)
         out.append(a)
     return tuple(out)
+
+
+def _has_float64(xp: Any) -> bool:
+    """Whether ``xp`` computes in float64 (JAX only with ``jax_enable_x64``)."""
+    if not getattr(xp, "__name__", "").startswith("jax"):
+        return True
+    jax = sys.modules.get("jax")
+    return bool(jax is not None and jax.config.read("jax_enable_x64"))
 
 
 def join_queries(xp: Any, x: Any, *data: Any) -> tuple[Any, ...]:

@@ -682,8 +682,8 @@ class Rotation:
             raise ValueError("`weights` may not contain negative values")
         xp = namespace(w)
         infinite = xp.isinf(w)
-        # traced weights cannot be counted: taken as finite (the functional layer still
-        # weighs an infinite one as the primary pair, by where)
+        # traced weights cannot be counted: taken as finite here (the functional layer
+        # weighs an infinite one as the primary pair, by where, and the sign follows it)
         n_inf = 1 if n == 1 else 0 if is_lazy(infinite) else A.count_and_max(infinite, w)[0]
         if n_inf > 1:
             raise ValueError("Only one infinite weight is allowed")
@@ -697,7 +697,9 @@ class Rotation:
             if re.search(rf"zero vector in [ab] at index \({primary},\)", str(exc)):
                 raise ValueError(f"Cannot align zero length primary vectors: {exc}") from None
             raise
-        if not n_inf:
+        if is_lazy(infinite) and n > 1:  # traced: scipy's sign only where no weight is infinite
+            q = xp.where(xp.any(infinite), q, _scipy_sign(q))
+        elif not n_inf:
             q = _scipy_sign(q)  # scipy solves through its from_matrix
         if ref is None:
             finite = float(np.sum(w[np.isfinite(w)]))
