@@ -510,9 +510,9 @@ def test_arrays_of_the_wrong_width_are_refused(be):
     would clamp an index out of range and return a wrong result without an error."""
     q4, v3 = be.put(np.ones((2, 4))), be.put(np.ones((2, 3)))
     calls = [
-        (lambda: F.matrix_from_quat(v3), r"shape \(\.\.\., 4\), got one of shape \(2, 3\)"),
+        (lambda: F.matrix_from_quat(v3), r"shape \(\.\.\., 4\), got \(2, 3\)"),
         (lambda: F.rotvec_from_quat(v3), r"shape \(\.\.\., 4\)"),
-        (lambda: F.quat_from_rotvec(q4), r"shape \(\.\.\., 3\), got one of shape \(2, 4\)"),
+        (lambda: F.quat_from_rotvec(q4), r"shape \(\.\.\., 3\), got \(2, 4\)"),
         (lambda: F.quat_compose(v3, v3), r"shape \(\.\.\., 4\)"),
         (lambda: F.quat_compose(q4, v3), r"shape \(\.\.\., 4\)"),
         (lambda: F.quat_rotate(q4, q4), r"shape \(\.\.\., 3\)"),

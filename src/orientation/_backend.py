@@ -130,10 +130,11 @@ def is_torch(xp: Any) -> bool:
 # -- building blocks -----------------------------------------------------------------------
 
 
-def require(a: Any, n: int) -> None:
-    """ValueError unless the last axis of ``a`` is of length ``n``."""
-    if a.ndim == 0 or a.shape[-1] != n:
-        raise ValueError(f"expected an array of shape (..., {n}), got one of shape {tuple(a.shape)}")
+def require(a: Any, tail: int | tuple[int, ...], what: str = "an array") -> None:
+    """ValueError unless the last axes of ``a`` are ``tail`` (a length, or lengths)."""
+    tail = (tail,) if isinstance(tail, int) else tuple(tail)
+    if len(a.shape) < len(tail) or tuple(a.shape)[len(a.shape) - len(tail) :] != tail:
+        raise ValueError(f"expected {what} of shape (..., {', '.join(map(str, tail))}), got {tuple(a.shape)}")
 
 
 def parts(a: Any, n: int) -> list[Any]:
@@ -328,8 +329,9 @@ def iterate(
     ones compile one loop body, not ``n`` unrolled steps: a JAX tracer's is
     ``lax.fori_loop`` (``n`` steps; its ``while_loop`` has no reverse derivative), a
     tensor's under ``torch.compile`` is ``torch.while_loop``, which also stops at
-    ``finished`` and is differentiated too (the geodesic mean's 64 steps took 20 s to
-    compile unrolled; ``torch_loop=False`` unrolls them there too). ``torch.func``
+    ``finished`` and is differentiated too (the geodesic mean's 64 steps took, to
+    compile unrolled, 24 s with the eager backend, 690 s with inductor; as one loop 2 s and
+    24 s. ``torch_loop=False`` unrolls them there too). ``torch.func``
     transforms get the ``n`` steps unrolled."""
     x = state[0]
     module = type(x).__module__

@@ -927,10 +927,6 @@ def _scipy_slerp_sign(q: Any, keys: Any, times: Any, t: Any) -> Any:
     before it), whose ``exp`` has ``w >= 0``, so its quaternion is within 90 degrees of
     the segment's first key ``r_k`` as stored (``keys``, scalar first)."""
     xp = namespace(q, keys, t)
-    if type(q) is np.ndarray:
-        k = np.clip(np.searchsorted(times, t, side="left") - 1, 0, keys.shape[0] - 1)
-        flip = np.sum(q * keys[k], axis=-1, keepdims=True) < 0.0
-        return np.where(flip, -q, q)
     k = xp.clip(xp.searchsorted(times, xp.reshape(t, (-1,)), side="left") - 1, 0, keys.shape[0] - 1)
     start = xp.reshape(take(xp, keys, k), tuple(q.shape))
     flip = xp.sum(q * start, axis=-1, keepdims=True) < 0.0

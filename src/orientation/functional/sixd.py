@@ -22,7 +22,9 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from .._backend import as_float, check_rows, cross, eps, is_lazy, namespace, poison, quiet, row_text, stack, sum_last, where_text
+from .._backend import (
+    as_float, check_rows, cross, eps, is_lazy, namespace, poison, quiet, require, row_text, stack, sum_last, where_text,
+)  # fmt: skip
 
 __all__ = ["matrix_from_6d", "sixd_from_matrix", "special_procrustes", "LAYOUTS"]
 
@@ -36,11 +38,6 @@ def _layout(layout: Any) -> str:
             f"pytorch3d's), got {layout!r}"
         )
     return layout
-
-
-def _shape(a: Any, tail: tuple[int, ...], what: str) -> None:
-    if a.ndim < len(tail) or tuple(a.shape)[a.ndim - len(tail) :] != tail:
-        raise ValueError(f"expected {what} of shape (..., {', '.join(map(str, tail))}), got {tuple(a.shape)}")
 
 
 PARALLEL = 16.0
@@ -61,7 +58,7 @@ def matrix_from_6d(x: Any, layout: str) -> Any:
     would give columns that are not orthogonal."""
     _layout(layout)
     xp = namespace(x)
-    _shape(x, (6,), "6D vectors")
+    require(x, 6, "6D vectors")
     x = as_float(xp, x)
     # vectors (..., 3) and their dot products: about half the operations of the same
     # formula component by component (at a thousand rows each operation's launch counts)
@@ -113,7 +110,7 @@ def sixd_from_matrix(m: Any, layout: str) -> Any:
     (``"columns"``) or rows (``"rows"``), one vector after the other."""
     _layout(layout)
     xp = namespace(m)
-    _shape(m, (3, 3), "matrices")
+    require(m, (3, 3), "matrices")
     if layout == "columns":
         cs = [m[..., i, j] for j in range(2) for i in range(3)]
     else:
@@ -181,7 +178,7 @@ def special_procrustes(m: Any) -> Any:
     dropped (returned as 0). NaN or infinite entries give NaN (no error: any matrix has a
     nearest rotation).
     """
-    _shape(m, (3, 3), "matrices")
+    require(m, (3, 3), "matrices")
     xp = namespace(m)
     module = type(m).__module__
     if module.startswith("torch"):

@@ -10,7 +10,9 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from .._backend import check, check_rows, eps, is_lazy, namespace, poison, quiet, row_text, sum_last, traced_if, where_text
+from .._backend import (
+    check, check_rows, eps, is_lazy, namespace, poison, quiet, require, row_text, sum_last, traced_if, where_text,
+)  # fmt: skip
 from ._ops import floor, parts, recip, stack
 from ..functional.sixd import special_procrustes
 from .quaternion import norm2
@@ -44,8 +46,7 @@ def matrix_from_quat(q: Any) -> Any:
 def _entries(m: Any, views: bool = False) -> list[Any]:
     """The nine entries of matrices ``(..., 3, 3)``, row by row: on torch copied to
     contiguous arrays (faster to compute with) unless ``views``."""
-    if len(m.shape) < 2 or tuple(m.shape[-2:]) != (3, 3):
-        raise ValueError(f"expected matrices of shape (..., 3, 3), got an array of shape {tuple(m.shape)}")
+    require(m, (3, 3), "matrices")
     if not views and type(m).__module__.startswith("torch"):
         return parts(m.reshape(tuple(m.shape[:-2]) + (9,)), 9, contiguous=True)
     return [m[..., i, j] for i in range(3) for j in range(3)]
@@ -74,16 +75,22 @@ def _determinant(e: list[Any]) -> Any:
     return m00 * (m11 * m22 - m12 * m21) - m01 * (m10 * m22 - m12 * m20) + m02 * (m10 * m21 - m11 * m20)
 
 
-def _scaled_determinant(xp: Any, e: list[Any]) -> Any:
-    """The determinant of the matrices of entries ``e`` divided by their largest entry,
-    as the numpy kernel takes it for a matrix to project: of the sign of the
-    determinant, where that of the entries as they are over- or underflows (``1e200 R``:
-    ``inf - inf``; ``1e-120 R``: 0)."""
+def _scaled(xp: Any, e: list[Any]) -> list[Any]:
+    """The entries ``e`` of matrices divided by their largest entry (a zero matrix as it
+    is), as the numpy kernel scales a matrix to project: then neither the determinant
+    nor the polar iteration over- or underflows."""
     k = xp.abs(e[0])
     for a in e[1:]:
         k = xp.maximum(k, xp.abs(a))
-    r = recip(xp, xp.where(k > 0.0, k, xp.ones_like(k)))
-    return _determinant([a * r for a in e])
+    k = xp.where(k > 0.0, k, xp.ones_like(k))
+    return [a / k for a in e]
+
+
+def _scaled_determinant(xp: Any, e: list[Any]) -> Any:
+    """The determinant of the scaled entries: of the sign of the determinant where that
+    of the entries as they are over- or underflows (``1e200 R``: ``inf - inf``;
+    ``1e-120 R``: 0)."""
+    return _determinant(_scaled(xp, e))
 
 
 def shepperd(xp: Any, e: list[Any]) -> Any:
@@ -183,9 +190,10 @@ def _quat_from_matrix(xp: Any, m: Any) -> tuple[Any, Any]:
     # and the checks (under jax.jit 2x faster than a branch on the nine entries, which
     # wrote them out before Shepperd's formula read them). Only there is the sign of the
     # determinant also taken from the scaled entries, for the matrices to project (those
-    # whose determinant over- or underflows are among them). The NaN of invalid input goes on the output, where
-    # a loss that leaves those rows out gives them gradient 0 (in the normalisation
-    # factor it made the gradient NaN, and so any parameter's); the check reads it there
+    # whose determinant over- or underflows are among them). The NaN of invalid input
+    # goes on the output, where a loss that leaves those rows out gives them gradient 0
+    # (in the normalisation factor it made the gradient NaN, and so any parameter's);
+    # the check reads it there
     def projected(qs: list[Any]) -> list[Any]:
         # views: the copy's derivative is a strided array, and torch.cond's derivative
         # needs the two branches' derivatives in m of the same strides
@@ -226,12 +234,8 @@ def polar(xp: Any, e: list[Any]) -> list[Any]:
     ``g = |det X|^(-1/3)`` until the step is below 1e-2 (then unscaled, quadratic), as
     :func:`orientation._kernels.matrix.polar`, for :data:`POLAR_ITERATIONS` steps. The
     matrix is first divided by its largest entry (the factor does not depend on scale)."""
-    k = xp.abs(e[0])
-    for a in e[1:]:
-        k = xp.maximum(k, xp.abs(a))
-    k = xp.where(k > 0.0, k, xp.ones_like(k))
-    m00, m01, m02, m10, m11, m12, m20, m21, m22 = (a / k for a in e)
-    scaled = xp.ones_like(k) > 0.0
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = _scaled(xp, e)
+    scaled = xp.ones_like(m00) > 0.0
     for _ in range(POLAR_ITERATIONS):
         a00 = m11 * m22 - m21 * m12
         a10 = m21 * m02 - m01 * m22
